@@ -1,0 +1,1 @@
+"""The project's Drake LeafSystems, one per module."""
