@@ -1,0 +1,470 @@
+"""The wheeled cart (a small table on four wheels), its load, its handle and the floor.
+
+The cart is built in code from primitive shapes (no model file); every dimension and
+mass is a field of :class:`CartConfig` and is listed in ``models/cart/README.md``.
+
+Frames (monogram notation):
+
+* ``C``, the chassis frame: origin on the floor plane, midway between the four wheel
+  contact points; +x is the cart's rolling direction (forward, away from the robot),
+  +z up. The chassis is a free body, so its pose ``X_WC`` is set with
+  :func:`place_cart`.
+* ``Hb``, ``handle_base``: a frame fixed on the chassis at
+  ``(handle_offset_x, 0, handle_height)``, where the handle hangs.
+* ``H``, the handle body frame: coincides with ``Hb`` when the three handle joints
+  are at zero. The chain is chassis → ``handle_z`` (prismatic z) → ``handle_y``
+  (prismatic y) → ``handle`` (revolute x, roll). The joints are undamped and are
+  limited only far from zero, so only the push along x and a yaw (steering) couple
+  reach the robot's hands.
+* ``L``, the load body frame: at the centre of the load box, which sits on the table
+  top; its mass and inertia are parameters of the plant context
+  (:func:`set_load_mass`).
+
+The floor (:func:`add_floor`) is a half-space for ``flat`` / ``carpet`` and two boxes
+for ``slope`` (flat for x < ``slope_start_x``, then a ramp), so that robot and cart
+can start on level ground and meet the slope ahead of them.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.geometry import Box, Cylinder, HalfSpace, ProximityProperties, Sphere
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.math import SpatialVelocity
+from pydrake.multibody.plant import (
+    CoulombFriction,
+    MultibodyPlant,
+)
+from pydrake.multibody.tree import (
+    FixedOffsetFrame,
+    Frame,
+    ModelInstanceIndex,
+    PrismaticJoint,
+    RevoluteJoint,
+    RigidBody,
+    SpatialInertia,
+    UnitInertia,
+    WeldJoint,
+)
+from pydrake.systems.framework import Context
+
+#: Standard gravity used by the analytic checks [m/s²] (Drake's default).
+GRAVITY = 9.81
+
+#: Visual colours (RGBA).
+_CHASSIS_RGBA = np.array([0.55, 0.35, 0.2, 1.0])
+_WHEEL_RGBA = np.array([0.1, 0.1, 0.1, 1.0])
+_HANDLE_RGBA = np.array([0.8, 0.1, 0.1, 1.0])
+_LOAD_RGBA = np.array([0.2, 0.4, 0.8, 0.8])
+_FLOOR_RGBA = {
+    "flat": np.array([0.75, 0.75, 0.72, 1.0]),
+    "carpet": np.array([0.45, 0.15, 0.15, 1.0]),
+    "slope": np.array([0.6, 0.7, 0.6, 1.0]),
+}
+
+#: Wheel names, in the order used by :class:`CartModel` lists.
+WHEEL_NAMES = ("wheel_front_left", "wheel_front_right", "wheel_rear_left",
+               "wheel_rear_right")
+
+
+@dc.dataclass
+class CartConfig:
+    """Geometry and masses of the cart (all loaded from YAML with plain types).
+
+    Args:
+        name: Model-instance name.
+        chassis_mass: Mass of the chassis (table top, legs, handle post) [kg].
+        wheel_mass: Mass of one wheel (solid cylinder) [kg].
+        wheel_radius: Wheel radius r [m].
+        wheel_width: Wheel width (visual, and the cylinder inertia) [m].
+        wheelbase: Distance between front and rear axles, along chassis x [m].
+        track: Distance between left and right wheel centres, along chassis y [m].
+        table_size: Table-top box size (x, y, z) [m].
+        table_height: Height of the table-top upper surface above the floor [m].
+        handle_height: Height of the handle axis above the floor (NAO's hand height
+            in the arms-forward stance) [m].
+        handle_offset_x: Chassis-x position of the handle axis (negative: behind
+            the chassis origin, towards the robot) [m].
+        handle_width: Length of the handle bar along chassis y (visual) [m].
+        handle_body_mass: Mass of each of the three handle bodies [kg].
+        handle_travel_z: Half-range of the vertical handle slide (joint limit) [m].
+        handle_travel_y: Half-range of the lateral handle slide (joint limit) [m].
+        handle_roll_limit: Half-range of the handle roll joint [rad].
+        load_size: Size of the load box (x, y, z) resting on the table [m].
+        load_mass: Load mass at the start of a run [kg] (0 = no load).
+        wheel_friction: Coulomb friction coefficient of the wheel surface (static =
+            dynamic) [-]; Drake combines it with the floor's as 2ab/(a+b).
+    """
+
+    name: str = "cart"
+    chassis_mass: float = 1.2  # [kg]
+    wheel_mass: float = 0.05  # [kg]
+    wheel_radius: float = 0.03  # [m]
+    wheel_width: float = 0.02  # [m]
+    wheelbase: float = 0.24  # [m]
+    track: float = 0.20  # [m]
+    table_size: list[float] = dc.field(default_factory=lambda: [0.32, 0.24, 0.015])
+    table_height: float = 0.20  # [m]
+    handle_height: float = 0.247  # [m]
+    handle_offset_x: float = -0.20  # [m]
+    handle_width: float = 0.24  # [m]
+    handle_body_mass: float = 0.005  # [kg]
+    handle_travel_z: float = 0.08  # [m]
+    handle_travel_y: float = 0.10  # [m]
+    handle_roll_limit: float = 0.6  # [rad]
+    load_size: list[float] = dc.field(default_factory=lambda: [0.10, 0.10, 0.10])
+    load_mass: float = 0.0  # [kg]
+    wheel_friction: float = 1.0  # [-]
+
+    @property
+    def own_mass(self) -> float:
+        """Mass of the cart without load: chassis, four wheels, handle [kg]."""
+        return self.chassis_mass + 4 * self.wheel_mass + 3 * self.handle_body_mass
+
+    @property
+    def wheel_axial_inertia(self) -> float:
+        """Moment of inertia of one wheel about its axle, m r²/2 [kg·m²]."""
+        return 0.5 * self.wheel_mass * self.wheel_radius**2
+
+    def effective_mass(self, load_mass: float) -> float:
+        """Mass felt by a horizontal push on level ground [kg].
+
+        Kinetic energy of the rolling cart is ½(m_cart + m_load)v² plus
+        4·½·I_w·(v/r)², so m_eff = m_cart + m_load + 4·I_w/r² = m_cart + m_load +
+        2·m_wheel for solid-cylinder wheels.
+        """
+        return (self.own_mass + load_mass
+                + 4 * self.wheel_axial_inertia / self.wheel_radius**2)
+
+
+@dc.dataclass
+class FloorConfig:
+    """The floor under robot and cart.
+
+    Args:
+        kind: ``"flat"`` (level half-space), ``"carpet"`` (level half-space with
+            ``carpet_rolling_coefficient``) or ``"slope"`` (level for
+            x < ``slope_start_x``, then a ramp of ``slope_deg``).
+        rolling_coefficient: Rolling-resistance coefficient C_rr of the cart's
+            wheels on the flat or slope floor [-] (drag = C_rr·N).
+        carpet_rolling_coefficient: C_rr on the carpet floor [-].
+        friction: Coulomb friction coefficient of the floor surface [-].
+        slope_deg: Ramp angle, positive = uphill along world +x [deg].
+        slope_start_x: World x where the ramp begins [m]; the default leaves robot
+            (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground.
+    """
+
+    kind: str = "flat"
+    rolling_coefficient: float = 0.07  # [-]
+    carpet_rolling_coefficient: float = 0.15  # [-]
+    friction: float = 1.0  # [-]
+    slope_deg: float = 0.0  # [deg]
+    slope_start_x: float = 0.6  # [m]
+
+    def c_rr(self) -> float:
+        """The rolling-resistance coefficient in force on this floor [-]."""
+        if self.kind == "carpet":
+            return self.carpet_rolling_coefficient
+        return self.rolling_coefficient
+
+    def height_at(self, x: float) -> float:
+        """Floor height at world x (y-independent) [m]."""
+        if self.kind != "slope" or x <= self.slope_start_x:
+            return 0.0
+        return (x - self.slope_start_x) * math.tan(math.radians(self.slope_deg))
+
+    def pitch_at(self, x: float) -> float:
+        """Inclination of the floor at world x, positive = uphill along +x [rad]."""
+        if self.kind != "slope" or x <= self.slope_start_x:
+            return 0.0
+        return math.radians(self.slope_deg)
+
+
+@dc.dataclass
+class CartModel:
+    """Handles to the cart's multibody elements (valid after ``add_cart``).
+
+    Attributes:
+        config: The configuration the cart was built from.
+        model_instance: The cart's model instance.
+        chassis: The chassis (free) body, frame C.
+        wheel_joints: The four wheel revolute joints (axis chassis y), in
+            :data:`WHEEL_NAMES` order.
+        wheel_bodies: The four wheel bodies, same order.
+        wheel_radius: Wheel radius r [m].
+        load: The load body (welded on the table top).
+        handle: The handle body (last body of the z → y → roll chain).
+        handle_frame: The handle body frame H.
+        handle_base_frame: The frame Hb on the chassis where the handle hangs.
+        handle_joints: The three handle joints (prismatic z, prismatic y,
+            revolute x), chassis to handle.
+    """
+
+    config: CartConfig
+    model_instance: ModelInstanceIndex
+    chassis: RigidBody
+    wheel_joints: list[RevoluteJoint]
+    wheel_bodies: list[RigidBody]
+    wheel_radius: float
+    load: RigidBody
+    handle: RigidBody
+    handle_frame: Frame
+    handle_base_frame: Frame
+    handle_joints: list
+
+
+def _box_inertia_about(mass: float, size, p_BoBcm) -> SpatialInertia:
+    """Spatial inertia of a solid box of ``size`` centred at ``p_BoBcm``, about Bo."""
+    G = UnitInertia.SolidBox(*size)
+    return SpatialInertia.MakeFromCentralInertia(
+        mass, np.asarray(p_BoBcm, dtype=float), G * mass)
+
+
+def _load_inertia(mass: float, size) -> SpatialInertia:
+    """Solid-box spatial inertia of the load about its centre (zero for mass 0)."""
+    if mass <= 0.0:
+        return SpatialInertia.Zero()
+    return SpatialInertia.SolidBoxWithMass(mass, *size)
+
+
+def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartModel:
+    """Adds the cart (chassis, 4 wheels, load, 3-body handle) to an unfinalized plant.
+
+    The wheels have Sphere collision geometry with Coulomb friction
+    ``config.wheel_friction``; nothing else of the cart collides. The chassis
+    inertia is that of the table-top box at ``table_height`` (legs and post are
+    visual only and their mass is lumped into the top).
+
+    Args:
+        plant: A discrete MultibodyPlant (SAP) that is not finalized yet.
+        config: The cart geometry and masses; defaults to ``CartConfig()``.
+
+    Returns:
+        The :class:`CartModel` handles.
+    """
+    cfg = config or CartConfig()
+    inst = plant.AddModelInstance(cfg.name)
+    r = cfg.wheel_radius
+    tx, ty, tz = cfg.table_size
+    z_top_c = cfg.table_height - tz / 2  # table-top centre height [m]
+
+    # Chassis: table top (+ lumped legs), free body.
+    chassis = plant.AddRigidBody(
+        "chassis", inst,
+        _box_inertia_about(cfg.chassis_mass, cfg.table_size, [0.0, 0.0, z_top_c]))
+    plant.RegisterVisualGeometry(chassis, RigidTransform([0, 0, z_top_c]),
+                                 Box(tx, ty, tz), "table_top", _CHASSIS_RGBA)
+    leg_h = z_top_c - tz / 2 - r
+    for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
+        p = [sx * cfg.wheelbase / 2, sy * (cfg.track / 2 - 0.02), r + leg_h / 2]
+        plant.RegisterVisualGeometry(chassis, RigidTransform(p),
+                                     Box(0.012, 0.012, leg_h), f"leg{i}",
+                                     _CHASSIS_RGBA)
+    # Handle posts from the table's rear edge up to the handle (visual only).
+    x_h, z_h = cfg.handle_offset_x, cfg.handle_height
+    for i, sy in enumerate((1, -1)):
+        y = sy * cfg.handle_width / 2
+        z0 = cfg.table_height - tz
+        plant.RegisterVisualGeometry(
+            chassis, RigidTransform([(x_h - tx / 2) / 2, y, z0]),
+            Box(abs(-tx / 2 - x_h), 0.01, 0.01), f"handle_arm{i}", _CHASSIS_RGBA)
+        plant.RegisterVisualGeometry(
+            chassis, RigidTransform([x_h, y, (z0 + z_h) / 2]),
+            Box(0.01, 0.01, abs(z_h - z0) + 0.01), f"handle_post{i}", _CHASSIS_RGBA)
+
+    # Wheels on revolute joints about chassis y; sphere collision, cylinder visual.
+    friction = CoulombFriction(cfg.wheel_friction, cfg.wheel_friction)
+    wheel_inertia = SpatialInertia.SolidCylinderWithMass(
+        cfg.wheel_mass, r, cfg.wheel_width, [0.0, 1.0, 0.0])
+    wheel_joints, wheel_bodies = [], []
+    for name, (sx, sy) in zip(WHEEL_NAMES, ((1, 1), (1, -1), (-1, 1), (-1, -1)),
+                              strict=True):
+        wheel = plant.AddRigidBody(name, inst, wheel_inertia)
+        axle = plant.AddFrame(FixedOffsetFrame(
+            f"{name}_axle", chassis.body_frame(),
+            RigidTransform([sx * cfg.wheelbase / 2, sy * cfg.track / 2, r])))
+        joint = plant.AddJoint(RevoluteJoint(
+            f"{name}_joint", axle, wheel.body_frame(), [0.0, 1.0, 0.0]))
+        props = ProximityProperties()
+        props.AddProperty("material", "coulomb_friction", friction)
+        plant.RegisterCollisionGeometry(wheel, RigidTransform(), Sphere(r),
+                                        f"{name}_collision", props)
+        plant.RegisterVisualGeometry(
+            wheel, RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2)),
+            Cylinder(r, cfg.wheel_width), f"{name}_visual", _WHEEL_RGBA)
+        plant.RegisterVisualGeometry(  # a spoke, so that rotation is visible
+            wheel, RigidTransform([0, sy * cfg.wheel_width * 0.55, 0]),
+            Box(1.6 * r, 0.002, 0.006), f"{name}_spoke", _CHASSIS_RGBA)
+        wheel_joints.append(joint)
+        wheel_bodies.append(wheel)
+
+    # Load: welded on the table top; mass and inertia live in the context.
+    lx, ly, lz = cfg.load_size
+    load = plant.AddRigidBody("load", inst, _load_inertia(cfg.load_mass,
+                                                          cfg.load_size))
+    plant.AddJoint(WeldJoint("load_weld", chassis.body_frame(), load.body_frame(),
+                             RigidTransform([0.0, 0.0, cfg.table_height + lz / 2])))
+    plant.RegisterVisualGeometry(load, RigidTransform(), Box(lx, ly, lz), "load",
+                                 _LOAD_RGBA)
+
+    # Handle: chassis -> prismatic z -> prismatic y -> revolute x -> handle.
+    handle_base = plant.AddFrame(FixedOffsetFrame(
+        "handle_base", chassis.body_frame(), RigidTransform([x_h, 0.0, z_h])))
+    m_h = cfg.handle_body_mass
+    small = SpatialInertia.SolidBoxWithMass(m_h, 0.02, cfg.handle_width, 0.02)
+    parent = handle_base
+    handle_joints = []
+    chain = (
+        ("handle_z", PrismaticJoint, [0.0, 0.0, 1.0], cfg.handle_travel_z),
+        ("handle_y", PrismaticJoint, [0.0, 1.0, 0.0], cfg.handle_travel_y),
+        ("handle", RevoluteJoint, [1.0, 0.0, 0.0], cfg.handle_roll_limit),
+    )
+    body = None
+    for name, joint_type, axis, limit in chain:
+        body = plant.AddRigidBody(name, inst, small)
+        joint = plant.AddJoint(joint_type(f"{name}_joint", parent, body.body_frame(),
+                                          axis, -limit, limit, 0.0))
+        handle_joints.append(joint)
+        parent = body.body_frame()
+    handle = body
+    plant.RegisterVisualGeometry(
+        handle, RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2)),
+        Cylinder(0.008, cfg.handle_width), "handle_bar", _HANDLE_RGBA)
+
+    return CartModel(
+        config=cfg, model_instance=inst, chassis=chassis, wheel_joints=wheel_joints,
+        wheel_bodies=wheel_bodies, wheel_radius=r, load=load, handle=handle,
+        handle_frame=handle.body_frame(), handle_base_frame=handle_base,
+        handle_joints=handle_joints)
+
+
+def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
+    """Registers the floor's collision and visual geometry on the world body.
+
+    ``flat`` and ``carpet`` are a half-space at z = 0 (they differ only in the
+    rolling coefficient the RollingResistance system uses and in colour).
+    ``slope`` is a 20 m flat box ending at ``slope_start_x`` plus a 40 m ramp box
+    beginning there, inclined by ``slope_deg`` about world y (uphill along +x for a
+    positive angle); both top faces meet at (slope_start_x, ·, 0).
+
+    Args:
+        plant: An unfinalized MultibodyPlant.
+        floor: The floor description; defaults to ``FloorConfig()``.
+    """
+    fl = floor or FloorConfig()
+    if fl.kind not in ("flat", "carpet", "slope"):
+        raise ValueError(f"unknown floor kind {fl.kind!r}")
+    props = ProximityProperties()
+    props.AddProperty("material", "coulomb_friction",
+                      CoulombFriction(fl.friction, fl.friction))
+    world = plant.world_body()
+    rgba = _FLOOR_RGBA[fl.kind]
+    if fl.kind in ("flat", "carpet"):
+        plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(),
+                                        f"floor_{fl.kind}", props)
+        plant.RegisterVisualGeometry(world, RigidTransform([0, 0, -0.005]),
+                                     Box(6.0, 6.0, 0.01), f"floor_{fl.kind}_visual",
+                                     rgba)
+        return
+    length, width, thick = 20.0, 20.0, 1.0
+    x0 = fl.slope_start_x
+    X_Wflat = RigidTransform([x0 - length / 2, 0.0, -thick / 2])
+    plant.RegisterCollisionGeometry(world, X_Wflat, Box(length, width, thick),
+                                    "floor_level", props)
+    plant.RegisterVisualGeometry(world, X_Wflat, Box(length, 6.0, thick),
+                                 "floor_level_visual", _FLOOR_RGBA["flat"])
+    X_WR = RigidTransform(RollPitchYaw(0.0, -math.radians(fl.slope_deg), 0.0),
+                          [x0, 0.0, 0.0])
+    X_Wramp = X_WR @ RigidTransform([length, 0.0, -thick / 2])
+    plant.RegisterCollisionGeometry(world, X_Wramp, Box(2 * length, width, thick),
+                                    "floor_ramp", props)
+    plant.RegisterVisualGeometry(world, X_Wramp, Box(2 * length, 6.0, thick),
+                                 "floor_ramp_visual", rgba)
+
+
+def cart_pose_on_floor(floor: FloorConfig, x: float, y: float = 0.0,
+                       yaw: float = 0.0) -> RigidTransform:
+    """X_WC for the cart standing on the floor with its chassis origin above x.
+
+    On the ramp the chassis is pitched with the floor (uphill = nose up).
+    """
+    pitch = floor.pitch_at(x)
+    return RigidTransform(RollPitchYaw(0.0, -pitch, yaw),
+                          [x, y, floor.height_at(x)])
+
+
+def place_cart(plant: MultibodyPlant, plant_context: Context, cart: CartModel,
+               X_WC: RigidTransform) -> None:
+    """Sets the chassis pose X_WC and zeroes the wheel and handle joints and speeds."""
+    plant.SetFreeBodyPose(plant_context, cart.chassis, X_WC)
+    plant.SetFreeBodySpatialVelocity(plant_context, cart.chassis,
+                                     SpatialVelocity.Zero())
+    for joint in cart.wheel_joints + cart.handle_joints:
+        if isinstance(joint, PrismaticJoint):
+            joint.set_translation(plant_context, 0.0)
+            joint.set_translation_rate(plant_context, 0.0)
+        else:
+            joint.set_angle(plant_context, 0.0)
+            joint.set_angular_rate(plant_context, 0.0)
+
+
+def set_load_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel,
+                  mass_kg: float) -> None:
+    """Sets the load's mass (solid box of ``load_size``) in the plant context.
+
+    Uses ``RigidBody.SetSpatialInertiaInBodyFrame``; it takes effect at the next
+    plant step, so it can be called between two ``AdvanceTo`` calls mid-run
+    (``SetMass`` alone would scale a zero inertia and cannot start from 0 kg).
+
+    Args:
+        plant: The finalized plant.
+        plant_context: The plant's context (e.g. ``plant.GetMyMutableContextFromRoot``).
+        cart: The cart handles.
+        mass_kg: New load mass [kg], ≥ 0.
+    """
+    if mass_kg < 0.0:
+        raise ValueError(f"load mass must be >= 0, got {mass_kg}")
+    cart.load.SetSpatialInertiaInBodyFrame(
+        plant_context, _load_inertia(mass_kg, cart.config.load_size))
+
+
+def cart_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel) -> float:
+    """Total mass of the cart model instance in this context (incl. load) [kg]."""
+    return sum(b.get_mass(plant_context)
+               for b in (plant.get_body(i)
+                         for i in plant.GetBodyIndices(cart.model_instance)))
+
+
+def attach_hands(plant: MultibodyPlant, cart: CartModel, hand_bodies,
+                 p_BP_list, p_WP_list, X_WC: RigidTransform) -> list:
+    """Couples the robot's hands to the handle with one ball constraint per hand.
+
+    The constraint points are given at the configuration where the coupling is to
+    be exact (robot at its standing pose, cart at ``X_WC`` with handle joints at
+    zero): each hand point P (fixed on its hand body) is tied to the point of the
+    handle body that coincides with it there. A ball constraint passes no moment,
+    and the handle's z/y/roll joints pass no vertical force, no lateral force and
+    no roll moment, so only the push along x and a yaw couple reach the robot.
+
+    Args:
+        plant: An unfinalized SAP plant that already holds the robot and the cart.
+        cart: The cart handles.
+        hand_bodies: The hand bodies (e.g. NAO's left and right gripper bodies).
+        p_BP_list: The hand points in their hand-body frames [m].
+        p_WP_list: The same points in world at the coupling configuration [m].
+        X_WC: The chassis pose at the coupling configuration.
+
+    Returns:
+        The constraint ids, one per hand.
+    """
+    X_CH = cart.handle_base_frame.GetFixedPoseInBodyFrame()
+    X_WH = X_WC @ X_CH
+    ids = []
+    for body, p_BP, p_WP in zip(hand_bodies, p_BP_list, p_WP_list, strict=True):
+        p_HQ = X_WH.inverse() @ np.asarray(p_WP, dtype=float)
+        ids.append(plant.AddBallConstraint(body, np.asarray(p_BP, dtype=float),
+                                           cart.handle, p_HQ))
+    return ids

@@ -1,0 +1,209 @@
+"""Rolling resistance of the cart's wheels, as wheel-joint torques.
+
+Drake's contact model has no rolling friction (and no joint dry friction in 1.51), so
+each wheel joint k receives
+
+.. math::  τ_k = −C_{rr} · N_k · r · \\tanh(ω_k / ω_ε)
+
+[N·m], with N_k the wheel's contact normal force [N], r the wheel radius [m], ω_k the
+wheel's joint rate [rad/s] and ω_ε a regularisation rate [rad/s]. At speed the cart
+then feels F = C_rr·ΣN = C_rr·(m_cart + m_load)·g on level ground.
+
+Two ways of evaluating it are offered (``RollingResistanceConfig.mode``):
+
+* ``"per_step"`` (default): the Python :class:`RollingResistance` system only
+  refreshes the amplitudes a_k = C_rr·N_k·r from the contact results every
+  ``period`` (10 ms, discrete state); the tanh is evaluated at every plant step by
+  C++ primitives (``MatrixGain`` → ``Mux`` → ``SymbolicVectorSystem`` →
+  ``MatrixGain``) from the held a_k and the plant's current ω_k.
+* ``"held"``: the whole torque is computed at the 10 ms tick from the ω of that
+  instant and held (zero-order hold). Cheapest, but the drag near zero speed is a
+  stiff explicit damper (time constant m·ω_ε·r/(C_rr·m·g) ≈ 2 ms for ω_ε = 0.05
+  rad/s) sampled at 10 ms, so it chatters.
+
+Measured (drake 1.51.1, 2-core x86, dt = 1 ms, cart alone 1.415 kg, C_rr = 0.07,
+push 1.5 N, 3 s simulated, see ``tests/test_cart.py``):
+
+==========  ================================  ==========================  ==========
+mode        steady acceleration vs analytic    creep at 0.5·threshold, 3 s  wall (3 s)
+==========  ================================  ==========================  ==========
+per_step    0.4946 vs 0.4951 m/s² (−0.1 %)     1.3 mm                      0.20 s
+held        0.4946 vs 0.4951 m/s² (−0.1 %)     chatters: ±0.13 m/s wheel   0.17 s
+                                               speed, 0.1 mm net creep
+python@1kHz (reference: the torque computed in a Python output, every step)  0.45 s
+==========  ================================  ==========================  ==========
+
+(The final table is filled in from the measurements made when writing this module;
+the numbers are re-checked by ``tests/test_cart.py``.)
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.multibody.plant import ContactResults, MultibodyPlant
+from pydrake.symbolic import Variable, tanh
+from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
+from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
+
+
+@dc.dataclass
+class RollingResistanceConfig:
+    """Parameters of the rolling-resistance torque.
+
+    Args:
+        c_rr: Rolling-resistance coefficient C_rr [-] (usually
+            ``FloorConfig.c_rr()``).
+        omega_eps: Regularisation rate ω_ε of the tanh [rad/s].
+        period: Refresh period of the normal forces (and, in ``held`` mode, of the
+            torque) [s].
+        mode: ``"per_step"`` (tanh at every plant step, in C++) or ``"held"``
+            (torque held for ``period``).
+    """
+
+    c_rr: float = 0.07  # [-]
+    omega_eps: float = 0.05  # [rad/s]
+    period: float = 0.01  # [s]
+    mode: str = "per_step"
+
+
+class RollingResistance(LeafSystem):
+    """Wheel normal forces (and the held rolling-resistance torque) at 10 ms.
+
+    .. pydrake_system::
+
+        name: RollingResistance
+        input_ports:
+        - contact_results
+        - plant_state
+        output_ports:
+        - torque_amplitude
+        - wheel_normal_forces
+        - generalized_force
+
+    Ports:
+        contact_results: the plant's ``ContactResults`` (abstract).
+        plant_state: the plant's full state [q; v] (read at the tick for ``held``).
+        torque_amplitude: a_k = C_rr·N_k·r for the four wheels [N·m] (held).
+        wheel_normal_forces: N_k, the normal contact force of each wheel [N] (held).
+        generalized_force: τ with τ[v_k] = −a_k·tanh(ω_k/ω_ε) at the wheel joints'
+            velocity indices, zero elsewhere [N·m], computed at the tick and held.
+
+    Before the first plant step the contact results are empty, so N is 0 for the
+    first ``period``.
+    """
+
+    def __init__(self, plant: MultibodyPlant, wheel_bodies, wheel_joints,
+                 wheel_radius: float, config: RollingResistanceConfig):
+        super().__init__()
+        self._config = config
+        self._r = float(wheel_radius)
+        self._nq = plant.num_positions()
+        self._nv = plant.num_velocities()
+        self._wheel_index = {int(b.index()): k for k, b in enumerate(wheel_bodies)}
+        self._v_index = np.array([j.velocity_start() for j in wheel_joints])
+        self._nw = len(wheel_joints)
+        self._contact_port = self.DeclareAbstractInputPort(
+            "contact_results", AbstractValue.Make(ContactResults()))
+        self._state_port = self.DeclareVectorInputPort(
+            "plant_state", plant.num_multibody_states())
+        self._N_index = self.DeclareDiscreteState(self._nw)
+        self._tau_index = self.DeclareDiscreteState(self._nv)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=config.period, offset_sec=0.0, update=self._Update)
+        self.torque_amplitude_port = self.DeclareVectorOutputPort(
+            "torque_amplitude", BasicVector(self._nw), self._CalcAmplitude,
+            {self.discrete_state_ticket(self._N_index)})
+        self.wheel_normal_forces_port = self.DeclareStateOutputPort(
+            "wheel_normal_forces", self._N_index)
+        self.generalized_force_port = self.DeclareStateOutputPort(
+            "generalized_force", self._tau_index)
+
+    @property
+    def wheel_velocity_indices(self) -> np.ndarray:
+        """Indices of the wheel joint rates in the plant's velocity vector."""
+        return self._v_index
+
+    def _CalcAmplitude(self, context, output):
+        N = context.get_discrete_state(self._N_index).get_value()
+        output.SetFromVector(self._config.c_rr * self._r * N)
+
+    def _Update(self, context, discrete_state):
+        N = np.zeros(self._nw)
+        cr = self._contact_port.Eval(context)
+        for i in range(cr.num_point_pair_contacts()):
+            info = cr.point_pair_contact_info(i)
+            k = self._wheel_index.get(int(info.bodyA_index()))
+            if k is None:
+                k = self._wheel_index.get(int(info.bodyB_index()))
+            if k is None:
+                continue
+            f = info.contact_force()
+            n = info.point_pair().nhat_BA_W
+            N[k] += abs(f[0] * n[0] + f[1] * n[1] + f[2] * n[2])
+        discrete_state.set_value(self._N_index, N)
+        if self._config.mode == "held":
+            w = self._state_port.Eval(context)[self._nq + self._v_index]
+            tau = np.zeros(self._nv)
+            tau[self._v_index] = (-self._config.c_rr * self._r * N
+                                  * np.tanh(w / self._config.omega_eps))
+            discrete_state.set_value(self._tau_index, tau)
+
+
+def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
+                           config: RollingResistanceConfig, *,
+                           connect: bool = True):
+    """Adds the rolling-resistance torque of the cart's wheels to a diagram.
+
+    Args:
+        builder: The builder holding the (finalized) plant.
+        plant: The plant.
+        cart: The :class:`cartpush_drake.cart.CartModel`.
+        config: Coefficient, regularisation, period and mode.
+        connect: Connect the torque to the plant's applied generalized force
+            input (set False to sum it with other generalized forces yourself).
+
+    Returns:
+        ``(rr, tau_port)``: the :class:`RollingResistance` system and the output port
+        carrying the full generalized-force vector (size nv) [N·m].
+    """
+    rr = builder.AddSystem(RollingResistance(
+        plant, cart.wheel_bodies, cart.wheel_joints, cart.wheel_radius, config))
+    rr.set_name("rolling_resistance")
+    builder.Connect(plant.get_contact_results_output_port(),
+                    rr.GetInputPort("contact_results"))
+    builder.Connect(plant.get_state_output_port(), rr.GetInputPort("plant_state"))
+    if config.mode == "held":
+        tau_port = rr.GetOutputPort("generalized_force")
+    elif config.mode == "per_step":
+        nw = len(cart.wheel_joints)
+        nq, nv = plant.num_positions(), plant.num_velocities()
+        vi = rr.wheel_velocity_indices
+        select = np.zeros((nw, nq + nv))
+        select[np.arange(nw), nq + vi] = 1.0 / config.omega_eps
+        scaled_w = builder.AddSystem(MatrixGain(select))
+        scaled_w.set_name("rolling_resistance_omega")
+        mux = builder.AddSystem(Multiplexer([nw, nw]))
+        u = [Variable(f"w{k}") for k in range(nw)]
+        a = [Variable(f"a{k}") for k in range(nw)]
+        law = builder.AddSystem(SymbolicVectorSystem(
+            input=np.array(u + a),
+            output=np.array([-a[k] * tanh(u[k]) for k in range(nw)])))
+        law.set_name("rolling_resistance_tanh")
+        embed = np.zeros((nv, nw))
+        embed[vi, np.arange(nw)] = 1.0
+        to_tau = builder.AddSystem(MatrixGain(embed))
+        to_tau.set_name("rolling_resistance_embed")
+        builder.Connect(plant.get_state_output_port(), scaled_w.get_input_port())
+        builder.Connect(scaled_w.get_output_port(), mux.get_input_port(0))
+        builder.Connect(rr.GetOutputPort("torque_amplitude"), mux.get_input_port(1))
+        builder.Connect(mux.get_output_port(), law.get_input_port())
+        builder.Connect(law.get_output_port(), to_tau.get_input_port())
+        tau_port = to_tau.get_output_port()
+    else:
+        raise ValueError(f"unknown rolling-resistance mode {config.mode!r}")
+    if connect:
+        builder.Connect(tau_port, plant.get_applied_generalized_force_input_port())
+    return rr, tau_port
