@@ -1,0 +1,172 @@
+"""NAO's torso inertial unit: gyrometer, accelerometer and orientation.
+
+Reads the torso's kinematics from the plant's body-indexed output ports
+(poses, spatial velocities, spatial accelerations) and produces, every
+``period`` (default 10 ms, zero-order hold):
+
+* ``angular_velocity``: ω of the torso, expressed in the torso frame T [rad/s];
+* ``linear_acceleration``: the specific force at the accelerometer point A
+  (``ImuTorsoAccelerometer_frame``, (−0.008, 0.00606, 0.027) m in T [S10]),
+  expressed in T [m/s²]: f = R_TW (a_WA − g_W), so a robot standing still
+  reads (0, 0, +9.81);
+* ``orientation``: torso orientation in world, unit quaternion (w, x, y, z);
+* ``roll_pitch_yaw``: the same orientation as roll, pitch, yaw [rad] (the
+  NAO's AngleX / AngleY / AngleZ).
+
+With the plant's default ``use_sampled_output_ports`` the acceleration is the
+one of the last completed plant step (zero before the first step).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import LeafSystem
+
+from cartpush_drake import nao as nao_model
+
+
+@dc.dataclass
+class ImuConfig:
+    """Sensor model of the IMU (defaults: ideal sensor).
+
+    Noise is Gaussian, drawn from a generator seeded by the system's ``seed``
+    and the tick number (reproducible).
+
+    Args:
+        period: Update period [s] (NAO's control period 0.01 s).
+        gyro_noise_std: Std of the angular-velocity noise per axis [rad/s].
+        gyro_bias: Angular-velocity bias, 3 values in T or empty [rad/s].
+        accel_noise_std: Std of the specific-force noise per axis [m/s²].
+        accel_bias: Specific-force bias, 3 values in T or empty [m/s²].
+        orientation_noise_std: Std of a small random rotation (per roll,
+            pitch, yaw axis, applied in T) of the orientation outputs [rad].
+    """
+
+    period: float = 0.01  # [s]
+    gyro_noise_std: float = 0.0  # [rad/s]
+    gyro_bias: tuple[float, ...] = ()  # [rad/s]
+    accel_noise_std: float = 0.0  # [m/s^2]
+    accel_bias: tuple[float, ...] = ()  # [m/s^2]
+    orientation_noise_std: float = 0.0  # [rad]
+
+
+class Imu(LeafSystem):
+    """Torso IMU of the NAO (gyro, accelerometer, orientation).
+
+    .. pydrake_system::
+
+        name: Imu
+        input_ports:
+        - body_poses
+        - body_spatial_velocities
+        - body_spatial_accelerations
+        output_ports:
+        - angular_velocity
+        - linear_acceleration
+        - orientation
+        - roll_pitch_yaw
+
+    Connect the inputs to ``plant.get_body_poses_output_port()``,
+    ``plant.get_body_spatial_velocities_output_port()`` and
+    ``plant.get_body_spatial_accelerations_output_port()``.
+    """
+
+    def __init__(
+        self,
+        plant: MultibodyPlant,
+        instance: ModelInstanceIndex,
+        config: ImuConfig | None = None,
+        *,
+        seed: int = 0,
+    ):
+        """Resolves the torso body and the accelerometer offset once.
+
+        Args:
+            plant: the finalized plant holding the NAO.
+            instance: the NAO model instance.
+            config: sensor model; default ideal sensor every 0.01 s.
+            seed: seed of the noise generator.
+        """
+        super().__init__()
+        self._config = config = config or ImuConfig()
+        for field in ("gyro_bias", "accel_bias"):
+            if len(getattr(config, field)) not in (0, 3):
+                raise ValueError(f"ImuConfig.{field} needs 0 or 3 values")
+        self._gyro_bias = np.array(config.gyro_bias or (0.0, 0.0, 0.0), float)
+        self._accel_bias = np.array(config.accel_bias or (0.0, 0.0, 0.0), float)
+        self._seed = int(seed)
+        torso = plant.GetBodyByName(nao_model.TORSO_BODY, instance)
+        self._torso_index = int(torso.index())
+        scratch = plant.CreateDefaultContext()
+        accel_frame = plant.GetFrameByName(nao_model.IMU_ACCELEROMETER_FRAME,
+                                           instance)
+        #: Accelerometer position in the torso frame [m].
+        self.p_TA = accel_frame.CalcPose(scratch, torso.body_frame()).translation()
+        self._g_W = np.asarray(plant.gravity_field().gravity_vector(), float)
+
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._velocities_port = self.DeclareAbstractInputPort(
+            "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
+        self._accelerations_port = self.DeclareAbstractInputPort(
+            "body_spatial_accelerations",
+            AbstractValue.Make([SpatialAcceleration()]))
+        self._omega_index = self.DeclareDiscreteState(3)
+        self._accel_index = self.DeclareDiscreteState(3)
+        self._quat_index = self.DeclareDiscreteState(np.array([1.0, 0, 0, 0]))
+        self._rpy_index = self.DeclareDiscreteState(3)
+        self._tick_index = self.DeclareDiscreteState(1)
+        self.angular_velocity_port = self.DeclareStateOutputPort(
+            "angular_velocity", self._omega_index)
+        self.linear_acceleration_port = self.DeclareStateOutputPort(
+            "linear_acceleration", self._accel_index)
+        self.orientation_port = self.DeclareStateOutputPort(
+            "orientation", self._quat_index)
+        self.roll_pitch_yaw_port = self.DeclareStateOutputPort(
+            "roll_pitch_yaw", self._rpy_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=config.period, offset_sec=0.0, update=self._Update)
+
+    def _Update(self, context, discrete_state):
+        cfg = self._config
+        b = self._torso_index
+        X_WT = self._poses_port.Eval(context)[b]
+        V_WT = self._velocities_port.Eval(context)[b]
+        A_WT = self._accelerations_port.Eval(context)[b]
+        R_WT = X_WT.rotation()
+        R_TW = R_WT.inverse()
+        w_W = V_WT.rotational()
+        # Acceleration of the accelerometer point A (rigidly on T).
+        p_TA_W = R_WT.multiply(self.p_TA)
+        a_WA = (A_WT.translational() + np.cross(A_WT.rotational(), p_TA_W)
+                + np.cross(w_W, np.cross(w_W, p_TA_W)))
+        omega_T = R_TW.multiply(w_W)
+        f_T = R_TW.multiply(a_WA - self._g_W)
+
+        tick = int(context.get_discrete_state(self._tick_index).get_value()[0])
+        R_out = R_WT
+        if (cfg.gyro_noise_std > 0.0 or cfg.accel_noise_std > 0.0
+                or cfg.orientation_noise_std > 0.0):
+            rng = np.random.default_rng((self._seed, tick))
+            n = rng.standard_normal(9)
+            omega_T = omega_T + cfg.gyro_noise_std * n[0:3]
+            f_T = f_T + cfg.accel_noise_std * n[3:6]
+            if cfg.orientation_noise_std > 0.0:
+                d = cfg.orientation_noise_std * n[6:9]
+                R_out = R_WT @ RotationMatrix(RollPitchYaw(d))
+        omega_T = omega_T + self._gyro_bias
+        f_T = f_T + self._accel_bias
+        q: Quaternion = R_out.ToQuaternion()
+        discrete_state.set_value(self._omega_index, omega_T)
+        discrete_state.set_value(self._accel_index, f_T)
+        discrete_state.set_value(self._quat_index, q.wxyz())
+        discrete_state.set_value(self._rpy_index, RollPitchYaw(R_out).vector())
+        discrete_state.set_value(self._tick_index, [tick + 1.0])
