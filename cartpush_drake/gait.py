@@ -9,7 +9,6 @@ to the next stance foot), the last step closing the feet, then a final stand.
 The first swing foot is the left one.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math

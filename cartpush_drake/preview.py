@@ -19,7 +19,6 @@ the lateral axis keeps ``Z_c``. Gains are stored in the paper's 2-axis layout
 which is block-diagonal because the axes decouple.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import json
@@ -284,7 +283,7 @@ class GainTable:
         tmp.replace(path)
 
     @classmethod
-    def load(cls, path: str | Path) -> GainTable:
+    def load(cls, path: str | Path) -> "GainTable":
         """Read a table written by :meth:`save` (no DARE is solved)."""
         data = json.loads(Path(path).read_text())
         config = PreviewConfig(**data["config"])

@@ -1,0 +1,169 @@
+"""cartpush-drake: simulate scenarios, compute gain tables, show the models.
+
+Bad input (a missing file, an unknown key, a wrong type, a negative mass...)
+gives a one-line error on stderr and exit status 2, and writes nothing.
+"""
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from cartpush_drake import DIAGRAMS_DIR
+
+#: The scenario ``make demo`` runs.
+DEMO_SCENARIO = "fig8_experiment.yaml"
+
+EXIT_USAGE = 2
+
+
+class CliError(Exception):
+    """A user error: printed as one line, exit status 2."""
+
+
+class _Parser(argparse.ArgumentParser):
+    def error(self, message):  # one line, exit 2 (argparse prints usage too)
+        raise CliError(message)
+
+
+def _parse_masses(text: str):
+    import numpy as np
+
+    parts = text.split(":")
+    try:
+        vals = [float(p) for p in parts]
+    except ValueError:
+        raise CliError(f"--masses must be LO:HI[:STEP] in kg, got {text!r}") from None
+    if len(vals) == 1:
+        vals = [vals[0], vals[0], 1.0]
+    elif len(vals) == 2:
+        vals.append(1.0)
+    lo, hi, step = vals[:3]
+    if len(vals) > 3 or lo < 0 or hi < lo or step <= 0:
+        raise CliError(f"--masses must be LO:HI[:STEP] with 0 <= LO <= HI, STEP > 0; got {text!r}")
+    return np.arange(lo, hi + 1e-9, step)
+
+
+def _cmd_simulate(args) -> int:
+    from cartpush_drake.config import load_scenario
+    from cartpush_drake.simulate import run_scenario, write_outputs
+
+    scenario = load_scenario(args.scenario)
+    if args.duration is not None:
+        if args.duration <= 0:
+            raise CliError("--duration must be > 0 s")
+        scenario.duration = args.duration
+        scenario.validate()
+    result = run_scenario(scenario, record=not args.no_recording)
+    written = write_outputs(result, args.out)
+    m = result.metrics
+    print(f"{m['scenario']} ({m['model']}): {m['sim_time_s']:.2f} s simulated, "
+          f"RTF {m['realtime_factor']:.2f}, fell: {m['fell']}")
+    for p in written:
+        print(f"  {p}")
+    return 0
+
+
+def _cmd_gains(args) -> int:
+    from cartpush_drake.plotting import plot_gains
+    from cartpush_drake.preview import GainTable, PreviewConfig, compute_preview_gains
+
+    config = PreviewConfig()
+    if args.mass is not None:
+        if args.mass < 0:
+            raise CliError(f"--mass must be >= 0 kg, got {args.mass}")
+        gains = compute_preview_gains(config, args.mass)
+        if args.json or args.out is None:
+            print(json.dumps(gains.to_json_dict()))
+        if args.out is None:
+            return 0
+    masses = _parse_masses(args.masses)
+    if args.out is None:
+        raise CliError("gains: give --out DIR (or --mass M --json)")
+    out = Path(args.out)
+    table = GainTable(config, masses)
+    out.mkdir(parents=True, exist_ok=True)
+    table.save(out / "gain_table.json")
+    plot_gains(table, out / "fig6_preview_gains.png")
+    print(f"gain table {table.masses.min():g}-{table.masses.max():g} kg:")
+    print(f"  {out / 'gain_table.json'}\n  {out / 'fig6_preview_gains.png'}")
+    return 0
+
+
+def _cmd_show_models(args) -> int:
+    from cartpush_drake.show_models import run_show_models
+
+    out = Path(args.out)
+    metrics = run_show_models(out, duration=args.duration)
+    print(f"show-models: fell: {metrics.get('fell')}")
+    print(f"  {out / 'recording.html'}\n  {out / 'metrics.json'}")
+    return 0
+
+
+def _cmd_demo(args) -> int:
+    args.scenario = str(DIAGRAMS_DIR / DEMO_SCENARIO)
+    args.duration = None
+    args.no_recording = False
+    return _cmd_simulate(args)
+
+
+def _cmd_study(args) -> int:
+    from cartpush_drake import studies
+
+    return studies.run_study(args.name, Path(args.out), quick=args.quick)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = _Parser(prog="cartpush-drake", description=__doc__.splitlines()[0])
+    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+
+    s = sub.add_parser("simulate", help="run a scenario file, write metrics and plots")
+    s.add_argument("scenario", help="scenario YAML (see diagrams/)")
+    s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--duration", type=float, default=None, help="override the duration [s]")
+    s.add_argument("--no-recording", action="store_true",
+                   help="multibody: skip the Meshcat recording")
+    s.set_defaults(func=_cmd_simulate)
+
+    g = sub.add_parser("gains", help="preview-gain table and the Fig. 6 plot")
+    g.add_argument("--masses", default="0:8", help="LO:HI[:STEP] load masses [kg]")
+    g.add_argument("--mass", type=float, default=None, help="one mass [kg]")
+    g.add_argument("--json", action="store_true", help="print the gains of --mass as JSON")
+    g.add_argument("--out", default=None, help="output folder")
+    g.set_defaults(func=_cmd_gains)
+
+    m = sub.add_parser("show-models", help="NAO standing holding the cart, as a recording")
+    m.add_argument("--out", required=True, help="output folder")
+    m.add_argument("--duration", type=float, default=2.0, help="simulated time [s]")
+    m.set_defaults(func=_cmd_show_models)
+
+    d = sub.add_parser("demo", help=f"run diagrams/{DEMO_SCENARIO}")
+    d.add_argument("--out", default="outputs/demo", help="output folder")
+    d.set_defaults(func=_cmd_demo)
+
+    st = sub.add_parser("study", help="the estimation studies (mass-accuracy, identify-mu, slope)")
+    st.add_argument("name", help="mass-accuracy | identify-mu | slope")
+    st.add_argument("--out", required=True, help="output folder")
+    st.add_argument("--quick", action="store_true", help="a short version (for tests)")
+    st.set_defaults(func=_cmd_study)
+    return p
+
+
+def main(argv=None) -> int:
+    """Entry point of the ``cartpush-drake`` console script."""
+    from cartpush_drake.config import ScenarioError
+
+    try:
+        args = build_parser().parse_args(argv)
+        return args.func(args)
+    except (CliError, ScenarioError) as e:
+        print(f"cartpush-drake: error: {e}", file=sys.stderr)
+        return EXIT_USAGE
+    except (OSError, ValueError) as e:
+        msg = " ".join(str(e).split())
+        print(f"cartpush-drake: error: {msg}", file=sys.stderr)
+        return EXIT_USAGE
+
+
+if __name__ == "__main__":
+    sys.exit(main())

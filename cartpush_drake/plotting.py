@@ -1,0 +1,109 @@
+"""Figures in the paper's style (PNG, matplotlib's Agg backend)."""
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def _mark_events(ax, result):
+    m = result.metrics
+    if m.get("mass_true_kg", 0) and m.get("load_time_s") is not None:
+        ax.axvline(m["load_time_s"], color="k", ls="--", lw=0.8, label="load added")
+    if m.get("trigger_time_s") is not None:
+        ax.axvline(m["trigger_time_s"], color="tab:green", ls=":", lw=1.2,
+                   label="controller triggered")
+
+
+def _save(fig, path: Path) -> Path:
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def plot_zmp_global(result, path: Path) -> Path:
+    """Fig. 4(a, b): global ZMP x and y, planned (reference) against actual."""
+    s = result.series
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    for a, (ax, name) in enumerate(zip(axes, ("x (sagittal)", "y (coronal)"), strict=True)):
+        ax.plot(s["t"], s["zmp_ref"][a], label="planned ZMP", color="tab:blue")
+        ax.plot(s["t"], s["zmp"][a], label="actual ZMP", color="tab:red", lw=0.9)
+        ax.set_ylabel(f"ZMP {name} [m]")
+        _mark_events(ax, result)
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="upper left", fontsize=8)
+    axes[0].set_title(f"{result.metrics['scenario']}: global ZMP")
+    axes[1].set_xlabel("time [s]")
+    return _save(fig, path)
+
+
+def plot_local_zmp(result, path: Path) -> Path:
+    """Fig. 4(c) / 7 / 8: local ZMP x in the support-foot frame."""
+    s = result.series
+    fig, ax = plt.subplots(figsize=(8, 3.5))
+    ax.plot(s["t"], s["local_ref_x"], label="planned", color="tab:blue", lw=0.9)
+    ax.plot(s["t"], s["local_zmp_x"], label="actual", color="tab:red", lw=0.9)
+    _mark_events(ax, result)
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("local ZMP x [m]")
+    ax.set_title(f"{result.metrics['scenario']}: local ZMP (support foot)")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="lower left", fontsize=8)
+    return _save(fig, path)
+
+
+def plot_estimates(result, path: Path) -> Path:
+    """Force and mass estimates against the truth."""
+    s = result.series
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    ax1.plot(s["t"], s["force_true"][0], label="true push", color="k", lw=0.8)
+    ax1.plot(s["t"], s["force_estimate"][0], label="observer", color="tab:orange", lw=0.8)
+    ax1.set_ylabel("push force x [N]")
+    ax1.legend(loc="upper left", fontsize=8)
+    ax2.plot(s["t"], s["mass_true"], label="true load", color="k")
+    ax2.plot(s["t"], s["mass_estimate"], label="estimate (4-step windows)", color="tab:orange")
+    ax2.plot(s["t"], s["scheduled_mass"], label="controller's mass", color="tab:green", ls="--")
+    ax2.set_ylabel("load [kg]")
+    ax2.set_xlabel("time [s]")
+    ax2.legend(loc="upper left", fontsize=8)
+    for ax in (ax1, ax2):
+        _mark_events(ax, result)
+        ax.grid(alpha=0.3)
+    ax1.set_title(f"{result.metrics['scenario']}: force and mass estimates")
+    return _save(fig, path)
+
+
+def plot_run(result, out_dir: Path) -> list[Path]:
+    """All the figures of a run into ``out_dir``."""
+    out_dir = Path(out_dir)
+    paths = [
+        plot_zmp_global(result, out_dir / "zmp_global.png"),
+        plot_local_zmp(result, out_dir / "zmp_local_x.png"),
+        plot_estimates(result, out_dir / "estimates.png"),
+    ]
+    return paths
+
+
+def plot_gains(table, path: Path) -> Path:
+    """Fig. 6: the norm of G_p(j) against preview time, one curve per mass."""
+    fig, (ax, axz) = plt.subplots(1, 2, figsize=(10, 4))
+    T = table.config.period
+    for e in table.entries:
+        norms = np.linalg.norm(e.Gp, axis=(1, 2))
+        tj = T * np.arange(1, len(norms) + 1)
+        ax.plot(tj, norms, label=f"{e.mass_kg:g} kg")
+        axz.plot(tj, norms)
+    ax.set_xlabel("preview time jT [s]")
+    ax.set_ylabel("‖G_p(j)‖")
+    ax.set_title("Preview gains by load")
+    ax.legend(fontsize=7, ncol=2)
+    axz.set_xlim(0.0, 0.3)
+    axz.set_xlabel("preview time jT [s]")
+    axz.set_title("close-up")
+    for a in (ax, axz):
+        a.grid(alpha=0.3)
+    return _save(fig, Path(path))

@@ -1,0 +1,201 @@
+"""GainScheduler: picks the preview gains for the estimated load, ramped."""
+
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem
+
+from cartpush_drake.dynamics import zmp_offset
+from cartpush_drake.preview import GainTable, PreviewGains
+
+
+@dc.dataclass
+class SchedulerConfig:
+    """When and how the controller takes a new load into account.
+
+    Args:
+        mode: gain look-up: "nearest" (the paper), "interpolate" or "recompute".
+        trigger: "none" (never compensate), "time" (at ``trigger_time``, as the
+            paper's manual trigger) or "auto" (when the estimate is stable).
+        trigger_time: time of the "time" trigger [s].
+        mass_source: "estimate" (the MassEstimator's output) or "given"
+            (``given_mass_kg``, e.g. the true mass, as the paper's Fig. 7).
+        given_mass_kg: the mass used with ``mass_source = "given"`` [kg].
+        compensate_friction: add the friction offset to the ZMP reference.
+        compensate_inertia: use the gains (output matrix) for the load.
+        ramp_duration: the new mass is blended in over this time [s]
+            (an abrupt switch causes a 0.2 m ZMP transient: control_notes §2.6.8).
+        stable_count: "auto": this many consecutive estimates must agree...
+        stable_tolerance_kg: ...within this spread [kg]...
+        min_change_kg: ...and differ from the scheduled mass by at least this [kg].
+        initial_mass_kg: the mass the controller assumes at the start [kg].
+    """
+
+    mode: str = "nearest"
+    trigger: str = "none"
+    trigger_time: float = 0.0  # [s]
+    mass_source: str = "estimate"
+    given_mass_kg: float = 0.0  # [kg]
+    compensate_friction: bool = True
+    compensate_inertia: bool = True
+    ramp_duration: float = 1.5  # [s]
+    stable_count: int = 3
+    stable_tolerance_kg: float = 0.3  # [kg]
+    min_change_kg: float = 0.5  # [kg]
+    initial_mass_kg: float = 0.0  # [kg]
+
+    def validate(self) -> None:
+        """Raise ValueError on a setting that cannot work."""
+        if self.mode not in GainTable.MODES:
+            raise ValueError(f"scheduler.mode must be one of {GainTable.MODES}, got {self.mode!r}")
+        if self.trigger not in ("none", "time", "auto"):
+            raise ValueError(f"scheduler.trigger must be none|time|auto, got {self.trigger!r}")
+        if self.mass_source not in ("estimate", "given"):
+            raise ValueError(
+                f"scheduler.mass_source must be estimate|given, got {self.mass_source!r}"
+            )
+        if self.given_mass_kg < 0 or self.initial_mass_kg < 0:
+            raise ValueError("scheduler masses must be >= 0 kg")
+        if self.ramp_duration < 0 or self.stable_count < 1:
+            raise ValueError("scheduler.ramp_duration >= 0 and stable_count >= 1 needed")
+
+
+def _smooth(s: float) -> float:
+    s = min(max(s, 0.0), 1.0)
+    return s * s * (3.0 - 2.0 * s)
+
+
+class GainScheduler(LeafSystem):
+    """Selects the preview gains and the friction offset for the load.
+
+    State (discrete, updated every ``period``): the mass the ramp starts from,
+    the target mass, the ramp start time, the current (ramped) mass, the first
+    trigger time (NaN before), the last estimate count seen and a history of
+    the last ``stable_count`` estimates.
+
+    .. pydrake_system::
+
+        name: GainScheduler
+        input_ports:
+        - mass_estimate
+        - estimate_count
+        output_ports:
+        - gains
+        - scheduled_mass
+        - zmp_offset
+        - trigger_time
+
+    Ports:
+        mass_estimate: the load estimate [kg].
+        estimate_count: how many estimates the estimator has published (a new
+            value means a new whole-window estimate).
+        gains: :class:`~cartpush_drake.preview.PreviewGains` for the ramped mass.
+        scheduled_mass: the ramped mass the controller accounts for [kg].
+        zmp_offset: the friction offset (x, y) for :class:`ZmpReference` [m].
+        trigger_time: time of the first trigger [s] (NaN before).
+    """
+
+    def __init__(self, table: GainTable, config: SchedulerConfig, period: float = 0.01):
+        super().__init__()
+        config.validate()
+        self._table = table
+        self._config = config
+        self._memo: dict[tuple[float, float], PreviewGains] = {}
+        n_hist = config.stable_count
+        self.mass_estimate_input = self.DeclareVectorInputPort("mass_estimate", 1)
+        self.estimate_count_input = self.DeclareVectorInputPort("estimate_count", 1)
+        m0 = table.clamp(config.initial_mass_kg)
+        # [m_from, m_to, t_ramp, m_now, t_trigger, last_count, hist...]
+        s0 = np.concatenate([[m0, m0, -1e9, m0, np.nan, 0.0], np.full(n_hist, np.nan)])
+        self._state_index = self.DeclareDiscreteState(s0)
+        self.gains_output = self.DeclareAbstractOutputPort(
+            "gains",
+            lambda: AbstractValue.Make(self._gains_for(m0)),
+            self._CalcGains,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.scheduled_mass_output = self.DeclareVectorOutputPort(
+            "scheduled_mass", 1, self._CalcMass,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.zmp_offset_output = self.DeclareVectorOutputPort(
+            "zmp_offset", 2, self._CalcOffset,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.trigger_time_output = self.DeclareVectorOutputPort(
+            "trigger_time", 1, self._CalcTrigger,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._Update
+        )
+
+    # ---- gains for a mass ---------------------------------------------------
+    def _gains_for(self, m: float) -> PreviewGains:
+        c = self._config
+        mi = m if c.compensate_inertia else 0.0
+        mf = m if c.compensate_friction else 0.0
+        key = (round(mi, 9), round(mf, 9))
+        g = self._memo.get(key)  # a pure-function cache, not system state
+        if g is None:
+            base = self._table.lookup(mi, c.mode)
+            pc = self._table.config
+            off = zmp_offset(mf, pc.friction_coefficient, pc.robot_mass, pc.com_height, pc.lever)
+            g = dc.replace(base, offset_x=off)
+            if len(self._memo) > 4096:
+                self._memo.clear()
+            self._memo[key] = g
+        return g
+
+    def _state(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state_index).get_value()
+
+    def _CalcGains(self, context, output):
+        output.set_value(self._gains_for(float(self._state(context)[3])))
+
+    def _CalcMass(self, context, output):
+        output.SetFromVector([self._state(context)[3]])
+
+    def _CalcOffset(self, context, output):
+        output.SetFromVector([self._gains_for(float(self._state(context)[3])).offset_x, 0.0])
+
+    def _CalcTrigger(self, context, output):
+        output.SetFromVector([self._state(context)[4]])
+
+    # ---- update -------------------------------------------------------------
+    def _Update(self, context, discrete_state):
+        c = self._config
+        t = context.get_time()
+        s = self._state(context).copy()
+        m_from, m_to, t_ramp, _, t_trig, last_count = s[:6]
+        hist = s[6:]
+        target = None
+        count = float(self.estimate_count_input.Eval(context)[0])
+        estimate = float(self.mass_estimate_input.Eval(context)[0])
+        if count != last_count:
+            s[5] = count
+            hist = np.roll(hist, -1)
+            hist[-1] = estimate
+        if c.trigger == "time" and math.isnan(t_trig) and t >= c.trigger_time - 1e-9:
+            target = c.given_mass_kg if c.mass_source == "given" else estimate
+        elif c.trigger == "auto" and count != last_count and not np.any(np.isnan(hist)):
+            spread = float(hist.max() - hist.min())
+            mean = float(hist.mean())
+            if spread <= c.stable_tolerance_kg and abs(mean - m_to) >= c.min_change_kg:
+                target = c.given_mass_kg if c.mass_source == "given" else mean
+        m_now = s[3]
+        if target is not None:
+            m_from, m_to, t_ramp = m_now, self._table.clamp(target), t
+            if math.isnan(t_trig):
+                s[4] = t
+        if c.ramp_duration > 0:
+            blend = _smooth((t - t_ramp) / c.ramp_duration)
+        else:
+            blend = 1.0
+        m_now = m_from + (m_to - m_from) * blend
+        s[0], s[1], s[2], s[3] = m_from, m_to, t_ramp, m_now
+        s[6:] = hist
+        discrete_state.set_value(self._state_index, s)

@@ -1,0 +1,160 @@
+"""MassEstimator: the load from the push over whole-step windows (paper eq. 3)."""
+
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.systems.framework import LeafSystem
+
+from cartpush_drake.dynamics import GRAVITY
+
+
+@dc.dataclass
+class MassEstimatorConfig:
+    """Parameters of the mass estimator.
+
+    Args:
+        window_steps: steps per averaging window (the paper: 4 steps ≈ 3 s).
+        skip_steps: steps after the walk starts that are not used (start-up).
+        friction_coefficient: mu of eq. 3 [-].
+        slope_deg: floor slope, uphill in the walking direction [deg].
+        min_mass_kg, max_mass_kg: the estimate is clamped to this range
+            (the gain table's) [kg].
+        gravity: g [m/s²].
+    """
+
+    window_steps: int = 4
+    skip_steps: int = 1
+    friction_coefficient: float = 0.07  # [-]
+    slope_deg: float = 0.0  # [deg]
+    min_mass_kg: float = 0.0  # [kg]
+    max_mass_kg: float = 8.0  # [kg]
+    gravity: float = GRAVITY  # [m/s²]
+
+    def validate(self) -> None:
+        if self.window_steps < 1 or self.skip_steps < 0:
+            raise ValueError("estimator.window_steps >= 1 and skip_steps >= 0 needed")
+        if self.friction_coefficient <= 0:
+            raise ValueError("estimator.friction_coefficient must be > 0")
+        if self.max_mass_kg < self.min_mass_kg:
+            raise ValueError("estimator.max_mass_kg must be >= min_mass_kg")
+
+
+class MassEstimator(LeafSystem):
+    """Eq. (3) over whole-step windows, against the empty-cart baseline.
+
+    The samples of each step (from one step boundary of the plan to the next)
+    are averaged; after every step the window of the last ``window_steps``
+    steps gives ``F̄`` and ``ā``. The first complete window (after
+    ``skip_steps``) is the empty-cart baseline ``F̄₀`` (cart friction, sensor
+    bias); every later window gives
+
+        m̂ = (F̄ − F̄₀) / (mu g cos θ + g sin θ + ā),
+
+    clamped to ``[min_mass_kg, max_mass_kg]``. (A per-window least-squares fit
+    on ``mu g + ẍ`` was worse in the estimation experiment.)
+
+    .. pydrake_system::
+
+        name: MassEstimator
+        input_ports:
+        - force_estimate
+        - com_acc_measured
+        output_ports:
+        - mass_estimate
+        - estimate_count
+        - window_force
+
+    Ports:
+        force_estimate: the push (F_x, F_y) [N]; only x is used.
+        com_acc_measured: CoM acceleration (x, y, z) [m/s²]; only x is used.
+        mass_estimate: the latest load estimate [kg] (0 until the first).
+        estimate_count: how many estimates were published so far.
+        window_force: (baseline F̄₀, latest window F̄) [N] (NaN until known).
+
+    Args:
+        config: the parameters.
+        step_times: start time of every step, and the end of the last [s]
+            (:meth:`cartpush_drake.gait.FootstepPlan.step_boundaries`).
+        period: update period [s].
+    """
+
+    def __init__(self, config: MassEstimatorConfig, step_times, period: float = 0.01):
+        super().__init__()
+        config.validate()
+        self._c = config
+        self._steps = np.asarray(step_times, dtype=float)
+        n = config.window_steps
+        self.force_estimate_input = self.DeclareVectorInputPort("force_estimate", 2)
+        self.com_acc_measured_input = self.DeclareVectorInputPort("com_acc_measured", 3)
+        # accumulator of the running step: [step index, sum F, sum a, count]
+        self._acc_index = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0, 0.0]))
+        # ring of the last n step means: F (n), a (n), then number filled
+        self._ring_index = self.DeclareDiscreteState(np.zeros(2 * n + 1))
+        # [baseline F, baseline a, latest window F, estimate, count]
+        self._est_index = self.DeclareDiscreteState(np.array([np.nan, np.nan, np.nan, 0.0, 0.0]))
+        self.mass_estimate_output = self.DeclareVectorOutputPort(
+            "mass_estimate", 1,
+            lambda ctx, out: out.SetFromVector([self._est(ctx)[3]]),
+            prerequisites_of_calc={self.discrete_state_ticket(self._est_index)},
+        )
+        self.estimate_count_output = self.DeclareVectorOutputPort(
+            "estimate_count", 1,
+            lambda ctx, out: out.SetFromVector([self._est(ctx)[4]]),
+            prerequisites_of_calc={self.discrete_state_ticket(self._est_index)},
+        )
+        self.window_force_output = self.DeclareVectorOutputPort(
+            "window_force", 2,
+            lambda ctx, out: out.SetFromVector(self._est(ctx)[[0, 2]]),
+            prerequisites_of_calc={self.discrete_state_ticket(self._est_index)},
+        )
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._Update
+        )
+
+    def _est(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._est_index).get_value()
+
+    def _step_index(self, t: float) -> int:
+        """Index of the step running at ``t`` (−1 before the walk, n after)."""
+        return int(np.searchsorted(self._steps, t + 1e-9, side="right")) - 1
+
+    def _Update(self, context, discrete_state):
+        c = self._c
+        n = c.window_steps
+        t = context.get_time()
+        acc = context.get_discrete_state(self._acc_index).get_value().copy()
+        ring = context.get_discrete_state(self._ring_index).get_value().copy()
+        est = self._est(context).copy()
+        k = self._step_index(t)
+        if k != int(acc[0]):
+            done = int(acc[0])
+            # close the finished step if it was a whole step of the walk
+            if 0 <= done < len(self._steps) - 1 and acc[3] > 0 and done >= c.skip_steps:
+                ring[:n] = np.roll(ring[:n], -1)
+                ring[n : 2 * n] = np.roll(ring[n : 2 * n], -1)
+                ring[n - 1] = acc[1] / acc[3]
+                ring[2 * n - 1] = acc[2] / acc[3]
+                ring[2 * n] = min(ring[2 * n] + 1, n)
+                if ring[2 * n] >= n:
+                    f_bar = float(np.mean(ring[:n]))
+                    a_bar = float(np.mean(ring[n : 2 * n]))
+                    if math.isnan(est[0]):
+                        est[0], est[1] = f_bar, a_bar
+                    else:
+                        th = math.radians(c.slope_deg)
+                        denom = (c.friction_coefficient * c.gravity * math.cos(th)
+                                 + c.gravity * math.sin(th) + a_bar)
+                        m = (f_bar - est[0]) / denom
+                        est[3] = min(max(m, c.min_mass_kg), c.max_mass_kg)
+                        est[4] += 1
+                    est[2] = f_bar
+            acc[:] = [k, 0.0, 0.0, 0.0]
+        if 0 <= k < len(self._steps) - 1:
+            acc[1] += float(self.force_estimate_input.Eval(context)[0])
+            acc[2] += float(self.com_acc_measured_input.Eval(context)[0])
+            acc[3] += 1
+        discrete_state.set_value(self._acc_index, acc)
+        discrete_state.set_value(self._ring_index, ring)
+        discrete_state.set_value(self._est_index, est)
