@@ -1,0 +1,275 @@
+"""NAO standing and holding the cart: the scene builder and the ``show-models`` run.
+
+:func:`build_standing_scene` assembles the full-physics scene used to look at the
+models and to test the hand–cart coupling: NAO (in-plant PD, arms forward) standing
+on the floor, the cart placed under its hands with the handle tied to both hands by
+ball constraints, the rolling-resistance torque on the wheels, and optionally a
+constant horizontal push on the chassis.
+
+:func:`run_show_models` simulates it for a short time with a headless Meshcat,
+records the motion and writes ``recording.html`` (self-contained, opens offline) and
+``metrics.json``.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import json
+import os
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.geometry import (
+    Meshcat,
+    MeshcatParams,
+    MeshcatVisualizer,
+    MeshcatVisualizerParams,
+)
+from pydrake.math import RigidTransform
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import (
+    AddMultibodyPlant,
+    ExternallyAppliedSpatialForce,
+    MultibodyPlant,
+    MultibodyPlantConfig,
+)
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+
+from cartpush_drake import nao as nao_model
+from cartpush_drake.cart import (
+    CartConfig,
+    CartModel,
+    FloorConfig,
+    add_cart,
+    add_floor,
+    attach_hands,
+    place_cart,
+)
+from cartpush_drake.systems.hand_force import (
+    hand_forces_on_cart_W,
+    handle_force_on_chassis_W,
+)
+from cartpush_drake.systems.rolling_resistance import (
+    RollingResistanceConfig,
+    add_rolling_resistance,
+)
+
+
+@dc.dataclass
+class StandingScene:
+    """The built scene (see :func:`build_standing_scene`)."""
+
+    diagram: object
+    simulator: Simulator
+    plant: MultibodyPlant
+    scene_graph: object
+    nao: object
+    cart: CartModel
+    plant_context: object
+    q_stand: np.ndarray
+    X_WC: RigidTransform
+    hand_points_W: np.ndarray
+    meshcat: Meshcat | None = None
+
+
+def standing_hand_points(shoulder_pitch: float = 0.8) -> np.ndarray:
+    """World positions of NAO's two effector points (l, r) in the standing pose [m].
+
+    Uses a scratch plant holding only the NAO at
+    ``nao.standing_positions(shoulder_pitch=...)`` (soles on z = 0, midpoint at the
+    origin, facing +x).
+    """
+    plant = MultibodyPlant(1e-3)
+    plant.set_discrete_contact_approximation(
+        plant.get_discrete_contact_approximation().kLagged)
+    inst = nao_model.add_nao(plant)
+    plant.Finalize()
+    ctx = plant.CreateDefaultContext()
+    plant.SetPositions(ctx, inst, nao_model.standing_positions(
+        plant, inst, shoulder_pitch=shoulder_pitch))
+    return np.array([
+        plant.GetFrameByName(name, inst).CalcPoseInWorld(ctx).translation()
+        for name in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)])
+
+
+def build_standing_scene(
+    *,
+    push_N: float = 0.0,
+    floor: FloorConfig | None = None,
+    cart_config: CartConfig | None = None,
+    time_step: float = 1e-3,
+    kp: float = 1000.0,
+    kd: float = 6.3,
+    shoulder_pitch: float = 0.8,
+    meshcat: Meshcat | None = None,
+    publish_period: float = 1.0 / 32,
+) -> StandingScene:
+    """NAO standing (arms forward) holding the cart; optional constant push.
+
+    The handle height is set to the hands' height in the standing pose, and the
+    chassis is placed so that the handle axis passes through both hand points.
+
+    Args:
+        push_N: Horizontal force along world +x applied to the chassis (at the
+            table-top height, from t = 0) [N].
+        floor: The floor; default flat.
+        cart_config: Cart geometry; ``handle_height`` is overwritten.
+        time_step: Plant time step [s].
+        kp: NAO joint PD stiffness (ankles use nao's defaults) [N·m/rad].
+        kd: NAO joint PD damping [N·m·s/rad].
+        shoulder_pitch: Arm pose [rad] (0.8: hands ≈ 0.247 m high).
+        meshcat: If given, a MeshcatVisualizer is added.
+        publish_period: Visualizer publish period [s].
+    """
+    floor = floor or FloorConfig()
+    p_W_hands = standing_hand_points(shoulder_pitch)
+    cfg = dc.replace(cart_config or CartConfig(),
+                     handle_height=float(np.mean(p_W_hands[:, 2])))
+    builder = DiagramBuilder()
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=time_step, contact_model="point",
+                             discrete_contact_approximation="lagged"), builder)
+    add_floor(plant, floor)
+    nao = nao_model.add_nao(plant, kp=kp, kd=kd)
+    cart = add_cart(plant, cfg)
+    X_WC = RigidTransform([float(np.mean(p_W_hands[:, 0])) - cfg.handle_offset_x,
+                           float(np.mean(p_W_hands[:, 1])), 0.0])
+    hands = [plant.GetBodyByName(n, nao)
+             for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)]
+    attach_hands(plant, cart, hands, [np.zeros(3), np.zeros(3)], p_W_hands, X_WC)
+    plant.Finalize()
+
+    q_stand = nao_model.standing_positions(plant, nao, shoulder_pitch=shoulder_pitch)
+    plant.SetDefaultPositions(nao, q_stand)
+    xd = builder.AddSystem(ConstantVectorSource(
+        nao_model.desired_state_for(plant, nao, q_stand)))
+    xd.set_name("nao_desired_state")
+    builder.Connect(xd.get_output_port(), plant.get_desired_state_input_port(nao))
+    add_rolling_resistance(builder, plant, cart,
+                           RollingResistanceConfig(c_rr=floor.c_rr()))
+    force = ExternallyAppliedSpatialForce()
+    force.body_index = cart.chassis.index()
+    force.p_BoBq_B = np.array([0.0, 0.0, cfg.table_height])
+    force.F_Bq_W = SpatialForce(np.zeros(3), [push_N, 0.0, 0.0])
+    push = builder.AddSystem(ConstantValueSource(AbstractValue.Make([force])))
+    push.set_name("cart_push")
+    builder.Connect(push.get_output_port(),
+                    plant.get_applied_spatial_force_input_port())
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(
+            builder, scene_graph, meshcat,
+            MeshcatVisualizerParams(publish_period=publish_period))
+    diagram = builder.Build()
+    diagram.set_name("nao_standing_with_cart")
+    simulator = Simulator(diagram)
+    plant_context = plant.GetMyMutableContextFromRoot(simulator.get_mutable_context())
+    plant.SetPositions(plant_context, nao, q_stand)
+    place_cart(plant, plant_context, cart, X_WC)
+    return StandingScene(diagram, simulator, plant, scene_graph, nao, cart,
+                         plant_context, q_stand, X_WC, p_W_hands, meshcat)
+
+
+def fsr_normal_sum(plant: MultibodyPlant, plant_context, nao_instance) -> float:
+    """Sum of the normal contact forces on NAO's bodies (the 8 FSR spheres) [N]."""
+    cr = plant.get_contact_results_output_port().Eval(plant_context)
+    nao_bodies = {int(i) for i in plant.GetBodyIndices(nao_instance)}
+    total = 0.0
+    for i in range(cr.num_point_pair_contacts()):
+        info = cr.point_pair_contact_info(i)
+        if (int(info.bodyA_index()) in nao_bodies
+                or int(info.bodyB_index()) in nao_bodies):
+            f = info.contact_force()
+            n = info.point_pair().nhat_BA_W
+            total += abs(float(f @ n))
+    return total
+
+
+def _atomic_write(path: Path, data: str) -> None:
+    """Writes ``data`` to ``path`` through a temp file in the same folder + rename."""
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(data)
+        os.chmod(tmp, 0o644)
+        os.replace(tmp, path)
+    except BaseException:
+        if os.path.exists(tmp):
+            os.unlink(tmp)
+        raise
+
+
+def run_show_models(out_dir: Path, duration: float = 2.0, *,
+                    push_N: float = 0.0) -> dict:
+    """Simulates NAO holding the cart on a flat floor; writes HTML and metrics.
+
+    Outputs (each written to a temp file, then renamed into place):
+
+    * ``out_dir/recording.html``: Meshcat ``StaticHtml()`` of the recorded run
+      (32 fps), self-contained;
+    * ``out_dir/metrics.json``: ``sim_time_s``, ``wall_time_s``,
+      ``realtime_factor``, ``fell`` (torso below 0.25 m), ``torso_height_m``,
+      ``fsr_sum_N`` (mean of the last 0.5 s), ``weight_N``,
+      ``hand_force_x_N`` / ``hand_force_z_N`` (sum of both hands' forces on the
+      cart, mean of the last 0.5 s), ``handle_force_x_N``, ``push_N``,
+      ``cart_x_m`` (chassis displacement).
+
+    Args:
+        out_dir: Output folder (created if missing).
+        duration: Simulated time [s].
+        push_N: Constant push on the chassis along +x [N].
+
+    Returns:
+        The metrics dictionary.
+    """
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    meshcat = Meshcat(MeshcatParams(port=0))
+    scene = build_standing_scene(push_N=push_N, meshcat=meshcat)
+    plant, ctx, sim = scene.plant, scene.plant_context, scene.simulator
+    meshcat.SetCameraPose(np.array([0.35, -1.1, 0.55]), np.array([0.25, 0.0, 0.18]))
+    sim.Initialize()
+    meshcat.StartRecording(frames_per_second=32)
+    torso = plant.GetBodyByName(nao_model.TORSO_BODY, scene.nao)
+    fsr, fx, fz, fhx, z_min = [], [], [], [], np.inf
+    t, tick = 0.0, 0.01
+    wall0 = time.perf_counter()
+    while t < duration - 1e-9:
+        t = min(t + tick, duration)
+        sim.AdvanceTo(t)
+        z_min = min(z_min, plant.EvalBodyPoseInWorld(ctx, torso).translation()[2])
+        if t > duration - 0.5 - 1e-9:
+            fsr.append(fsr_normal_sum(plant, ctx, scene.nao))
+            F = hand_forces_on_cart_W(plant, ctx, scene.nao).sum(axis=0)
+            fx.append(F[0])
+            fz.append(F[2])
+            fhx.append(handle_force_on_chassis_W(plant, ctx, scene.cart)[0])
+    wall = time.perf_counter() - wall0
+    meshcat.StopRecording()
+    meshcat.PublishRecording()
+    html = meshcat.StaticHtml()
+    g = -plant.gravity_field().gravity_vector()[2]
+    X_WC = plant.EvalBodyPoseInWorld(ctx, scene.cart.chassis)
+    metrics = {
+        "sim_time_s": float(duration),
+        "wall_time_s": float(wall),
+        "realtime_factor": float(duration / wall),
+        "fell": bool(z_min < 0.25),
+        "torso_height_m": float(plant.EvalBodyPoseInWorld(ctx, torso)
+                                .translation()[2]),
+        "fsr_sum_N": float(np.mean(fsr)),
+        "weight_N": float(plant.CalcTotalMass(ctx, [scene.nao]) * g),
+        "hand_force_x_N": float(np.mean(fx)),
+        "hand_force_z_N": float(np.mean(fz)),
+        "handle_force_x_N": float(np.mean(fhx)),
+        "push_N": float(push_N),
+        "cart_x_m": float(X_WC.translation()[0] - scene.X_WC.translation()[0]),
+        "html_bytes": len(html.encode("utf-8")),
+    }
+    _atomic_write(out_dir / "recording.html", html)
+    _atomic_write(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
+    return metrics
