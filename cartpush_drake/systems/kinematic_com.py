@@ -1,0 +1,181 @@
+"""KinematicCom: the CoM, hand height and CoM acceleration a NAO can measure.
+
+A NAO does not measure its floating base. What it has are the joint encoders,
+the torso IMU (orientation, accelerometer) and the 8 FSRs. From these alone,
+every ``period`` (10 ms, zero-order hold) the system computes, on a private
+kinematic context of the plant (a scratch context, not state):
+
+* the body in the IMU's level frame: torso origin at 0, torso orientation
+  ``R_WT`` from the IMU, joints from the encoders; the CoM ``c``, the soles and
+  the hands follow by forward kinematics;
+* the measured ZMP in that frame, ``p = Σ_k F_k p_k / Σ_k F_k`` from the FSR
+  readings F_k at their positions on the soles (``nao.FSR_POSITIONS``);
+* ``com_measured = zmp_measured + (c − p)_xy`` with z the CoM height above the
+  loaded soles (the soles' heights weighted by their FSR sums), so that
+  ``c − p`` and ``c_z`` are purely measured while the absolute position shares
+  the frame of the FSR ZMP input (world);
+* ``hand_height``: the mean height of the two hand points above the loaded
+  soles [m] (the lever arm of the push);
+* ``com_acc_measured``: the torso acceleration in world from the accelerometer,
+  ``a = R_WT f + g_W`` [m/s²] (f the specific force in T), as the CoM
+  acceleration of the cart-table model.
+
+If the FSR sum is below ``min_load`` (no foot loaded) the outputs are held.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import ModelInstanceIndex
+from pydrake.systems.framework import LeafSystem
+
+from cartpush_drake import nao as nao_model
+from cartpush_drake.dynamics import GRAVITY
+
+
+class KinematicCom(LeafSystem):
+    """Measured CoM, lever arm and CoM acceleration from encoders, IMU and FSRs.
+
+    .. pydrake_system::
+
+        name: KinematicCom
+        input_ports:
+        - joint_positions
+        - imu_orientation
+        - imu_linear_acceleration
+        - fsr_forces
+        - zmp_measured
+        output_ports:
+        - com_measured
+        - com_minus_zmp
+        - hand_height
+        - com_acc_measured
+
+    Ports:
+        joint_positions: the 26 encoder angles in ``nao.JOINT_NAMES`` order [rad].
+        imu_orientation: torso orientation quaternion (w, x, y, z) from the IMU.
+        imu_linear_acceleration: accelerometer specific force in the torso
+            frame [m/s²] (reads (0, 0, +g) at rest).
+        fsr_forces: the 8 FSR readings in ``nao.FSR_NAMES`` order [N].
+        zmp_measured: the FSR ZMP (x, y) [m] (FsrSensors' ``zmp``, world).
+        com_measured: (x, y, z) [m]: x, y = zmp_measured + (c − p); z = the
+            CoM height above the loaded soles.
+        com_minus_zmp: (c − p)_xy in the level frame [m].
+        hand_height: mean hand-point height above the loaded soles [m].
+        com_acc_measured: torso acceleration in world (x, y, z) [m/s²].
+
+    Args:
+        plant: the finalized plant holding the NAO (kinematics only).
+        nao: the NAO model instance.
+        period: update period [s].
+        min_load: smallest FSR sum for which the outputs are updated [N].
+    """
+
+    def __init__(self, plant: MultibodyPlant, nao: ModelInstanceIndex,
+                 period: float = 0.01, min_load: float = 5.0):
+        super().__init__()
+        self._plant = plant
+        self._nao = nao
+        self._kin = plant.CreateDefaultContext()
+        self._min_load = float(min_load)
+        self._torso = plant.GetBodyByName(nao_model.TORSO_BODY, nao)
+        self._joints = [plant.GetJointByName(n, nao) for n in nao_model.JOINT_NAMES]
+        self._soles = [plant.GetFrameByName(n, nao)
+                       for n in (nao_model.LEFT_SOLE, nao_model.RIGHT_SOLE)]
+        self._hands = [plant.GetFrameByName(n, nao)
+                       for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)]
+        self._fsr_xy = np.array([nao_model.FSR_POSITIONS[n]
+                                 for n in nao_model.FSR_NAMES])
+        n_j = len(self._joints)
+        self.joint_positions_input = self.DeclareVectorInputPort(
+            "joint_positions", n_j)
+        self.imu_orientation_input = self.DeclareVectorInputPort("imu_orientation", 4)
+        self.imu_linear_acceleration_input = self.DeclareVectorInputPort(
+            "imu_linear_acceleration", 3)
+        self.fsr_forces_input = self.DeclareVectorInputPort(
+            "fsr_forces", len(nao_model.FSR_NAMES))
+        self.zmp_measured_input = self.DeclareVectorInputPort("zmp_measured", 2)
+        self._com_index = self.DeclareDiscreteState(3)
+        self._diff_index = self.DeclareDiscreteState(2)
+        self._hand_index = self.DeclareDiscreteState(1)
+        self._acc_index = self.DeclareDiscreteState(3)
+        self.com_measured_output = self.DeclareStateOutputPort(
+            "com_measured", self._com_index)
+        self.com_minus_zmp_output = self.DeclareStateOutputPort(
+            "com_minus_zmp", self._diff_index)
+        self.hand_height_output = self.DeclareStateOutputPort(
+            "hand_height", self._hand_index)
+        self.com_acc_measured_output = self.DeclareStateOutputPort(
+            "com_acc_measured", self._acc_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._Update)
+
+    @staticmethod
+    def encoder_selector(plant: MultibodyPlant, nao: ModelInstanceIndex) -> np.ndarray:
+        """Matrix S with ``S [q_nao; v_nao]`` = the 26 encoder angles.
+
+        For a ``MatrixGain`` between ``plant.get_state_output_port(nao)`` and
+        ``joint_positions`` (the floating base is not selected).
+        """
+        q0 = min(plant.get_joint(j).position_start()
+                 for j in plant.GetJointIndices(nao)
+                 if plant.get_joint(j).num_positions() > 0)
+        n = plant.num_positions(nao) + plant.num_velocities(nao)
+        S = np.zeros((len(nao_model.JOINT_NAMES), n))
+        for k, name in enumerate(nao_model.JOINT_NAMES):
+            S[k, plant.GetJointByName(name, nao).position_start() - q0] = 1.0
+        return S
+
+    def measure(self, joint_positions, quaternion_wxyz, fsr_forces):
+        """The level-frame kinematics: ``(c, p_xy, z_support, hand_height)``.
+
+        c is the CoM relative to the torso origin in the level frame [m], p the
+        FSR ZMP in that frame [m], z_support the loaded soles' height [m].
+        Returns None when the FSR sum is below ``min_load``.
+        """
+        f = np.asarray(fsr_forces, dtype=float)
+        total = float(f.sum())
+        if total < self._min_load:
+            return None
+        plant, ctx = self._plant, self._kin
+        for joint, angle in zip(self._joints, joint_positions, strict=True):
+            joint.set_angle(ctx, float(angle))
+        q = np.asarray(quaternion_wxyz, dtype=float)
+        R = RotationMatrix(Quaternion(q / np.linalg.norm(q)))
+        plant.SetFreeBodyPose(ctx, self._torso, RigidTransform(R, np.zeros(3)))
+        c = plant.CalcCenterOfMassPositionInWorld(ctx, [self._nao])
+        X_L = self._soles[0].CalcPoseInWorld(ctx)
+        X_R = self._soles[1].CalcPoseInWorld(ctx)
+        p = np.zeros(3)
+        for k in range(8):
+            X = X_L if k < 4 else X_R
+            p += f[k] * (X @ np.array([self._fsr_xy[k, 0], self._fsr_xy[k, 1], 0.0]))
+        p /= total
+        f_l = float(f[:4].sum())
+        w = min(max(f_l / total, 0.0), 1.0)
+        z_s = w * X_L.translation()[2] + (1.0 - w) * X_R.translation()[2]
+        z_h = 0.5 * sum(h.CalcPoseInWorld(ctx).translation()[2] for h in self._hands)
+        return c, p[:2], z_s, z_h - z_s
+
+    def _Update(self, context, discrete_state):
+        res = self.measure(self.joint_positions_input.Eval(context),
+                           self.imu_orientation_input.Eval(context),
+                           self.fsr_forces_input.Eval(context))
+        q = self.imu_orientation_input.Eval(context)
+        if np.linalg.norm(q) > 0.5:
+            R = RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
+            a = R @ self.imu_linear_acceleration_input.Eval(context)
+            a[2] -= GRAVITY
+            discrete_state.set_value(self._acc_index, a)
+        if res is None:
+            return
+        c, p, z_s, z_h = res
+        zmp = self.zmp_measured_input.Eval(context)
+        d = c[:2] - p
+        discrete_state.set_value(self._com_index,
+                                 [zmp[0] + d[0], zmp[1] + d[1], c[2] - z_s])
+        discrete_state.set_value(self._diff_index, d)
+        discrete_state.set_value(self._hand_index, [z_h])

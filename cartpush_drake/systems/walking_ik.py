@@ -1,0 +1,337 @@
+"""WalkingIK: CoM plan + footstep plan → desired joint state of the NAO's in-plant PD.
+
+Every ``period`` (10 ms) the system computes the joint targets for the *next*
+tick ``t_{k+1} = t_k + T``:
+
+1. the planned CoM at ``t_{k+1}``, extrapolated from the preview state
+   ``[x, ẋ, ẍ]`` at ``t_k`` (exact up to the jerk term, u·T³/6);
+2. the sole positions of the footstep plan at ``t_{k+1}`` (swing included),
+   with the foot-force-difference control (FDC) height offset;
+3. the torso pose: upright, yaw 0, at ``torso_height``, its (x, y) chosen by a
+   fixed-point iteration so that the **whole-body** CoM, computed on a private
+   kinematic context of the plant (a scratch context, not state), lands on the
+   plan: ``p_torso = c_plan − δ``, ``δ = CoM(q) − p_torso``;
+4. the legs by closed-form IK (:mod:`cartpush_drake.leg_ik`), the arms at the
+   nominal handle-holding pose plus a move of both hands along torso x by
+   ``Δ(c_plan,x) − Δ(p_torso,x)`` (a fixed pseudo-inverse of the hand Jacobian
+   computed at the nominal pose), so that the hands, and the cart, follow the
+   CoM plan and never move backwards during a swing
+   (walking_experiment.md, second experiment, pitfall 1).
+
+The ``desired_state`` output is a first-order hold between the targets of
+``t_k`` and ``t_{k+1}``: ``q_d(t) = q_k + (t − t_k)/T·(q_{k+1} − q_k)``,
+``v_d = (q_{k+1} − q_k)/T``. The plant samples it at every plant step; it is a
+single vector affine combination (holding the targets for the whole tick moved
+the ZMP shift by 2.2 mm: performance_experiment.md).
+
+FDC (Kajita et al. 2010, the second experiment's form): with ``w_L`` the plan's
+left-foot weight, ``ΔF_d = (2 w_L − 1)(F_L + F_R)`` and
+``Δz ← Δz + T (K ((F_L − F_R) − ΔF_d) − Δz/τ)``, clipped to ``±limit``; the left
+sole target is raised by ``Δz/2`` and the right one lowered by ``Δz/2``. It
+acts on the vertical load sharing only, so it cannot integrate away the
+sagittal ZMP offset the load causes. ``F_L, F_R`` are the measured FSR sums.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from pydrake.multibody.plant import MultibodyPlant
+from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cartpush_drake import nao as nao_model
+from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.leg_ik import LEG_JOINTS, leg_ik
+
+#: Arm joints moved by the hand x-tracking, per side.
+_ARM_TRACK_JOINTS = ("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll")
+
+
+@dc.dataclass
+class WalkingIKConfig:
+    """Parameters of :class:`WalkingIK`.
+
+    Args:
+        torso_height: torso origin above the sole plane [m] (0.3128 is the
+            stand of hip −0.45, knee 0.9, ankle −0.45 rad).
+        com_iterations: fixed-point iterations of the whole-body CoM correction
+            per tick (0: the torso, not the CoM, follows the plan).
+        shoulder_pitch: L/RShoulderPitch of the handle-holding pose [rad].
+        shoulder_roll: outward shoulder roll [rad] (mirrored right).
+        elbow_yaw: elbow yaw [rad] (mirrored right).
+        elbow_roll: elbow bend magnitude [rad] (≥ 0.0349, the joint limit).
+        hands_follow_com: move the hands along x with the CoM plan.
+        fdc_gain: FDC gain K [m/(N·s)]; 0 disables the FDC.
+        fdc_leak: FDC leak time constant τ [s].
+        fdc_limit: FDC height-offset limit [m].
+    """
+
+    torso_height: float = 0.3128  # [m]
+    com_iterations: int = 2
+    shoulder_pitch: float = 0.8  # [rad]
+    shoulder_roll: float = 0.0  # [rad]
+    elbow_yaw: float = 0.0  # [rad]
+    elbow_roll: float = 0.0349066  # [rad]
+    hands_follow_com: bool = True
+    fdc_gain: float = 5e-4  # [m/(N·s)]
+    fdc_leak: float = 0.1  # [s]
+    fdc_limit: float = 0.005  # [m]
+
+
+class WalkingIK(LeafSystem):
+    """Desired ``[q; v]`` of the NAO actuators for the walking pattern.
+
+    .. pydrake_system::
+
+        name: WalkingIK
+        input_ports:
+        - com_plan
+        - foot_forces
+        output_ports:
+        - desired_state
+        - torso_target
+        - feet_target
+        - fdc_offset
+
+    Ports:
+        com_plan: the preview plan ``[x, ẋ, ẍ, y, ẏ, ÿ]`` (m, m/s, m/s²), world.
+        foot_forces: measured vertical foot forces ``[F_L, F_R]`` [N] (the FSR
+            sums); only the FDC uses it. Leave it unconnected with
+            ``fdc_gain = 0``.
+        desired_state: ``[q_d; v_d]`` in the NAO's JointActuatorIndex order
+            (rad, rad/s), first-order hold inside the tick, for
+            ``plant.get_desired_state_input_port(nao)``.
+        torso_target: the commanded torso origin at ``t_{k+1}`` (world) [m].
+        feet_target: commanded soles ``[p_L; p_R]`` at ``t_{k+1}`` (world,
+            FDC included) [m].
+        fdc_offset: the FDC height offset Δz [m].
+
+    Args:
+        plant: the finalized plant holding the NAO (only a private context of
+            it is used, for kinematics).
+        nao: the NAO model instance.
+        plan: the footstep plan (feet trajectories and support weights).
+        config: the parameters above.
+        initial_com: planned CoM (x, y) at t = 0 [m] (the PreviewController's).
+        period: control period T [s].
+    """
+
+    def __init__(self, plant: MultibodyPlant, nao: ModelInstanceIndex,
+                 plan: FootstepPlan, config: WalkingIKConfig,
+                 initial_com=(0.0, 0.0), period: float = 0.01):
+        super().__init__()
+        self._plant = plant
+        self._nao = nao
+        self._plan = plan
+        self._config = config
+        self._T = float(period)
+        self._kin = plant.CreateDefaultContext()  # scratch kinematics context
+        self._torso = plant.GetBodyByName(nao_model.TORSO_BODY, nao)
+        self._nq_nao = plant.num_positions(nao)
+        # index maps: joint name -> position in the NAO's instance q vector
+        q_start = min(plant.get_joint(j).position_start()
+                      for j in plant.GetJointIndices(nao)
+                      if plant.get_joint(j).num_positions() > 0)
+        self._qi = {name: plant.GetJointByName(name, nao).position_start() - q_start
+                    for name in nao_model.JOINT_NAMES}
+        actuators = [plant.get_joint_actuator(i)
+                     for i in plant.GetJointActuatorIndices(nao)]
+        self._act_qi = np.array([self._qi[a.joint().name()] for a in actuators])
+        self._nu = len(actuators)
+        self._leg_qi = {s: np.array([self._qi[n] for n in LEG_JOINTS[s]])
+                        for s in "LR"}
+        arm = [f"{s}{j}" for s in "LR" for j in _ARM_TRACK_JOINTS]
+        self._arm_qi = np.array([self._qi[n] for n in arm])
+        # nominal instance positions: the arm pose, legs filled per tick
+        angles = nao_model.nominal_joint_angles(
+            shoulder_pitch=config.shoulder_pitch,
+            shoulder_roll=config.shoulder_roll, elbow_yaw=config.elbow_yaw,
+            elbow_roll=config.elbow_roll)
+        q_nom = np.zeros(self._nq_nao)
+        q_nom[0] = 1.0  # identity quaternion (w, x, y, z)
+        for name, value in angles.items():
+            q_nom[self._qi[name]] = value
+        self._q_nom = q_nom
+        self._arm_gain = self._hand_x_gain()
+        # t = 0 solution (also the plant's initial pose, see initial_positions)
+        c0 = np.asarray(initial_com, dtype=float)
+        self._c0x = float(c0[0])
+        feet0 = plan.feet_positions(0.0)
+        delta = np.zeros(2)
+        self._p_torso0_x = 0.0
+        for _ in range(max(6, config.com_iterations)):  # converge fully at t = 0
+            q0, delta, p_t = self._solve(c0, feet0, delta, dz=0.0, hand_dx=0.0)
+        self._p_torso0_x = float(p_t[0])
+        q0, delta, p_t = self._solve(c0, feet0, delta, dz=0.0, hand_dx=0.0)
+        self._q0_instance = q0
+        qa0 = q0[self._act_qi]
+        # state: [q_prev (nu), q_next (nu), t_k, delta (2), dz, torso (3), feet (6)]
+        self._i_prev = slice(0, self._nu)
+        self._i_next = slice(self._nu, 2 * self._nu)
+        self._i_t = 2 * self._nu
+        self._i_delta = slice(2 * self._nu + 1, 2 * self._nu + 3)
+        self._i_dz = 2 * self._nu + 3
+        self._i_torso = slice(2 * self._nu + 4, 2 * self._nu + 7)
+        self._i_feet = slice(2 * self._nu + 7, 2 * self._nu + 13)
+        x0 = np.concatenate([qa0, qa0, [0.0], delta, [0.0], p_t,
+                             feet0["L"], feet0["R"]])
+        self._state_index = self.DeclareDiscreteState(x0)
+        self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
+        self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
+        ticket = {self.discrete_state_ticket(self._state_index)}
+        self.desired_state_output = self.DeclareVectorOutputPort(
+            "desired_state", BasicVector(2 * self._nu), self._CalcDesired,
+            {self.time_ticket()} | ticket)
+        self.torso_target_output = self.DeclareVectorOutputPort(
+            "torso_target", 3, self._CalcTorso, ticket)
+        self.feet_target_output = self.DeclareVectorOutputPort(
+            "feet_target", 6, self._CalcFeet, ticket)
+        self.fdc_offset_output = self.DeclareVectorOutputPort(
+            "fdc_offset", 1, self._CalcDz, ticket)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=self._T, offset_sec=0.0, update=self._Update)
+
+    # ---- public helpers -----------------------------------------------------
+    @property
+    def plan(self) -> FootstepPlan:
+        """The footstep plan this system follows."""
+        return self._plan
+
+    @property
+    def config(self) -> WalkingIKConfig:
+        """The parameters."""
+        return self._config
+
+    def initial_positions(self) -> np.ndarray:
+        """The NAO instance positions (quaternion wxyz, xyz, joints) at t = 0.
+
+        Set the plant to this pose so that the PD starts without a jump; the
+        whole-body CoM is then at ``initial_com``.
+        """
+        return self._q0_instance.copy()
+
+    def solve(self, com_xy, feet: dict, *, dz: float = 0.0,
+              iterations: int | None = None):
+        """The IK of one tick, for tests: ``(q_instance, delta, p_torso)``.
+
+        Args:
+            com_xy: the planned whole-body CoM (x, y) [m].
+            feet: sole positions ``{"L": p, "R": p}`` in world [m].
+            dz: the FDC offset [m].
+            iterations: fixed-point iterations (default: the config's).
+        """
+        n = self._config.com_iterations if iterations is None else iterations
+        delta = np.zeros(2)
+        com_xy = np.asarray(com_xy, dtype=float)
+        q, p_t = None, None
+        for _ in range(max(1, n)):
+            hand_dx = self._hand_dx(com_xy, delta)
+            q, delta, p_t = self._solve(com_xy, feet, delta, dz, hand_dx)
+        if n == 0:
+            q, _, p_t = self._solve(com_xy, feet, np.zeros(2), dz, 0.0)
+        return q, delta, p_t
+
+    def whole_body_com(self, q_instance) -> np.ndarray:
+        """Whole-body CoM [m] of the NAO at the instance positions ``q_instance``."""
+        self._plant.SetPositions(self._kin, self._nao, q_instance)
+        return self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
+
+    # ---- internals ----------------------------------------------------------
+    def _hand_x_gain(self) -> np.ndarray:
+        """dq of the 8 tracking arm joints per metre of hand x in the torso frame."""
+        plant, ctx = self._plant, self._kin
+        plant.SetPositions(ctx, self._nao, self._q_nom)
+        T = self._torso.body_frame()
+        gain = np.zeros(len(self._arm_qi))
+        for k, (side, hand) in enumerate((("L", nao_model.LEFT_HAND),
+                                          ("R", nao_model.RIGHT_HAND))):
+            frame = plant.GetFrameByName(hand, self._nao)
+            J = plant.CalcJacobianTranslationalVelocity(
+                ctx, JacobianWrtVariable.kV, frame, np.zeros(3), T, T)
+            cols = [plant.GetJointByName(f"{side}{j}", self._nao).velocity_start()
+                    for j in _ARM_TRACK_JOINTS]
+            Js = J[:, cols]
+            gain[4 * k:4 * k + 4] = np.linalg.pinv(Js)[:, 0]
+        return gain
+
+    def _hand_dx(self, com_xy, delta) -> float:
+        if not self._config.hands_follow_com:
+            return 0.0
+        p_tx = com_xy[0] - delta[0]
+        return (com_xy[0] - self._c0x) - (p_tx - self._p_torso0_x)
+
+    def _solve(self, com_xy, feet, delta, dz, hand_dx):
+        """One fixed-point step: returns (q_instance, new delta, p_torso)."""
+        p_t = np.array([com_xy[0] - delta[0], com_xy[1] - delta[1],
+                        self._config.torso_height])
+        q = self._q_nom.copy()
+        q[4:7] = p_t
+        sole = {"L": np.array(feet["L"], dtype=float),
+                "R": np.array(feet["R"], dtype=float)}
+        sole["L"][2] += 0.5 * dz
+        sole["R"][2] -= 0.5 * dz
+        for s in "LR":
+            q[self._leg_qi[s]] = leg_ik(sole[s] - p_t, s)
+        if hand_dx != 0.0:
+            q[self._arm_qi] += self._arm_gain * hand_dx
+        self._plant.SetPositions(self._kin, self._nao, q)
+        com = self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
+        return q, com[:2] - p_t[:2], p_t
+
+    def _state(self, context) -> np.ndarray:
+        return context.get_discrete_state(self._state_index).get_value()
+
+    def _CalcDesired(self, context, output):
+        s = self._state(context)
+        a = s[self._i_prev]
+        b = s[self._i_next]
+        f = (context.get_time() - s[self._i_t]) / self._T
+        f = 0.0 if f < 0.0 else (1.0 if f > 1.0 else f)
+        out = output.get_mutable_value()
+        out[:self._nu] = a + f * (b - a)
+        out[self._nu:] = (b - a) / self._T
+
+    def _CalcTorso(self, context, output):
+        output.SetFromVector(self._state(context)[self._i_torso])
+
+    def _CalcFeet(self, context, output):
+        output.SetFromVector(self._state(context)[self._i_feet])
+
+    def _CalcDz(self, context, output):
+        output.SetFromVector([self._state(context)[self._i_dz]])
+
+    def _Update(self, context, discrete_state):
+        c = self._config
+        T = self._T
+        t = context.get_time()
+        s = self._state(context).copy()
+        X = self.com_plan_input.Eval(context)
+        com = np.array([X[0] + T * X[1] + 0.5 * T * T * X[2],
+                        X[3] + T * X[4] + 0.5 * T * T * X[5]])
+        t1 = t + T
+        feet = self._plan.feet_positions(t1)
+        dz = s[self._i_dz]
+        if c.fdc_gain > 0.0:
+            f = self.foot_forces_input.Eval(context)
+            _, w_l = self._plan.support_phase(t)
+            err = (f[0] - f[1]) - (2.0 * w_l - 1.0) * (f[0] + f[1])
+            dz += T * (c.fdc_gain * err - dz / c.fdc_leak)
+            dz = min(max(dz, -c.fdc_limit), c.fdc_limit)
+        delta = s[self._i_delta].copy()
+        q, p_t = None, None
+        for _ in range(max(1, c.com_iterations)):
+            hand_dx = self._hand_dx(com, delta)
+            q, delta_new, p_t = self._solve(com, feet, delta, dz, hand_dx)
+            if c.com_iterations > 0:
+                delta = delta_new
+        s[self._i_prev] = s[self._i_next]
+        s[self._i_next] = q[self._act_qi]
+        s[self._i_t] = t
+        s[self._i_delta] = delta
+        s[self._i_dz] = dz
+        s[self._i_torso] = p_t
+        s[self._i_feet] = np.concatenate([feet["L"] + [0.0, 0.0, 0.5 * dz],
+                                          feet["R"] - [0.0, 0.0, 0.5 * dz]])
+        discrete_state.set_value(self._state_index, s)
