@@ -24,8 +24,8 @@
       <material name="nao_white"/>
     </visual>
     <visual name="torso_visual1">
-      <origin xyz="-0.006 0 0" rpy="0 0 0"/>
-      <geometry><box size="0.07 0.1 0.06"/></geometry>
+      <origin xyz="-0.006 0 -0.005" rpy="0 0 0"/>
+      <geometry><box size="0.07 0.1 0.075"/></geometry>
       <material name="nao_grey"/>
     </visual>
     <visual name="torso_visual2">
