@@ -328,37 +328,26 @@ def desired_state_for(
 
 
 def _per_actuator(plant, instance, actuators, values, *, positions: bool):
+    """Picks each actuated joint's value from a mapping or an instance vector."""
     out = np.zeros(len(actuators))
     if isinstance(values, Mapping):
         for k, a in enumerate(actuators):
             out[k] = float(values.get(a.joint().name(), 0.0))
         return out
     values = np.asarray(values, dtype=float)
+    # Scatter the instance vector into a full-plant vector, then index it with
+    # the joints' (full-plant) coordinate starts.
     if positions:
-        start0 = _instance_start(plant, instance, positions=True)
+        full = np.zeros(plant.num_positions())
+        plant.SetPositionsInArray(instance, values, full)
         for k, a in enumerate(actuators):
-            out[k] = values[a.joint().position_start() - start0]
+            out[k] = full[a.joint().position_start()]
     else:
-        start0 = _instance_start(plant, instance, positions=False)
+        full = np.zeros(plant.num_velocities())
+        plant.SetVelocitiesInArray(instance, values, full)
         for k, a in enumerate(actuators):
-            out[k] = values[a.joint().velocity_start() - start0]
+            out[k] = full[a.joint().velocity_start()]
     return out
-
-
-def _instance_start(plant: MultibodyPlant, instance: ModelInstanceIndex, *,
-                    positions: bool) -> int:
-    """Index of the instance's first position (velocity) in the full vector.
-
-    Drake packs each instance's generalized coordinates contiguously.
-    """
-    starts = []
-    for j in plant.GetJointIndices(instance):
-        joint = plant.get_joint(j)
-        n = joint.num_positions() if positions else joint.num_velocities()
-        if n:
-            starts.append(joint.position_start() if positions
-                          else joint.velocity_start())
-    return min(starts)
 
 
 def joint_angles(plant: MultibodyPlant, context, instance: ModelInstanceIndex

@@ -15,6 +15,7 @@ from pydrake.multibody.plant import (
     MultibodyPlant,
     MultibodyPlantConfig,
 )
+from pydrake.multibody.tree import SpatialInertia
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -352,3 +353,26 @@ def test_standing_positions_put_soles_on_ground(model):
             assert X.rotation().matrix()[2, 2] == pytest.approx(1.0, abs=1e-12)
             mid += 0.5 * X.translation()
         assert mid[0:2] == pytest.approx(kwargs.get("xy", (0.0, 0.0)), abs=1e-12)
+
+
+def test_desired_state_with_other_model_first():
+    """desired_state_for picks the right coordinates when another free body
+    precedes the NAO in the plant, for positions and velocities."""
+    builder = DiagramBuilder()
+    plant, _ = AddMultibodyPlant(PLANT_CONFIG, builder)
+    other = plant.AddModelInstance("other")
+    plant.AddRigidBody("box", other, SpatialInertia.SolidBoxWithMass(1.0, 0.1, 0.1, 0.1))
+    nao = N.add_nao(plant)
+    plant.Finalize()
+    ctx = plant.CreateDefaultContext()
+    rng = np.random.default_rng(1)
+    for name in N.JOINT_NAMES:
+        plant.GetJointByName(name, nao).set_angle(ctx, rng.uniform(0, 0.5))
+        plant.GetJointByName(name, nao).set_angular_rate(ctx, rng.uniform(-1, 1))
+    x = N.desired_state_for(plant, nao, plant.GetPositions(ctx, nao),
+                            plant.GetVelocities(ctx, nao))
+    nu = plant.num_actuators(nao)
+    for k, a in enumerate(plant.GetJointActuatorIndices(nao)):
+        joint = plant.get_joint_actuator(a).joint()
+        assert x[k] == joint.get_angle(ctx)
+        assert x[nu + k] == joint.get_angular_rate(ctx)
