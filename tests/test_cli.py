@@ -1,0 +1,92 @@
+"""The command line: outputs, the gains JSON, and one-line errors with exit status 2."""
+
+import json
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from cartpush_drake import DIAGRAMS_DIR
+from cartpush_drake.cli import main
+from cartpush_drake.preview import PreviewConfig, compute_preview_gains
+
+
+def _cli(*args):
+    return subprocess.run([sys.executable, "-m", "cartpush_drake.cli", *args],
+                          capture_output=True, text=True, timeout=300)
+
+
+def test_simulate_writes_metrics_and_plots(tmp_path):
+    """`simulate` writes metrics.json with every public key and the PNG plots."""
+    out = tmp_path / "fig4"
+    assert main(["simulate", str(DIAGRAMS_DIR / "fig4_model_validation.yaml"),
+                 "--out", str(out)]) == 0
+    m = json.loads((out / "metrics.json").read_text())
+    from cartpush_drake.metrics import METRIC_KEYS
+    assert set(METRIC_KEYS) <= set(m)
+    assert m["model"] == "reduced" and m["scenario"] == "fig4_model_validation"
+    assert m["realtime_factor"] > 1
+    for png in ("zmp_global.png", "zmp_local_x.png", "estimates.png"):
+        assert (out / png).read_bytes()[:4] == b"\x89PNG"
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]  # no temp left
+
+
+def test_gains_json_layout(capsys):
+    """`gains --mass 5 --json` prints the documented keys; Gx is 2x6, Gp N x 2 x 2."""
+    assert main(["gains", "--mass", "5", "--json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert list(d) == ["T", "n_preview", "Zc", "Mc", "g", "Qe", "Qx", "R", "mass_kg",
+                       "Gi", "Gx", "Gp"]
+    assert np.shape(d["Gi"]) == (2, 2) and np.shape(d["Gx"]) == (2, 6)
+    assert np.shape(d["Gp"]) == (d["n_preview"], 2, 2)
+    g = compute_preview_gains(PreviewConfig(), 5.0)
+    assert d["Gi"][0][0] == pytest.approx(g.x.Gi)
+    assert d["Gx"][1][3] == pytest.approx(g.y.Gx[0])
+
+
+def test_gains_table_and_fig6(tmp_path):
+    """`gains --masses 0:8 --out DIR` writes the table (9 masses) and the Fig. 6 plot."""
+    assert main(["gains", "--masses", "0:8", "--out", str(tmp_path)]) == 0
+    table = json.loads((tmp_path / "gain_table.json").read_text())
+    assert table["masses"] == list(range(9))
+    assert (tmp_path / "fig6_preview_gains.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(
+    "yaml_text, needle",
+    [
+        (None, "not found"),
+        ("load: {mass_kg: 5}\nbogus_key: 1\n", "bogus_key"),
+        ("duration: fast\n", "float"),
+        ("load: {mass_kg: -2}\n", "mass_kg"),
+        ("walk: {step_period: 0.1, double_support: 0.2}\n", "double_support"),
+        ("model: quantum\n", "model"),
+        ("load: [1, 2\n", ""),
+    ],
+)
+def test_bad_scenarios_give_one_line_and_status_2(tmp_path, yaml_text, needle):
+    """Missing file, unknown key, wrong type, negative mass...: exit 2, one stderr
+    line, no traceback, nothing written."""
+    path = tmp_path / "s.yaml"
+    if yaml_text is not None:
+        path.write_text(yaml_text)
+    out = tmp_path / "out"
+    r = _cli("simulate", str(path), "--out", str(out))
+    assert r.returncode == 2
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1, r.stderr
+    assert lines[0].startswith("cartpush-drake: error:")
+    assert needle in lines[0]
+    assert "Traceback" not in r.stderr
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("args", [["gains", "--mass", "-1", "--json"],
+                                  ["gains", "--masses", "3:1", "--out", "x"],
+                                  ["nosuchcommand"], ["simulate"]])
+def test_bad_arguments_exit_2(args):
+    """Bad command-line arguments: exit 2 and one line."""
+    r = _cli(*args)
+    assert r.returncode == 2
+    assert len(r.stderr.strip().splitlines()) == 1
