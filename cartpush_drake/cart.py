@@ -25,7 +25,6 @@ for ``slope`` (flat for x < ``slope_start_x``, then a ramp), so that robot and c
 can start on level ground and meet the slope ahead of them.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 import math

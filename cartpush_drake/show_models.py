@@ -108,6 +108,7 @@ def build_standing_scene(
     shoulder_pitch: float = 0.8,
     meshcat: Meshcat | None = None,
     publish_period: float = 1.0 / 32,
+    rolling_resistance: RollingResistanceConfig | None = None,
 ) -> StandingScene:
     """NAO standing (arms forward) holding the cart; optional constant push.
 
@@ -125,6 +126,9 @@ def build_standing_scene(
         shoulder_pitch: Arm pose [rad] (0.8: hands ≈ 0.247 m high).
         meshcat: If given, a MeshcatVisualizer is added.
         publish_period: Visualizer publish period [s].
+        rolling_resistance: Wheel rolling-resistance settings; default
+            ``RollingResistanceConfig(c_rr=floor.c_rr())``; ``mode="none"`` leaves
+            the wheels free.
     """
     floor = floor or FloorConfig()
     p_W_hands = standing_hand_points(shoulder_pitch)
@@ -150,8 +154,9 @@ def build_standing_scene(
         nao_model.desired_state_for(plant, nao, q_stand)))
     xd.set_name("nao_desired_state")
     builder.Connect(xd.get_output_port(), plant.get_desired_state_input_port(nao))
-    add_rolling_resistance(builder, plant, cart,
-                           RollingResistanceConfig(c_rr=floor.c_rr()))
+    rr_config = rolling_resistance or RollingResistanceConfig(c_rr=floor.c_rr())
+    if rr_config.mode != "none":
+        add_rolling_resistance(builder, plant, cart, rr_config)
     force = ExternallyAppliedSpatialForce()
     force.body_index = cart.chassis.index()
     force.p_BoBq_B = np.array([0.0, 0.0, cfg.table_height])

@@ -7,6 +7,7 @@ import math
 import numpy as np
 import pytest
 from pydrake.common.value import AbstractValue
+from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import (
@@ -225,3 +226,16 @@ def test_place_cart_pose():
     place_cart(run.plant, run.pc, run.cart, RigidTransform([0.5, 0.2, 0.0]))
     X = run.plant.EvalBodyPoseInWorld(run.pc, run.cart.handle)
     np.testing.assert_allclose(X.translation(), [0.5 - 0.20, 0.2, 0.247], atol=1e-12)
+
+
+def test_configs_load_from_yaml():
+    """CartConfig / FloorConfig / RollingResistanceConfig load with yaml_load_typed."""
+    cfg = yaml_load_typed(schema=CartConfig,
+                          data="{load_mass: 2.0, table_size: [0.3, 0.2, 0.01]}")
+    assert cfg.load_mass == 2.0 and cfg.table_size == [0.3, 0.2, 0.01]
+    assert cfg.own_mass == pytest.approx(1.415)
+    floor = yaml_load_typed(schema=FloorConfig, data="{kind: slope, slope_deg: 4}")
+    assert floor.pitch_at(1.0) == pytest.approx(math.radians(4.0))
+    assert floor.c_rr() == 0.07
+    rr = yaml_load_typed(schema=RollingResistanceConfig, data="{mode: held}")
+    assert rr.mode == "held" and rr.period == 0.01

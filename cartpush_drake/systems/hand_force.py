@@ -20,7 +20,12 @@ places where the push shows up:
   prismatic-z joint passes no vertical force at all).
 
 Measured (tests/test_cart_coupling.py, NAO standing and holding the cart, a +2 N
-push on the chassis): the hands' x force on the cart sums to −2.000 N both ways.
+push on the chassis, mean of 1.5–2 s): the hands' x forces on the cart are −0.9986
+and −0.9983 N, sum −1.997 N (−0.15 %: the cart still creeps 4 µm/s while the arm PD
+settles, so a little rolling resistance acts); the cart-side reading is the same
+−1.997 N. The hands' vertical force is +0.147 N = the handle chain's weight. The two
+hands also squeeze the rigid handle laterally (±0.17–0.20 N, equal and opposite):
+an internal force of the closed loop, which cancels in the sum.
 
 Both functions use the sampled reaction port (with the default
 ``use_sampled_output_ports=True`` it reports the last step and is zero before

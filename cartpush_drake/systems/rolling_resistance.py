@@ -21,23 +21,30 @@ Two ways of evaluating it are offered (``RollingResistanceConfig.mode``):
   stiff explicit damper (time constant m·ω_ε·r/(C_rr·m·g) ≈ 2 ms for ω_ε = 0.05
   rad/s) sampled at 10 ms, so it chatters.
 
-Measured (drake 1.51.1, 2-core x86, dt = 1 ms, cart alone 1.415 kg, C_rr = 0.07,
-push 1.5 N, 3 s simulated, see ``tests/test_cart.py``):
+Measured (drake 1.51.1, 2-core x86, dt = 1 ms, point contact, SAP lagged; cart alone
+1.415 kg, C_rr = 0.07, ω_ε = 0.05 rad/s; ``tests/test_cart.py`` re-checks the
+accuracy figures):
 
-==========  ================================  ==========================  ==========
-mode        steady acceleration vs analytic    creep at 0.5·threshold, 3 s  wall (3 s)
-==========  ================================  ==========================  ==========
-per_step    0.4946 vs 0.4951 m/s² (−0.1 %)     1.3 mm                      0.20 s
-held        0.4946 vs 0.4951 m/s² (−0.1 %)     chatters: ±0.13 m/s wheel   0.17 s
-                                               speed, 0.1 mm net creep
-python@1kHz (reference: the torque computed in a Python output, every step)  0.45 s
-==========  ================================  ==========================  ==========
+* Accuracy at speed (push 1.5 N, slope of v over 1–3 s): both modes 0.34839 against
+  the analytic (F − C_rr·m·g)/m_eff = 0.34873 m/s² (−0.10 %; the same −0.08 % offset
+  appears with C_rr = 0, so it is the contact model, not the resistance).
+* Below breakaway (push 0.49 N = half of C_rr·m·g = 0.97 N, 3 s): ``per_step`` creeps
+  smoothly, 2.49 mm (steady 0.83 mm/s, the tanh regularisation; speed σ over the last
+  2 s: 2e-9 m/s). ``held`` chatters: creep 4.48 mm, |v| up to 4.4 mm/s, speed σ
+  1.4 mm/s.
+* Cost, cart alone (10 s simulated, median of 7): no resistance 92 µs per plant
+  step; ``per_step`` 115 µs; ``held`` 109 µs; the same tanh law computed in a Python
+  output port pulled at every step (the pattern the performance notes warn about)
+  136 µs.
+* Cost, NAO standing + cart (3 s simulated, median of 4–5): no resistance
+  1.06 s; ``per_step`` 1.25–1.30 s; ``held`` 1.36 s. The Python part is only 0.04 s
+  of it (cProfile: 300 updates of 0.13 ms); the rest is framework overhead of the
+  extra systems and event, which the two modes share.
 
-(The final table is filled in from the measurements made when writing this module;
-the numbers are re-checked by ``tests/test_cart.py``.)
+``per_step`` is the default: as accurate as ``held`` at speed, smooth near zero
+speed, and no more expensive.
 """
 
-from __future__ import annotations
 
 import dataclasses as dc
 
@@ -60,7 +67,9 @@ class RollingResistanceConfig:
         period: Refresh period of the normal forces (and, in ``held`` mode, of the
             torque) [s].
         mode: ``"per_step"`` (tanh at every plant step, in C++) or ``"held"``
-            (torque held for ``period``).
+            (torque held for ``period``); scene builders such as
+            ``show_models.build_standing_scene`` also accept ``"none"`` (no
+            resistance), which :func:`add_rolling_resistance` itself refuses.
     """
 
     c_rr: float = 0.07  # [-]
