@@ -376,3 +376,25 @@ def test_desired_state_with_other_model_first():
         joint = plant.get_joint_actuator(a).joint()
         assert x[k] == joint.get_angle(ctx)
         assert x[nu + k] == joint.get_angular_rate(ctx)
+
+
+def test_walking_crouch_matches_published_derivation(model):
+    """Torso upright 0.315 m above the soles (NAOqi walk height): knee 48.7°
+    and, arms down, CoM 0.263 m above the sole, 6.6 mm ahead of the ankles
+    (± 0.1°, ± 1 mm; derived figures of nao_facts.md §5)."""
+    plant, _, nao, _, ctx = model
+    hip, knee, ankle = N.leg_angles_for_torso_height(0.315)
+    assert math.degrees(knee) == pytest.approx(48.7, abs=0.1)
+    q = N.standing_positions(plant, nao, hip_pitch=hip, knee=knee, ankle=ankle,
+                             shoulder_pitch=math.pi / 2,
+                             joint_overrides={"LShoulderRoll": 0.1,
+                                              "RShoulderRoll": -0.1})
+    plant.SetPositions(ctx, nao, q)
+    torso = plant.GetBodyByName(N.TORSO_BODY, nao).EvalPoseInWorld(ctx)
+    assert torso.translation()[2] == pytest.approx(0.315, abs=1e-9)
+    assert torso.rotation().matrix()[2, 2] == pytest.approx(1.0, abs=1e-12)
+    com = plant.CalcCenterOfMassPositionInWorld(ctx, [nao])
+    ankle_x = plant.GetFrameByName(N.LEFT_SOLE, nao).CalcPoseInWorld(ctx
+                                                                      ).translation()[0]
+    assert com[2] == pytest.approx(0.263, abs=1e-3)
+    assert com[0] - ankle_x == pytest.approx(0.0066, abs=1e-3)

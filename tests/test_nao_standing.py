@@ -125,3 +125,14 @@ def test_zmp_equals_com_projection(stood):
     if stood["lean"] > 0:
         # leaning forward 0.08 rad moves the CoM ≈ 20 mm ahead of the upright one
         assert stood["com"][0] - stood["sole_x"] > 0.035
+
+
+@pytest.mark.slow
+def test_fsr_readings_follow_the_load(stood):
+    """The FSR order is FSR_NAMES: left and right feet read mirror images
+    (± 2 %: the published rear FSR x differ by 0.6 mm between feet), and
+    leaning forward loads the front sensors more than the rear ones."""
+    f = stood["fsr"]
+    assert f[[0, 1, 2, 3]] == pytest.approx(f[[5, 4, 7, 6]], rel=0.02)
+    if stood["lean"] > 0:
+        assert f[[0, 1, 4, 5]].min() > 1.5 * f[[2, 3, 6, 7]].max()
