@@ -5,7 +5,8 @@ import dataclasses as dc
 import math
 
 import numpy as np
-from pydrake.systems.framework import LeafSystem
+from pydrake.common.value import AbstractValue
+from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from cartpush_drake.dynamics import GRAVITY, push_force, zmp_x, zmp_y
 
@@ -94,6 +95,14 @@ class CartLipmPlant(LeafSystem):
         self._lever = config.lever_arm if config.lever_arm > 0 else config.com_height
         self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
         deps = {self.time_ticket(), self.com_plan_input.ticket()}
+        # All outputs share one evaluation of the truth per (time, input).
+        self._truth_cache = self.DeclareCacheEntry(
+            description="truth",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make({}), calc=self._CalcTruth
+            ),
+            prerequisites_of_calc=deps,
+        )
         for name, size in (
             ("zmp_true", 2), ("zmp_measured", 2), ("com_measured", 3),
             ("com_acc_measured", 3), ("push_force_true", 2), ("load_mass_true", 1),
@@ -139,9 +148,12 @@ class CartLipmPlant(LeafSystem):
             "load_mass_true": np.array([m]),
         }
 
+    def _CalcTruth(self, context, value):
+        X = self.com_plan_input.Eval(context)
+        value.set_value(self.truth(context.get_time(), X))
+
     def _make_calc(self, name: str):
         def calc(context, output):
-            X = self.com_plan_input.Eval(context)
-            output.SetFromVector(self.truth(context.get_time(), X)[name])
+            output.SetFromVector(self._truth_cache.Eval(context)[name])
 
         return calc
