@@ -437,24 +437,28 @@ def cart_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel) ->
                          for i in plant.GetBodyIndices(cart.model_instance)))
 
 
-def attach_hands(plant: MultibodyPlant, cart: CartModel, hand_bodies,
-                 p_BP_list, p_WP_list, X_WC: RigidTransform) -> list:
+def attach_hands(plant: MultibodyPlant, nao_instance: ModelInstanceIndex,
+                 cart: CartModel, p_WP_list, X_WC: RigidTransform, *,
+                 hand_frame_names=("l_gripper", "r_gripper")) -> list:
     """Couples the robot's hands to the handle with one ball constraint per hand.
 
     The constraint points are given at the configuration where the coupling is to
     be exact (robot at its standing pose, cart at ``X_WC`` with handle joints at
-    zero): each hand point P (fixed on its hand body) is tied to the point of the
-    handle body that coincides with it there. A ball constraint passes no moment,
-    and the handle's z/y/roll joints pass no vertical force, no lateral force and
-    no roll moment, so only the push along x and a yaw couple reach the robot.
+    zero): each hand point P (the origin of a hand frame) is tied to the point of
+    the handle body that coincides with it there. A ball constraint passes no
+    moment, and the handle's z/y/roll joints pass no vertical force, no lateral
+    force and no roll moment, so only the push along x and a yaw couple reach the
+    robot.
 
     Args:
         plant: An unfinalized SAP plant that already holds the robot and the cart.
+        nao_instance: The robot's model instance.
         cart: The cart handles.
-        hand_bodies: The hand bodies (e.g. NAO's left and right gripper bodies).
-        p_BP_list: The hand points in their hand-body frames [m].
-        p_WP_list: The same points in world at the coupling configuration [m].
+        p_WP_list: World positions of the hand frames' origins at the coupling
+            configuration, one per frame in ``hand_frame_names`` [m].
         X_WC: The chassis pose at the coupling configuration.
+        hand_frame_names: The robot's hand frames (default NAO's effector frames
+            ``l_gripper`` / ``r_gripper``; any frame, e.g. a FixedOffsetFrame).
 
     Returns:
         The constraint ids, one per hand.
@@ -462,8 +466,9 @@ def attach_hands(plant: MultibodyPlant, cart: CartModel, hand_bodies,
     X_CH = cart.handle_base_frame.GetFixedPoseInBodyFrame()
     X_WH = X_WC @ X_CH
     ids = []
-    for body, p_BP, p_WP in zip(hand_bodies, p_BP_list, p_WP_list, strict=True):
+    for name, p_WP in zip(hand_frame_names, p_WP_list, strict=True):
+        frame = plant.GetFrameByName(name, nao_instance)
+        p_BP = frame.GetFixedPoseInBodyFrame().translation()
         p_HQ = X_WH.inverse() @ np.asarray(p_WP, dtype=float)
-        ids.append(plant.AddBallConstraint(body, np.asarray(p_BP, dtype=float),
-                                           cart.handle, p_HQ))
+        ids.append(plant.AddBallConstraint(frame.body(), p_BP, cart.handle, p_HQ))
     return ids

@@ -51,6 +51,7 @@ from cartpush_drake.cart import (
     place_cart,
 )
 from cartpush_drake.systems.hand_force import (
+    HandForceSensor,
     hand_forces_on_cart_W,
     handle_force_on_chassis_W,
 )
@@ -74,6 +75,7 @@ class StandingScene:
     q_stand: np.ndarray
     X_WC: RigidTransform
     hand_points_W: np.ndarray
+    hand_force_sensor: HandForceSensor
     meshcat: Meshcat | None = None
 
 
@@ -143,9 +145,8 @@ def build_standing_scene(
     cart = add_cart(plant, cfg)
     X_WC = RigidTransform([float(np.mean(p_W_hands[:, 0])) - cfg.handle_offset_x,
                            float(np.mean(p_W_hands[:, 1])), 0.0])
-    hands = [plant.GetBodyByName(n, nao)
-             for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)]
-    attach_hands(plant, cart, hands, [np.zeros(3), np.zeros(3)], p_W_hands, X_WC)
+    attach_hands(plant, nao, cart, p_W_hands, X_WC,
+                 hand_frame_names=(nao_model.LEFT_HAND, nao_model.RIGHT_HAND))
     plant.Finalize()
 
     q_stand = nao_model.standing_positions(plant, nao, shoulder_pitch=shoulder_pitch)
@@ -165,6 +166,12 @@ def build_standing_scene(
     push.set_name("cart_push")
     builder.Connect(push.get_output_port(),
                     plant.get_applied_spatial_force_input_port())
+    sensor = builder.AddSystem(HandForceSensor(plant, nao, cart))
+    sensor.set_name("hand_force_sensor")
+    builder.Connect(plant.get_reaction_forces_output_port(),
+                    sensor.GetInputPort("reaction_forces"))
+    builder.Connect(plant.get_body_poses_output_port(),
+                    sensor.GetInputPort("body_poses"))
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat,
@@ -176,7 +183,7 @@ def build_standing_scene(
     plant.SetPositions(plant_context, nao, q_stand)
     place_cart(plant, plant_context, cart, X_WC)
     return StandingScene(diagram, simulator, plant, scene_graph, nao, cart,
-                         plant_context, q_stand, X_WC, p_W_hands, meshcat)
+                         plant_context, q_stand, X_WC, p_W_hands, sensor, meshcat)
 
 
 def fsr_normal_sum(plant: MultibodyPlant, plant_context, nao_instance) -> float:

@@ -22,17 +22,23 @@ def _run(push_N: float, duration: float = 2.0, window: float = 0.5) -> dict:
     sim, plant, ctx = scene.simulator, scene.plant, scene.plant_context
     sim.Initialize()
     torso = plant.GetBodyByName(nao_model.TORSO_BODY, scene.nao)
-    log = {"hands": [], "handle": [], "fsr": [], "torso_z": []}
+    log = {"hands": [], "handle": [], "fsr": [], "torso_z": [], "sensor": []}
+    sensor = scene.hand_force_sensor
+    sensor_ctx = sensor.GetMyContextFromRoot(sim.get_context())
     for t in np.arange(0.01, duration + 1e-9, 0.01):
         sim.AdvanceTo(t)
         if t > duration - window:
             log["hands"].append(hand_forces_on_cart_W(plant, ctx, scene.nao))
             log["handle"].append(handle_force_on_chassis_W(plant, ctx, scene.cart))
             log["fsr"].append(fsr_normal_sum(plant, ctx, scene.nao))
+            log["sensor"].append(np.concatenate([
+                sensor.GetOutputPort("F_Hands_W").Eval(sensor_ctx),
+                sensor.GetOutputPort("F_Handle_W").Eval(sensor_ctx)]))
         log["torso_z"].append(plant.EvalBodyPoseInWorld(ctx, torso).translation()[2])
     X_WC = plant.EvalBodyPoseInWorld(ctx, scene.cart.chassis)
     return {
         "hands": np.mean(log["hands"], axis=0),  # (2, 3)
+        "sensor": np.mean(log["sensor"], axis=0),  # (9,) left, right, handle
         "handle": np.mean(log["handle"], axis=0),
         "fsr": float(np.mean(log["fsr"])),
         "torso_z_min": float(np.min(log["torso_z"])),
@@ -77,6 +83,19 @@ def test_hand_force_equals_push(pushed):
     assert abs(total[1]) < 1e-3
     assert pushed["torso_z_min"] > 0.30
     assert abs(pushed["cart_dx"]) < 1e-3
+
+
+def test_hand_force_sensor_system(pushed):
+    """HandForceSensor (10 ms state) matches the functions within 1e-4 N.
+
+    (Measured 6e-6 N: the sensor samples at the start of a tick, one plant step
+    before the functions read the port at its end.)
+    """
+    np.testing.assert_allclose(pushed["sensor"][:6], pushed["hands"].ravel(),
+                               atol=1e-4)
+    np.testing.assert_allclose(pushed["sensor"][6:], pushed["handle"], atol=1e-4)
+    assert pushed["sensor"][0] + pushed["sensor"][3] == pytest.approx(-PUSH_N,
+                                                                      rel=0.02)
 
 
 def test_coupling_carries_no_vertical_load(pushed, unpushed):

@@ -27,7 +27,10 @@ settles, so a little rolling resistance acts); the cart-side reading is the same
 hands also squeeze the rigid handle laterally (±0.17–0.20 N, equal and opposite):
 an internal force of the closed loop, which cancels in the sum.
 
-Both functions use the sampled reaction port (with the default
+:class:`HandForceSensor` does the same inside a diagram (10 ms discrete state), for
+logging the ground truth next to the estimators.
+
+The functions and the system use the sampled reaction port (with the default
 ``use_sampled_output_ports=True`` it reports the last step and is zero before
 the first one). Keep them off the 1 kHz plant rate: they are meant for logging at
 the control rate.
@@ -37,7 +40,7 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import Context
+from pydrake.systems.framework import Context, LeafSystem
 
 from cartpush_drake import nao as nao_model
 
@@ -81,3 +84,63 @@ def handle_force_on_chassis_W(plant: MultibodyPlant, plant_context: Context,
     """
     reactions = plant.get_reaction_forces_output_port().Eval(plant_context)
     return -_reaction_force_W(plant, plant_context, cart.handle_joints[0], reactions)
+
+
+class HandForceSensor(LeafSystem):
+    """Ground-truth hand forces on the cart, sampled at the control rate.
+
+    .. pydrake_system::
+
+        name: HandForceSensor
+        input_ports:
+        - reaction_forces
+        - body_poses
+        output_ports:
+        - F_Hands_W
+        - F_Handle_W
+
+    Ports:
+        reaction_forces: ``plant.get_reaction_forces_output_port()``.
+        body_poses: ``plant.get_body_poses_output_port()``.
+        F_Hands_W: [left xyz, right xyz], the force each hand exerts on the
+            handle, world frame [N] (as :func:`hand_forces_on_cart_W`).
+        F_Handle_W: the force reaching the chassis through the handle, world
+            frame [N] (as :func:`handle_force_on_chassis_W`).
+
+    Both outputs are discrete state refreshed every ``period`` [s] (zero-order
+    hold); they read 0 before the first tick after the first plant step.
+    """
+
+    def __init__(self, plant: MultibodyPlant, nao_instance, cart, *,
+                 period: float = 0.01, joint_names=HAND_WELD_JOINTS):
+        super().__init__()
+        joints = [plant.GetJointByName(n, nao_instance) for n in joint_names]
+        joints.append(cart.handle_joints[0])
+        # (joint index, child body index, R_BJc, sign) per reading.
+        self._readings = [
+            (int(j.index()), int(j.child_body().index()),
+             j.frame_on_child().GetFixedPoseInBodyFrame().rotation(),
+             -1.0 if k == len(joints) - 1 else 1.0)
+            for k, j in enumerate(joints)]
+        self._reaction_port = self.DeclareAbstractInputPort(
+            "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
+        self._poses_port = self.DeclareAbstractInputPort(
+            "body_poses", plant.get_body_poses_output_port().Allocate())
+        self._hands_index = self.DeclareDiscreteState(3 * len(joint_names))
+        self._handle_index = self.DeclareDiscreteState(3)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=period, offset_sec=0.0, update=self._Update)
+        self.F_Hands_W_port = self.DeclareStateOutputPort("F_Hands_W",
+                                                          self._hands_index)
+        self.F_Handle_W_port = self.DeclareStateOutputPort("F_Handle_W",
+                                                           self._handle_index)
+
+    def _Update(self, context, discrete_state):
+        reactions = self._reaction_port.Eval(context)
+        poses = self._poses_port.Eval(context)
+        forces = []
+        for joint_index, body_index, R_BJc, sign in self._readings:
+            R_WJc = poses[body_index].rotation() @ R_BJc
+            forces.append(sign * (R_WJc @ reactions[joint_index].translational()))
+        discrete_state.set_value(self._hands_index, np.concatenate(forces[:-1]))
+        discrete_state.set_value(self._handle_index, forces[-1])
