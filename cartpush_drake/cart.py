@@ -235,7 +235,8 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
     The wheels have Sphere collision geometry with Coulomb friction
     ``config.wheel_friction``; nothing else of the cart collides. The chassis
     inertia is that of the table-top box at ``table_height`` (legs and post are
-    visual only and their mass is lumped into the top).
+    visual only and their mass is lumped into the top). On a plant without a
+    SceneGraph (e.g. a kinematics-only plant) no geometry is registered.
 
     Args:
         plant: A discrete MultibodyPlant (SAP) that is not finalized yet.
@@ -246,6 +247,16 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
     """
     cfg = config or CartConfig()
     inst = plant.AddModelInstance(cfg.name)
+    has_geometry = plant.geometry_source_is_registered()
+
+    def _vis(*args):  # (like the Parser, skip geometry without a SceneGraph)
+        if has_geometry:
+            plant.RegisterVisualGeometry(*args)
+
+    def _col(*args):
+        if has_geometry:
+            plant.RegisterCollisionGeometry(*args)
+
     r = cfg.wheel_radius
     tx, ty, tz = cfg.table_size
     z_top_c = cfg.table_height - tz / 2  # table-top centre height [m]
@@ -254,12 +265,12 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
     chassis = plant.AddRigidBody(
         "chassis", inst,
         _box_inertia_about(cfg.chassis_mass, cfg.table_size, [0.0, 0.0, z_top_c]))
-    plant.RegisterVisualGeometry(chassis, RigidTransform([0, 0, z_top_c]),
+    _vis(chassis, RigidTransform([0, 0, z_top_c]),
                                  Box(tx, ty, tz), "table_top", _CHASSIS_RGBA)
     leg_h = z_top_c - tz / 2 - r
     for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
         p = [sx * cfg.wheelbase / 2, sy * (cfg.track / 2 - 0.02), r + leg_h / 2]
-        plant.RegisterVisualGeometry(chassis, RigidTransform(p),
+        _vis(chassis, RigidTransform(p),
                                      Box(0.012, 0.012, leg_h), f"leg{i}",
                                      _CHASSIS_RGBA)
     # Handle posts from the table's rear edge up to the handle (visual only).
@@ -267,10 +278,10 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
     for i, sy in enumerate((1, -1)):
         y = sy * cfg.handle_width / 2
         z0 = cfg.table_height - tz
-        plant.RegisterVisualGeometry(
+        _vis(
             chassis, RigidTransform([(x_h - tx / 2) / 2, y, z0]),
             Box(abs(-tx / 2 - x_h), 0.01, 0.01), f"handle_arm{i}", _CHASSIS_RGBA)
-        plant.RegisterVisualGeometry(
+        _vis(
             chassis, RigidTransform([x_h, y, (z0 + z_h) / 2]),
             Box(0.01, 0.01, abs(z_h - z0) + 0.01), f"handle_post{i}", _CHASSIS_RGBA)
 
@@ -289,12 +300,12 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
             f"{name}_joint", axle, wheel.body_frame(), [0.0, 1.0, 0.0]))
         props = ProximityProperties()
         props.AddProperty("material", "coulomb_friction", friction)
-        plant.RegisterCollisionGeometry(wheel, RigidTransform(), Sphere(r),
+        _col(wheel, RigidTransform(), Sphere(r),
                                         f"{name}_collision", props)
-        plant.RegisterVisualGeometry(
+        _vis(
             wheel, RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2)),
             Cylinder(r, cfg.wheel_width), f"{name}_visual", _WHEEL_RGBA)
-        plant.RegisterVisualGeometry(  # a spoke, so that rotation is visible
+        _vis(  # a spoke, so that rotation is visible
             wheel, RigidTransform([0, sy * cfg.wheel_width * 0.55, 0]),
             Box(1.6 * r, 0.002, 0.006), f"{name}_spoke", _CHASSIS_RGBA)
         wheel_joints.append(joint)
@@ -306,7 +317,7 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
                                                           cfg.load_size))
     plant.AddJoint(WeldJoint("load_weld", chassis.body_frame(), load.body_frame(),
                              RigidTransform([0.0, 0.0, cfg.table_height + lz / 2])))
-    plant.RegisterVisualGeometry(load, RigidTransform(), Box(lx, ly, lz), "load",
+    _vis(load, RigidTransform(), Box(lx, ly, lz), "load",
                                  _LOAD_RGBA)
 
     # Handle: chassis -> prismatic z -> prismatic y -> revolute x -> handle.
@@ -329,7 +340,7 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
         handle_joints.append(joint)
         parent = body.body_frame()
     handle = body
-    plant.RegisterVisualGeometry(
+    _vis(
         handle, RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2)),
         Cylinder(0.008, cfg.handle_width), "handle_bar", _HANDLE_RGBA)
 
@@ -438,8 +449,8 @@ def cart_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel) ->
 
 
 def attach_hands(plant: MultibodyPlant, nao_instance: ModelInstanceIndex,
-                 cart: CartModel, p_WP_list, X_WC: RigidTransform, *,
-                 hand_frame_names=("l_gripper", "r_gripper")) -> list:
+                 cart: CartModel, p_WP_list, X_WC: RigidTransform | None = None,
+                 *args, hand_frame_names=("l_gripper", "r_gripper")) -> list:
     """Couples the robot's hands to the handle with one ball constraint per hand.
 
     The constraint points are given at the configuration where the coupling is to
@@ -449,6 +460,14 @@ def attach_hands(plant: MultibodyPlant, nao_instance: ModelInstanceIndex,
     moment, and the handle's z/y/roll joints pass no vertical force, no lateral
     force and no roll moment, so only the push along x and a yaw couple reach the
     robot.
+
+    Two call forms are accepted:
+
+    * ``attach_hands(plant, nao_instance, cart, p_WP_list, X_WC,
+      hand_frame_names=("l_gripper", "r_gripper"))`` (preferred);
+    * ``attach_hands(plant, cart, hand_bodies, p_BP_list, p_WP_list, X_WC)``
+      (the first version's form: explicit bodies and body-frame points), kept
+      for existing callers.
 
     Args:
         plant: An unfinalized SAP plant that already holds the robot and the cart.
@@ -463,12 +482,28 @@ def attach_hands(plant: MultibodyPlant, nao_instance: ModelInstanceIndex,
     Returns:
         The constraint ids, one per hand.
     """
-    X_CH = cart.handle_base_frame.GetFixedPoseInBodyFrame()
-    X_WH = X_WC @ X_CH
-    ids = []
+    if isinstance(nao_instance, CartModel):  # legacy form, see above
+        cart_model, hand_bodies, p_BP_list, p_WP = (nao_instance, cart, p_WP_list,
+                                                    X_WC)
+        (X_WC_legacy,) = args
+        points = [(b, np.asarray(p, dtype=float), q) for b, p, q
+                  in zip(hand_bodies, p_BP_list, p_WP, strict=True)]
+        return _add_hand_constraints(plant, cart_model, points, X_WC_legacy)
+    if args or X_WC is None:
+        raise TypeError("attach_hands(plant, nao_instance, cart, p_WP_list, X_WC)")
+    points = []
     for name, p_WP in zip(hand_frame_names, p_WP_list, strict=True):
         frame = plant.GetFrameByName(name, nao_instance)
-        p_BP = frame.GetFixedPoseInBodyFrame().translation()
+        points.append((frame.body(), frame.GetFixedPoseInBodyFrame().translation(),
+                       p_WP))
+    return _add_hand_constraints(plant, cart, points, X_WC)
+
+
+def _add_hand_constraints(plant, cart, points, X_WC) -> list:
+    """One ball constraint per (hand body, p_BP, p_WP) onto the handle."""
+    X_WH = X_WC @ cart.handle_base_frame.GetFixedPoseInBodyFrame()
+    ids = []
+    for body, p_BP, p_WP in points:
         p_HQ = X_WH.inverse() @ np.asarray(p_WP, dtype=float)
-        ids.append(plant.AddBallConstraint(frame.body(), p_BP, cart.handle, p_HQ))
+        ids.append(plant.AddBallConstraint(body, p_BP, cart.handle, p_HQ))
     return ids

@@ -119,3 +119,28 @@ def test_no_push_no_hand_force(unpushed):
     """Without a push the hands' x force is ≈ 0 (< 0.02 N) and the cart stays."""
     assert abs(unpushed["hands"].sum(axis=0)[0]) < 0.02
     assert abs(unpushed["cart_dx"]) < 1e-3
+
+
+def test_attach_hands_call_forms():
+    """Both attach_hands forms add 2 ball constraints tying the same points."""
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import MultibodyPlant
+
+    from cartpush_drake.cart import CartConfig, add_cart, attach_hands
+
+    p_W = [np.array([0.145, 0.109, 0.247]), np.array([0.145, -0.109, 0.247])]
+    X_WC = RigidTransform([0.345, 0.0, 0.0])
+    counts = []
+    for legacy in (False, True):
+        plant = MultibodyPlant(1e-3)
+        nao = nao_model.add_nao(plant)
+        cart = add_cart(plant, CartConfig())
+        n0 = plant.num_constraints()
+        if legacy:
+            hands = [plant.GetBodyByName(n, nao)
+                     for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)]
+            attach_hands(plant, cart, hands, [np.zeros(3)] * 2, p_W, X_WC)
+        else:
+            attach_hands(plant, nao, cart, p_W, X_WC)
+        counts.append(plant.num_constraints() - n0)
+    assert counts == [2, 2]
