@@ -8,6 +8,7 @@ are SI (m, s, kg, N) unless a field name says otherwise (``_deg``).
 
 import dataclasses as dc
 import math
+import typing
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
@@ -137,8 +138,23 @@ def load_scenario(path: str | Path) -> Scenario:
     return scenario
 
 
+def _resolve_annotations(cls, seen=None) -> None:
+    """Turn string annotations (``from __future__ import annotations``) of a
+    dataclass tree into types, as ``yaml_load_typed`` reads ``field.type``."""
+    seen = set() if seen is None else seen
+    if cls in seen:
+        return
+    seen.add(cls)
+    hints = typing.get_type_hints(cls)
+    for f in dc.fields(cls):
+        f.type = hints[f.name]
+        if dc.is_dataclass(f.type):
+            _resolve_annotations(f.type, seen)
+
+
 def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     """Parse scenario YAML text (see :func:`load_scenario`)."""
+    _resolve_annotations(Scenario)
     if not text.strip():
         text = "{}"
     try:

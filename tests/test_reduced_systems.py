@@ -239,3 +239,25 @@ def test_mass_estimator_whole_step_windows():
     dut.force_estimate_input.FixValue(ctx, [1.2 + 0.07 * GRAVITY * 20.0, 0.0])
     sim.AdvanceTo(9.0 + 0.005)
     assert dut.mass_estimate_output.Eval(ctx)[0] == 8.0  # clamped to the table
+
+
+def test_force_observer_kalman_tracks_a_force_step():
+    """The Kalman mode on exact pendulum data: with a constant 3 N push it
+    converges to 3 N (±0.05) within 1 s, and holds its state in the Context."""
+    cfg = ForceObserverConfig(estimate="kalman", lever_arm_source="com_height",
+                              use_measured_height=False)
+    dut = ForceObserver(cfg)
+    sim = Simulator(dut)
+    ctx = sim.get_mutable_context()
+    F, Z, M = 3.0, 0.26, 5.305
+    c = np.array([0.02, 0.0, Z])
+    p = c[:2] - np.array([Z * F / (M * GRAVITY), 0.0])  # static: c̈ = 0
+    dut.zmp_measured_input.FixValue(ctx, p)
+    dut.com_measured_input.FixValue(ctx, c)
+    dut.com_acc_measured_input.FixValue(ctx, [0.0, 0.0, 0.0])
+    dut.lever_arm_input.FixValue(ctx, [Z])
+    sim.AdvanceTo(1.0)
+    f = dut.force_estimate_output.Eval(ctx)
+    assert f[0] == pytest.approx(F, abs=0.05)
+    assert abs(f[1]) < 0.05
+    assert dut.force_raw_output.Eval(ctx)[0] == pytest.approx(F)

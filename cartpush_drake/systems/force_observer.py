@@ -22,7 +22,16 @@ class ForceObserverConfig:
             paper's form, the push at Z_c).
         use_measured_height: use the measured CoM height ``c_z`` in the
             moment balance instead of ``com_height``.
-        time_constant: first-order low-pass of ``force_estimate`` [s].
+        time_constant: first-order low-pass of ``force_estimate`` [s]
+            (``estimate = "lowpass"``).
+        estimate: what ``force_estimate`` is: "lowpass" (the low-passed moment
+            balance) or "kalman" (a Kalman filter per axis on the pendulum
+            with a force state, see :class:`ForceObserver`).
+        kf_jerk_std: KF: white-jerk intensity of the CoM [m/s³·√s].
+        kf_force_std: KF: random-walk intensity of the push [N/√s].
+        kf_com_std: KF: noise of the measured CoM [m].
+        kf_zmp_std: KF: noise of the measured ZMP [m].
+        kf_acc_std: KF: noise of the measured CoM acceleration [m/s²].
         gravity: g [m/s²].
     """
 
@@ -31,6 +40,12 @@ class ForceObserverConfig:
     lever_arm_source: str = "measured"
     use_measured_height: bool = True
     time_constant: float = 0.1  # [s]
+    estimate: str = "lowpass"
+    kf_jerk_std: float = 30.0  # [m/s³ √s]
+    kf_force_std: float = 2.0  # [N/√s]
+    kf_com_std: float = 0.002  # [m]
+    kf_zmp_std: float = 0.01  # [m]
+    kf_acc_std: float = 0.1  # [m/s²]
     gravity: float = GRAVITY  # [m/s²]
 
     def validate(self) -> None:
@@ -41,16 +56,30 @@ class ForceObserverConfig:
             )
         if self.robot_mass <= 0 or self.com_height <= 0 or self.time_constant < 0:
             raise ValueError("observer robot_mass, com_height > 0 and time_constant >= 0")
+        if self.estimate not in ("lowpass", "kalman"):
+            raise ValueError(f"observer.estimate must be lowpass|kalman, got {self.estimate!r}")
+        stds = (self.kf_jerk_std, self.kf_force_std, self.kf_com_std, self.kf_zmp_std,
+                self.kf_acc_std)
+        if min(stds) <= 0:
+            raise ValueError("observer.kf_*_std must be > 0")
 
 
 class ForceObserver(LeafSystem):
-    """Moment balance about the measured ZMP, per tick, then low-passed.
+    """The push on the hands from the measured ZMP, CoM and CoM acceleration.
 
+    ``force_raw`` is the moment balance about the ZMP, per tick,
     ``F = M_c [g (c − p) − c_z c̈] / z_h`` per axis (x: the push along the
     walking direction; y for completeness), from the measured ZMP ``p``, the
     CoM ``c`` (height ``c_z``), its acceleration ``c̈`` and the lever arm
     ``z_h``. Sign: positive F_x is the cart pushing the robot *backwards*,
-    i.e. the force the robot must push with.
+    i.e. the force the robot must push with. Whole-step window means of
+    ``force_raw`` are what the :class:`MassEstimator` uses.
+
+    ``force_estimate`` is a continuous estimate: either ``force_raw``
+    low-passed, or (``estimate = "kalman"``) a linear Kalman filter per axis on
+    the state ``[c, ċ, c̈, F]`` (white jerk, random-walk force) with the
+    measurements ``c``, ``c̈`` and ``p = c − (c_z/g) c̈ − z_h F/(M_c g)``; its
+    state and covariance live in the Context's discrete state.
 
     .. pydrake_system::
 
@@ -86,6 +115,20 @@ class ForceObserver(LeafSystem):
         self._raw_index = self.DeclareDiscreteState(2)
         self._filtered_index = self.DeclareDiscreteState(2)
         self._started_index = self.DeclareDiscreteState(1)
+        # Kalman filter: per axis the state [c, ċ, c̈, F] and its 4×4 covariance
+        self._kf_x_index = self.DeclareDiscreteState(8)
+        self._kf_P_index = self.DeclareDiscreteState(32)
+        T = period
+        self._A = np.array([[1, T, T * T / 2, 0], [0, 1, T, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])
+        qj, qf = config.kf_jerk_std**2, config.kf_force_std**2
+        Q = np.zeros((4, 4))
+        Q[:3, :3] = qj * np.array([[T**5 / 20, T**4 / 8, T**3 / 6],
+                                   [T**4 / 8, T**3 / 3, T**2 / 2],
+                                   [T**3 / 6, T**2 / 2, T]])
+        Q[3, 3] = qf * T
+        self._Q = Q
+        self._R = np.diag([config.kf_com_std**2, config.kf_zmp_std**2, config.kf_acc_std**2])
+        self._P0 = np.diag([1e-4, 1e-2, 1.0, 100.0])
         self.force_raw_output = self.DeclareStateOutputPort("force_raw", self._raw_index)
         self.force_estimate_output = self.DeclareStateOutputPort(
             "force_estimate", self._filtered_index
@@ -107,17 +150,47 @@ class ForceObserver(LeafSystem):
             ]
         )
 
+    def _kalman(self, context, discrete_state, started, p, c, cdd, lever) -> np.ndarray:
+        """One predict + update of both axes' filters; returns their F (x, y)."""
+        cfg = self._c
+        z_h = cfg.com_height if cfg.lever_arm_source == "com_height" else float(lever)
+        c_z = float(c[2]) if cfg.use_measured_height else cfg.com_height
+        g = cfg.gravity
+        X = context.get_discrete_state(self._kf_x_index).get_value().reshape(2, 4).copy()
+        P = context.get_discrete_state(self._kf_P_index).get_value().reshape(2, 4, 4).copy()
+        H = np.array([[1.0, 0, 0, 0], [1.0, 0, -c_z / g, -z_h / (cfg.robot_mass * g)],
+                      [0, 0, 1.0, 0]])
+        for a in range(2):
+            if not started:
+                X[a] = [c[a], 0.0, cdd[a], 0.0]
+                P[a] = self._P0
+            else:
+                X[a] = self._A @ X[a]
+                P[a] = self._A @ P[a] @ self._A.T + self._Q
+            y = np.array([c[a], p[a], cdd[a]]) - H @ X[a]
+            S = H @ P[a] @ H.T + self._R
+            K = np.linalg.solve(S, H @ P[a]).T
+            X[a] = X[a] + K @ y
+            P[a] = (np.eye(4) - K @ H) @ P[a]
+            P[a] = 0.5 * (P[a] + P[a].T)
+        discrete_state.set_value(self._kf_x_index, X.ravel())
+        discrete_state.set_value(self._kf_P_index, P.ravel())
+        return X[:, 3].copy()
+
     def _Update(self, context, discrete_state):
-        f = self.instantaneous_force(
-            self.zmp_measured_input.Eval(context),
-            self.com_measured_input.Eval(context),
-            self.com_acc_measured_input.Eval(context),
-            self.lever_arm_input.Eval(context)[0],
-        )
-        prev = context.get_discrete_state(self._filtered_index).get_value()
+        p = self.zmp_measured_input.Eval(context)
+        c = self.com_measured_input.Eval(context)
+        cdd = self.com_acc_measured_input.Eval(context)
+        lever = self.lever_arm_input.Eval(context)[0]
+        f = self.instantaneous_force(p, c, cdd, lever)
         started = context.get_discrete_state(self._started_index).get_value()[0] > 0
-        tau = self._c.time_constant
-        alpha = 1.0 if (tau <= 0 or not started) else self._period / (tau + self._period)
+        if self._c.estimate == "kalman":
+            estimate = self._kalman(context, discrete_state, started, p, c, cdd, lever)
+        else:
+            prev = context.get_discrete_state(self._filtered_index).get_value()
+            tau = self._c.time_constant
+            alpha = 1.0 if (tau <= 0 or not started) else self._period / (tau + self._period)
+            estimate = prev + alpha * (f - prev)
         discrete_state.set_value(self._raw_index, f)
-        discrete_state.set_value(self._filtered_index, prev + alpha * (f - prev))
+        discrete_state.set_value(self._filtered_index, estimate)
         discrete_state.set_value(self._started_index, [1.0])
