@@ -265,14 +265,13 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
     chassis = plant.AddRigidBody(
         "chassis", inst,
         _box_inertia_about(cfg.chassis_mass, cfg.table_size, [0.0, 0.0, z_top_c]))
-    _vis(chassis, RigidTransform([0, 0, z_top_c]),
-                                 Box(tx, ty, tz), "table_top", _CHASSIS_RGBA)
+    _vis(chassis, RigidTransform([0, 0, z_top_c]), Box(tx, ty, tz), "table_top",
+         _CHASSIS_RGBA)
     leg_h = z_top_c - tz / 2 - r
     for i, (sx, sy) in enumerate(((1, 1), (1, -1), (-1, 1), (-1, -1))):
         p = [sx * cfg.wheelbase / 2, sy * (cfg.track / 2 - 0.02), r + leg_h / 2]
-        _vis(chassis, RigidTransform(p),
-                                     Box(0.012, 0.012, leg_h), f"leg{i}",
-                                     _CHASSIS_RGBA)
+        _vis(chassis, RigidTransform(p), Box(0.012, 0.012, leg_h), f"leg{i}",
+             _CHASSIS_RGBA)
     # Handle posts from the table's rear edge up to the handle (visual only).
     x_h, z_h = cfg.handle_offset_x, cfg.handle_height
     for i, sy in enumerate((1, -1)):
@@ -300,8 +299,7 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
             f"{name}_joint", axle, wheel.body_frame(), [0.0, 1.0, 0.0]))
         props = ProximityProperties()
         props.AddProperty("material", "coulomb_friction", friction)
-        _col(wheel, RigidTransform(), Sphere(r),
-                                        f"{name}_collision", props)
+        _col(wheel, RigidTransform(), Sphere(r), f"{name}_collision", props)
         _vis(
             wheel, RigidTransform(RotationMatrix.MakeXRotation(np.pi / 2)),
             Cylinder(r, cfg.wheel_width), f"{name}_visual", _WHEEL_RGBA)
@@ -317,8 +315,7 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
                                                           cfg.load_size))
     plant.AddJoint(WeldJoint("load_weld", chassis.body_frame(), load.body_frame(),
                              RigidTransform([0.0, 0.0, cfg.table_height + lz / 2])))
-    _vis(load, RigidTransform(), Box(lx, ly, lz), "load",
-                                 _LOAD_RGBA)
+    _vis(load, RigidTransform(), Box(lx, ly, lz), "load", _LOAD_RGBA)
 
     # Handle: chassis -> prismatic z -> prismatic y -> revolute x -> handle.
     handle_base = plant.AddFrame(FixedOffsetFrame(
