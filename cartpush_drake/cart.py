@@ -424,7 +424,10 @@ def set_load_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel
 
     Uses ``RigidBody.SetSpatialInertiaInBodyFrame``; it takes effect at the next
     plant step, so it can be called between two ``AdvanceTo`` calls mid-run
-    (``SetMass`` alone would scale a zero inertia and cannot start from 0 kg).
+    (checked in drake 1.51.1: ΣN 13.88 → 33.50 N for +2 kg, the next 10 ms tick).
+    ``RigidBody.SetMass`` also takes effect mid-run, but it only rescales the
+    stored unit inertia: from the 0 kg start it leaves the load a point mass
+    (rotational inertia 0), so it is not used.
 
     Args:
         plant: The finalized plant.

@@ -202,6 +202,9 @@ def test_load_mass_set_mid_run():
     run.advance(1.5)
     set_load_mass(run.plant, run.pc, run.cart, 2.0)
     assert cart_mass(run.plant, run.pc, run.cart) == pytest.approx(3.415)
+    I_L = run.cart.load.CalcSpatialInertiaInBodyFrame(run.pc).CalcRotationalInertia()
+    np.testing.assert_allclose(np.diag(I_L.CopyToFullMatrix3()),
+                               2.0 * (0.1**2 + 0.1**2) / 12, rtol=1e-12)
     run.advance(3.5)
     cfg = run.cart.config
     assert run.mean_normal(0.5, 1.5) == pytest.approx(1.415 * 9.81, rel=0.01)
