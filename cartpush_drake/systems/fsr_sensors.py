@@ -70,8 +70,8 @@ class FsrSensorsConfig:
 
     period: float = 0.01  # [s]
     noise_std: float = 0.0  # [N]
-    bias: tuple[float, ...] = ()  # [N], 8 values or empty
-    gain_error: tuple[float, ...] = ()  # [-], 8 values or empty
+    bias: list[float] = dc.field(default_factory=list)  # [N], 8 values or empty
+    gain_error: list[float] = dc.field(default_factory=list)  # [-], 8 values or empty
     quantization: float = 0.0  # [N]
     clip_negative: bool = False
     max_force: float = math.inf  # [N]

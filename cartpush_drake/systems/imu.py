@@ -52,9 +52,9 @@ class ImuConfig:
 
     period: float = 0.01  # [s]
     gyro_noise_std: float = 0.0  # [rad/s]
-    gyro_bias: tuple[float, ...] = ()  # [rad/s]
+    gyro_bias: list[float] = dc.field(default_factory=list)  # [rad/s]
     accel_noise_std: float = 0.0  # [m/s^2]
-    accel_bias: tuple[float, ...] = ()  # [m/s^2]
+    accel_bias: list[float] = dc.field(default_factory=list)  # [m/s^2]
     orientation_noise_std: float = 0.0  # [rad]
 
 
