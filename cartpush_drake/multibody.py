@@ -83,7 +83,7 @@ class MultibodyConfig:
         torso_height: torso origin above the soles [m].
         com_iterations: whole-body CoM fixed-point iterations per tick.
         shoulder_pitch: L/RShoulderPitch of the handle-holding pose [rad]
-            (0.8: hands ≈ 0.25 m high; 1.1: ≈ 0.21 m).
+            (with the elbows bent 0.7 rad: 0.95 puts the hands 0.249 m high, 1.2 0.229 m).
         shoulder_roll: outward shoulder roll [rad].
         elbow_yaw: elbow yaw [rad].
         elbow_roll: elbow bend [rad] (≥ 0.0349).
@@ -109,12 +109,12 @@ class MultibodyConfig:
     foot_friction: float = 1.0  # [-]
     torso_height: float = 0.3128  # [m]
     com_iterations: int = 2
-    shoulder_pitch: float = 0.8  # [rad]
+    shoulder_pitch: float = 0.95  # [rad]
     shoulder_roll: float = 0.0  # [rad]
     elbow_yaw: float = 0.0  # [rad]
-    elbow_roll: float = 0.0349066  # [rad]
+    elbow_roll: float = 0.7  # [rad]
     hands_follow_com: bool = True
-    fdc_gain: float = 5e-4  # [m/(N·s)]
+    fdc_gain: float = 2e-4  # [m/(N·s)]
     fdc_leak: float = 0.1  # [s]
     fdc_limit: float = 0.005  # [m]
     with_cart: bool = True
@@ -249,10 +249,8 @@ def build_multibody_diagram(
         p_WR = p_TR + [0.0, 0.0, mb.torso_height]
         x_mid = 0.5 * (p_WL[0] + p_WR[0])
         X_WC_nominal = RigidTransform([x_mid - cart_cfg.handle_offset_x, 0.0, 0.0])
-        hands = [plant.GetBodyByName(h, nao)
-                 for h in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)]
-        attach_hands(plant, cart_model, hands, [np.zeros(3), np.zeros(3)],
-                     [p_WL, p_WR], X_WC_nominal)
+        attach_hands(plant, nao, cart_model, [p_WL, p_WR], X_WC_nominal,
+                     hand_frame_names=(nao_model.LEFT_HAND, nao_model.RIGHT_HAND))
     plant.Finalize()
     systems: dict = {}
 
@@ -346,6 +344,40 @@ def build_multibody_diagram(
         plant=plant, scene_graph=scene_graph, nao=nao, cart=cart_model, plan=plan,
         systems=systems, q0_nao=q0, X_WC0=X_WC0, hand_height=hand_height,
         config=mb, period=T)
+
+
+def observer_estimator_factory(observer_config, estimator_config, step_times,
+                               period: float = 0.01):
+    """An ``estimator_factory`` with the project's ForceObserver and MassEstimator.
+
+    The observer reads the measured ZMP, CoM, CoM acceleration and lever arm
+    (hand height); the estimator the observer's force and the measured CoM
+    acceleration. Nothing else is connected.
+
+    Args:
+        observer_config: a :class:`~cartpush_drake.systems.force_observer.ForceObserverConfig`.
+        estimator_config: a :class:`~cartpush_drake.systems.mass_estimator.MassEstimatorConfig`.
+        step_times: the plan's step boundaries [s].
+        period: control period [s].
+    """
+    from cartpush_drake.systems.force_observer import ForceObserver
+    from cartpush_drake.systems.mass_estimator import MassEstimator
+
+    def factory(builder, measured):
+        obs = builder.AddSystem(ForceObserver(observer_config, period))
+        obs.set_name("force_observer")
+        for name in ("zmp_measured", "com_measured", "com_acc_measured", "lever_arm"):
+            builder.Connect(measured[name], obs.GetInputPort(name))
+        est = builder.AddSystem(MassEstimator(estimator_config, step_times, period))
+        est.set_name("mass_estimator")
+        builder.Connect(obs.GetOutputPort("force_estimate"),
+                        est.GetInputPort("force_estimate"))
+        builder.Connect(measured["com_acc_measured"],
+                        est.GetInputPort("com_acc_measured"))
+        return (est.mass_estimate_output, est.estimate_count_output,
+                {"observer": obs, "estimator": est})
+
+    return factory
 
 
 # ---------------------------------------------------------------------------
@@ -515,7 +547,7 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
             put("mass_estimate", float(estimator.mass_estimate_output.Eval(
                 ctx_of["estimator"])[0]))
         if observer is not None:
-            put("force_estimate", observer.force_estimate_output.Eval(
+            put("force_estimate", observer.GetOutputPort("force_estimate").Eval(
                 ctx_of["observer"]).copy())
         if X_WT.translation()[2] < mb.fall_height or tilt > mb.fall_tilt_deg:
             fell, fall_time = True, t
@@ -529,3 +561,79 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
     return MultibodyRun(log=log, fell=fell, fall_time=fall_time, sim_time=sim_time,
                         wall_time=wall, realtime_factor=sim_time / max(wall, 1e-9),
                         load_time=loaded_at)
+
+
+# ---------------------------------------------------------------------------
+# Walk statistics (evaluation only)
+# ---------------------------------------------------------------------------
+def step_window(plan: FootstepPlan, t_start: float, n_steps: int) -> tuple[float, float]:
+    """``[t_a, t_b)`` covering ``n_steps`` whole steps, starting at the first step
+    boundary at or after ``t_start`` [s]."""
+    b = plan.step_boundaries()
+    i = int(np.searchsorted(b, t_start - 1e-9))
+    if i + n_steps >= len(b):
+        raise ValueError(f"not {n_steps} whole steps after t = {t_start} s")
+    return float(b[i]), float(b[i + n_steps])
+
+
+def local_zmp_deviation(log: dict) -> np.ndarray:
+    """Per tick ``(ZMP_meas − S_meas) − (ZMP_plan − S_plan)`` (x, y) [m].
+
+    S is the support point (the plan's foot weights on the measured or the
+    planned soles), so foot drift and slip cancel: the paper's local ZMP.
+    """
+    return ((log["zmp_measured"] - log["support_measured"])
+            - (log["zmp_plan"] - log["support_plan"]))
+
+
+def mean_local_zmp_offset(log: dict, t_a: float, t_b: float) -> np.ndarray:
+    """Mean local ZMP deviation (x, y) over ``[t_a, t_b)`` [m]."""
+    t = log["t"]
+    m = (t >= t_a - 1e-9) & (t < t_b - 1e-9)
+    if not np.any(m):
+        raise ValueError(f"no samples in [{t_a}, {t_b})")
+    return local_zmp_deviation(log)[m].mean(axis=0)
+
+
+def foot_slip_per_stance(log: dict, plan: FootstepPlan, settle: float = 0.05
+                         ) -> np.ndarray:
+    """Largest horizontal sole displacement within each stance phase [m].
+
+    A stance of a foot runs from its landing (+ ``settle`` s) to its next lift
+    (the plan's times); the displacement is taken from the stance's first
+    sample. Returns one value per stance with samples.
+    """
+    t = log["t"]
+    feet = log["feet"]
+    out = []
+    for k, side in enumerate("LR"):
+        steps = [fs for fs in plan.footsteps if fs.side == side]
+        starts = [0.0] + [fs.t_land + settle for fs in steps]
+        ends = [fs.t_lift for fs in steps] + [math.inf]
+        for a, b in zip(starts, ends, strict=True):
+            m = (t >= a) & (t < b)
+            if m.sum() < 2:
+                continue
+            p = feet[m][:, 3 * k:3 * k + 2]
+            out.append(float(np.max(np.linalg.norm(p - p[0], axis=1))))
+    return np.asarray(out)
+
+
+def walk_summary(run: MultibodyRun, plan: FootstepPlan) -> dict:
+    """Distance, tilt, slip and CoM tracking of a run (plain floats)."""
+    log = run.log
+    feet = log["feet"]
+    x0 = 0.5 * (feet[0, 0] + feet[0, 3])
+    x1 = 0.5 * (feet[-1, 0] + feet[-1, 3])
+    slip = foot_slip_per_stance(log, plan)
+    com_err = log["com_true"][:, :2] - log["com_plan"][:, [0, 3]]
+    return {
+        "fell": bool(run.fell),
+        "fall_time_s": float(run.fall_time),
+        "sim_time_s": float(run.sim_time),
+        "walked_m": float(x1 - x0),
+        "torso_tilt_max_deg": float(log["torso_tilt_deg"].max()),
+        "slip_max_per_stance_m": float(slip.max()) if len(slip) else 0.0,
+        "com_tracking_rms_m": [float(v) for v in np.sqrt(np.mean(com_err**2, 0))],
+        "realtime_factor": float(run.realtime_factor),
+    }

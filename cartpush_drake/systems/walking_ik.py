@@ -13,9 +13,9 @@ tick ``t_{k+1} = t_k + T``:
    plan: ``p_torso = c_plan − δ``, ``δ = CoM(q) − p_torso``;
 4. the legs by closed-form IK (:mod:`cartpush_drake.leg_ik`), the arms at the
    nominal handle-holding pose plus a move of both hands along torso x by
-   ``Δ(c_plan,x) − Δ(p_torso,x)`` (a fixed pseudo-inverse of the hand Jacobian
-   computed at the nominal pose), so that the hands, and the cart, follow the
-   CoM plan and never move backwards during a swing
+   ``Δ(c_plan,x) − Δ(p_torso,x)`` (the arm angles for that move are tabulated
+   once by damped Newton on the hand points and interpolated), so that the
+   hands, and the cart, follow the CoM plan and never move backwards in a swing
    (walking_experiment.md, second experiment, pitfall 1).
 
 The ``desired_state`` output is a first-order hold between the targets of
@@ -61,7 +61,9 @@ class WalkingIKConfig:
         shoulder_pitch: L/RShoulderPitch of the handle-holding pose [rad].
         shoulder_roll: outward shoulder roll [rad] (mirrored right).
         elbow_yaw: elbow yaw [rad] (mirrored right).
-        elbow_roll: elbow bend magnitude [rad] (≥ 0.0349, the joint limit).
+        elbow_roll: elbow bend magnitude [rad] (≥ 0.0349, the joint limit); bent
+            so that the hands can move forward relative to the torso (a
+            straight arm cannot extend: the hand tracking would be singular).
         hands_follow_com: move the hands along x with the CoM plan.
         fdc_gain: FDC gain K [m/(N·s)]; 0 disables the FDC.
         fdc_leak: FDC leak time constant τ [s].
@@ -70,12 +72,12 @@ class WalkingIKConfig:
 
     torso_height: float = 0.3128  # [m]
     com_iterations: int = 2
-    shoulder_pitch: float = 0.8  # [rad]
+    shoulder_pitch: float = 0.95  # [rad]
     shoulder_roll: float = 0.0  # [rad]
     elbow_yaw: float = 0.0  # [rad]
-    elbow_roll: float = 0.0349066  # [rad]
+    elbow_roll: float = 0.7  # [rad]
     hands_follow_com: bool = True
-    fdc_gain: float = 5e-4  # [m/(N·s)]
+    fdc_gain: float = 2e-4  # [m/(N·s)]
     fdc_leak: float = 0.1  # [s]
     fdc_limit: float = 0.005  # [m]
 
@@ -154,7 +156,7 @@ class WalkingIK(LeafSystem):
         for name, value in angles.items():
             q_nom[self._qi[name]] = value
         self._q_nom = q_nom
-        self._arm_gain = self._hand_x_gain()
+        self._arm_grid, self._arm_table = self._hand_track_table()
         # t = 0 solution (also the plant's initial pose, see initial_positions)
         c0 = np.asarray(initial_com, dtype=float)
         self._c0x = float(c0[0])
@@ -220,9 +222,10 @@ class WalkingIK(LeafSystem):
             com_xy: the planned whole-body CoM (x, y) [m].
             feet: sole positions ``{"L": p, "R": p}`` in world [m].
             dz: the FDC offset [m].
-            iterations: fixed-point iterations (default: the config's).
+            iterations: fixed-point iterations from δ = 0 (default 10; the
+                system itself warm-starts δ from the previous tick).
         """
-        n = self._config.com_iterations if iterations is None else iterations
+        n = 10 if iterations is None else iterations
         delta = np.zeros(2)
         com_xy = np.asarray(com_xy, dtype=float)
         q, p_t = None, None
@@ -239,22 +242,56 @@ class WalkingIK(LeafSystem):
         return self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
 
     # ---- internals ----------------------------------------------------------
-    def _hand_x_gain(self) -> np.ndarray:
-        """dq of the 8 tracking arm joints per metre of hand x in the torso frame."""
+    def _hand_track_table(self, half_range: float = 0.03, n: int = 61):
+        """Arm angles that move both hands along torso x by dx, tabulated.
+
+        For dx on a grid over ``±half_range`` [m] the 4 tracking joints of each
+        arm are solved (damped Newton on the hand point, continuation from the
+        nominal pose) so that the hand point moves by (dx, 0, 0) in the torso
+        frame. Returns ``(dx_grid, angles)`` with angles (n, 8); the tick
+        interpolates it linearly (an exact 1-D family, no Jacobian per tick).
+        Where the arm cannot reach (a straight elbow), the table holds the last
+        reachable angles.
+        """
         plant, ctx = self._plant, self._kin
-        plant.SetPositions(ctx, self._nao, self._q_nom)
         T = self._torso.body_frame()
-        gain = np.zeros(len(self._arm_qi))
+        grid = np.linspace(-half_range, half_range, n)
+        table = np.zeros((n, len(self._arm_qi)))
         for k, (side, hand) in enumerate((("L", nao_model.LEFT_HAND),
                                           ("R", nao_model.RIGHT_HAND))):
             frame = plant.GetFrameByName(hand, self._nao)
-            J = plant.CalcJacobianTranslationalVelocity(
-                ctx, JacobianWrtVariable.kV, frame, np.zeros(3), T, T)
-            cols = [plant.GetJointByName(f"{side}{j}", self._nao).velocity_start()
-                    for j in _ARM_TRACK_JOINTS]
-            Js = J[:, cols]
-            gain[4 * k:4 * k + 4] = np.linalg.pinv(Js)[:, 0]
-        return gain
+            names = [f"{side}{j}" for j in _ARM_TRACK_JOINTS]
+            cols = [plant.GetJointByName(n_, self._nao).velocity_start()
+                    for n_ in names]
+            qi = self._arm_qi[4 * k:4 * k + 4]
+            plant.SetPositions(ctx, self._nao, self._q_nom)
+            p0 = frame.CalcPose(ctx, T).translation()
+            mid = n // 2
+            for order in (range(mid, n), range(mid, -1, -1)):
+                q = self._q_nom.copy()
+                reachable = True
+                for i in order:
+                    if reachable:
+                        target = p0 + [grid[i], 0.0, 0.0]
+                        q_try = q.copy()
+                        for _ in range(50):
+                            plant.SetPositions(ctx, self._nao, q_try)
+                            err = target - frame.CalcPose(ctx, T).translation()
+                            if np.abs(err).max() < 1e-10:
+                                break
+                            J = plant.CalcJacobianTranslationalVelocity(
+                                ctx, JacobianWrtVariable.kV, frame, np.zeros(3), T,
+                                T)[:, cols]
+                            q_try[qi] += J.T @ np.linalg.solve(
+                                J @ J.T + 1e-8 * np.eye(3), err)
+                        ok = (np.abs(err).max() < 1e-6
+                              and np.abs(q_try[qi] - q[qi]).max() < 0.2)
+                        if ok:
+                            q = q_try
+                        else:
+                            reachable = False
+                    table[i, 4 * k:4 * k + 4] = q[qi]
+        return grid, table
 
     def _hand_dx(self, com_xy, delta) -> float:
         if not self._config.hands_follow_com:
@@ -275,7 +312,11 @@ class WalkingIK(LeafSystem):
         for s in "LR":
             q[self._leg_qi[s]] = leg_ik(sole[s] - p_t, s)
         if hand_dx != 0.0:
-            q[self._arm_qi] += self._arm_gain * hand_dx
+            g, tab = self._arm_grid, self._arm_table
+            x = min(max(hand_dx, g[0]), g[-1])
+            i = min(int((x - g[0]) / (g[1] - g[0])), len(g) - 2)
+            f = (x - g[i]) / (g[1] - g[0])
+            q[self._arm_qi] = tab[i] + f * (tab[i + 1] - tab[i])
         self._plant.SetPositions(self._kin, self._nao, q)
         com = self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
         return q, com[:2] - p_t[:2], p_t
