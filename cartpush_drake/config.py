@@ -13,11 +13,15 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
 
+from cartpush_drake.cart import CartConfig, FloorConfig
 from cartpush_drake.gait import WalkConfig
+from cartpush_drake.multibody import MultibodyConfig
 from cartpush_drake.preview import PreviewConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
+from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
+from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
 
@@ -39,6 +43,19 @@ class LoadConfig:
 
 
 @dc.dataclass
+class SensorsConfig:
+    """The NAO's sensors in the multibody model (defaults: ideal).
+
+    Args:
+        fsr: the 8 foot force sensors (noise, bias, gain errors, quantisation).
+        imu: the torso IMU (noise and biases).
+    """
+
+    fsr: FsrSensorsConfig = dc.field(default_factory=FsrSensorsConfig)
+    imu: ImuConfig = dc.field(default_factory=ImuConfig)
+
+
+@dc.dataclass
 class Scenario:
     """One simulation: the model, the walk, the load and the four systems.
 
@@ -56,6 +73,12 @@ class Scenario:
         observer: the force observer.
         estimator: the mass estimator.
         reduced: the truth parameters of the reduced plant.
+        multibody: the full-physics settings (plant step, PD gains, arm pose,
+            stabiliser, fall detection, shove).
+        cart: the cart (multibody).
+        floor: the floor: flat, carpet or slope, and its rolling coefficient
+            (multibody).
+        sensors: the FSR and IMU models (multibody).
     """
 
     name: str = ""
@@ -70,6 +93,10 @@ class Scenario:
     observer: ForceObserverConfig = dc.field(default_factory=ForceObserverConfig)
     estimator: MassEstimatorConfig = dc.field(default_factory=MassEstimatorConfig)
     reduced: CartLipmConfig = dc.field(default_factory=CartLipmConfig)
+    multibody: MultibodyConfig = dc.field(default_factory=MultibodyConfig)
+    cart: CartConfig = dc.field(default_factory=CartConfig)
+    floor: FloorConfig = dc.field(default_factory=FloorConfig)
+    sensors: SensorsConfig = dc.field(default_factory=SensorsConfig)
 
     def validate(self) -> None:
         """Raise :class:`ScenarioError` on values that cannot be simulated."""
@@ -95,11 +122,18 @@ class Scenario:
                    "reduced: friction_coefficient, cart_mass >= 0")
             _check(min(r.zmp_noise, r.com_noise, r.acc_noise) >= 0, "reduced: noise std >= 0")
             _check(abs(r.slope_deg) < 45, "reduced.slope_deg must be within ±45°")
+            mb = self.multibody
+            _check(0 < mb.time_step <= self.preview.period,
+                   "multibody.time_step must be in (0, preview.period]")
+            _check(self.floor.kind in ("flat", "carpet", "slope"),
+                   f"floor.kind must be flat|carpet|slope, got {self.floor.kind!r}")
+            _check(self.cart.chassis_mass > 0 and self.cart.load_mass >= 0,
+                   "cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
             self.scheduler.validate()
             self.observer.validate()
             self.estimator.validate()
             for name, value in _floats(self):
-                _check(math.isfinite(value), f"{name} must be finite, got {value}")
+                _check(not math.isnan(value), f"{name} must be a number, got {value}")
         except ValueError as e:
             raise ScenarioError(str(e)) from None
 

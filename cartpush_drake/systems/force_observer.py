@@ -93,6 +93,9 @@ class ForceObserver(LeafSystem):
         - force_raw
         - force_estimate
 
+    A sample without a valid lever arm (≤ 1 cm, e.g. before the sensors'
+    first tick) or with a non-finite input is skipped: the state holds.
+
     Ports:
         zmp_measured: measured ZMP (x, y) [m], world frame.
         com_measured: CoM (x, y, z) [m], world frame (only ``c − p`` and
@@ -182,6 +185,10 @@ class ForceObserver(LeafSystem):
         c = self.com_measured_input.Eval(context)
         cdd = self.com_acc_measured_input.Eval(context)
         lever = self.lever_arm_input.Eval(context)[0]
+        z_h = self._c.com_height if self._c.lever_arm_source == "com_height" else lever
+        if not (z_h > 0.01 and np.all(np.isfinite(p)) and np.all(np.isfinite(c))
+                and np.all(np.isfinite(cdd))):
+            return  # no valid sample yet (sensors before their first tick): hold
         f = self.instantaneous_force(p, c, cdd, lever)
         started = context.get_discrete_state(self._started_index).get_value()[0] > 0
         if self._c.estimate == "kalman":

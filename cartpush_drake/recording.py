@@ -1,0 +1,122 @@
+"""Meshcat recordings of multibody runs, exported as self-contained HTML.
+
+On top of the MeshcatVisualizer's animation of the robot and the cart this
+adds, as animated overlays: the measured ZMP as a moving red marker, its trace
+on the floor (a polyline that grows with time), and the support polygon of
+the planned support (the stance sole, or both soles in double support). The
+camera is placed beside the walk so that the robot and the cart stay in view.
+"""
+
+import numpy as np
+from pydrake.geometry import Meshcat, MeshcatParams, Rgba, Sphere
+from pydrake.math import RigidTransform
+
+from cartpush_drake.gait import FootstepPlan
+
+#: NAO sole outline around the ankle (x toe/heel, y outer/inner, left foot) [m]
+#: from nao_facts.md §7; mirrored in y for the right foot.
+SOLE_OUTLINE = (0.112, -0.048, 0.050, -0.038)
+FPS = 32.0
+
+
+def make_meshcat() -> Meshcat:
+    """A headless Meshcat on a free ephemeral port (one per run)."""
+    return Meshcat(MeshcatParams(port=0, host="localhost"))
+
+
+def _sole_corners(p, side: str) -> np.ndarray:
+    toe, heel, outer, inner = SOLE_OUTLINE
+    if side == "R":
+        outer, inner = -outer, -inner
+    x, y = p[0], p[1]
+    return np.array([[x + toe, y + inner], [x + toe, y + outer],
+                     [x + heel, y + outer], [x + heel, y + inner]])
+
+
+def _hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (monotone chain) of 2-D points, counter-clockwise."""
+    pts = sorted(map(tuple, points))
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
+def _loop3(poly2: np.ndarray, z: float = 0.001) -> np.ndarray:
+    closed = np.vstack([poly2, poly2[:1]])
+    return np.vstack([closed.T, np.full(len(closed), z)])
+
+
+def add_overlays(meshcat: Meshcat, plan: FootstepPlan, t: np.ndarray, zmp: np.ndarray,
+                 feet: np.ndarray, *, z0: float = 0.0, trace_chunk: float = 0.25) -> None:
+    """Animate the ZMP marker, its trace and the support polygon into the
+    recording that ``meshcat`` holds (call after the simulation's
+    ``StopRecording``; then ``PublishRecording``).
+
+    Args:
+        t: sample times (K,) [s]; zmp: measured ZMP (K, 2) [m], world frame;
+        feet: measured sole positions (K, 6) = [p_L; p_R] [m].
+        z0: floor height under the walk [m].
+        trace_chunk: the trace grows in pieces of this duration [s].
+    """
+    anim = meshcat.get_mutable_recording()
+    red = Rgba(0.9, 0.1, 0.1, 1.0)
+    meshcat.SetObject("/overlays/zmp_marker", Sphere(0.008), red)
+    for k in range(len(t)):
+        frame = anim.frame(float(t[k]))
+        p = [float(zmp[k, 0]), float(zmp[k, 1]), z0 + 0.004]
+        anim.SetTransform(frame, "/overlays/zmp_marker", RigidTransform(p))
+    # the trace: pieces that become visible as time passes
+    n_per = max(2, int(round(trace_chunk / max(float(np.median(np.diff(t))), 1e-3))))
+    for i, start in enumerate(range(0, len(t) - 1, n_per)):
+        seg = zmp[start:start + n_per + 1]
+        path = f"/overlays/zmp_trace/{i:04d}"
+        pts = np.vstack([seg.T, np.full(len(seg), z0 + 0.002)])
+        meshcat.SetLine(path, pts, 2.0, Rgba(0.9, 0.2, 0.2, 0.8))
+        anim.SetProperty(0, path, "visible", False)
+        anim.SetProperty(anim.frame(float(t[min(start + n_per, len(t) - 1)])), path,
+                         "visible", True)
+    # the support polygon of the planned support phases
+    phases = []
+    for k in range(len(t)):
+        phase, _ = plan.support_phase(float(t[k]))
+        if not phases or phases[-1][0] != phase:
+            phases.append([phase, k, k])
+        phases[-1][2] = k
+    for i, (phase, a, b) in enumerate(phases):
+        pl, pr = feet[a, :3], feet[a, 3:]
+        if phase == "L":
+            poly = _sole_corners(pl, "L")
+        elif phase == "R":
+            poly = _sole_corners(pr, "R")
+        else:
+            poly = _hull(np.vstack([_sole_corners(pl, "L"), _sole_corners(pr, "R")]))
+        path = f"/overlays/support/{i:04d}"
+        meshcat.SetLine(path, _loop3(poly, z0 + 0.001), 3.0, Rgba(0.1, 0.4, 0.9, 1.0))
+        anim.SetProperty(0, path, "visible", False)
+        anim.SetProperty(anim.frame(float(t[a])), path, "visible", True)
+        anim.SetProperty(anim.frame(float(t[b])) + 1, path, "visible", False)
+
+
+def place_camera(meshcat: Meshcat, x_start: float, x_end: float, z0: float = 0.0) -> None:
+    """Camera beside the walk, looking at its middle, robot and cart in view."""
+    x_mid = 0.5 * (x_start + x_end) + 0.15
+    span = max(0.6, x_end - x_start + 0.5)
+    meshcat.SetCameraPose([x_mid - 0.2 * span, -1.1 * span, z0 + 0.55 * span],
+                          [x_mid, 0.0, z0 + 0.2])
+
+
+def export_html(meshcat: Meshcat) -> str:
+    """Publish the recording and return the self-contained HTML page."""
+    meshcat.PublishRecording()
+    return meshcat.StaticHtml()
