@@ -405,6 +405,7 @@ class MultibodyRun:
     wall_time: float
     realtime_factor: float
     load_time: float
+    context: object = None  # the root context at the end (for loggers added by callers)
 
 
 def initialize_context(diagram: Diagram, handles: MultibodyHandles, context=None):
@@ -560,7 +561,7 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
     sim_time = float(context.get_time())
     return MultibodyRun(log=log, fell=fell, fall_time=fall_time, sim_time=sim_time,
                         wall_time=wall, realtime_factor=sim_time / max(wall, 1e-9),
-                        load_time=loaded_at)
+                        load_time=loaded_at, context=context)
 
 
 # ---------------------------------------------------------------------------
