@@ -457,7 +457,8 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
         load_mass_kg: the load put on the cart at ``load_time`` [kg].
         load_time: when [s] (between two ticks; ``inf``: never).
         meshcat: record the run into this Meshcat (its recording is
-            started here and published at the end).
+            started here and published at the end; the measured ZMP is a
+            moving red marker ``/zmp/marker`` and a trace ``/zmp/trace``).
         log_push: read the true push from the reaction forces each tick.
     """
     plant = handles.plant
@@ -475,6 +476,9 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
     estimator = s.get("estimator")
     observer = s.get("observer")
     if meshcat is not None:
+        from pydrake.geometry import Rgba, Sphere
+
+        meshcat.SetObject("/zmp/marker", Sphere(0.006), Rgba(1.0, 0.1, 0.1, 1.0))
         meshcat.StartRecording(frames_per_second=32)
     rows: dict[str, list] = {}
 
@@ -550,6 +554,10 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
         if observer is not None:
             put("force_estimate", observer.GetOutputPort("force_estimate").Eval(
                 ctx_of["observer"]).copy())
+        if meshcat is not None and k % 3 == 0:
+            z = rows["zmp_measured"][-1]
+            meshcat.SetTransform("/zmp/marker", RigidTransform([z[0], z[1], 0.002]),
+                                 time_in_recording=t)
         if X_WT.translation()[2] < mb.fall_height or tilt > mb.fall_tilt_deg:
             fell, fall_time = True, t
             break
@@ -557,6 +565,13 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
     if meshcat is not None:
         meshcat.StopRecording()
         meshcat.PublishRecording()
+        z = np.asarray(rows["zmp_measured"])[::3]
+        if len(z) > 1:
+            from pydrake.geometry import Rgba
+
+            pts = np.vstack([z.T, np.full(len(z), 0.001)])
+            meshcat.SetLine("/zmp/trace", pts, line_width=2.0,
+                            rgba=Rgba(1.0, 0.1, 0.1, 1.0))
     log = {k: np.asarray(v) for k, v in rows.items()}
     sim_time = float(context.get_time())
     return MultibodyRun(log=log, fell=fell, fall_time=fall_time, sim_time=sim_time,

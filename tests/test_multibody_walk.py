@@ -8,17 +8,20 @@ import numpy as np
 import pytest
 
 from cartpush_drake import nao as nao_model
-from cartpush_drake.gait import WalkConfig
+from cartpush_drake.gait import FootstepPlan, WalkConfig
 from cartpush_drake.multibody import (
     MultibodyConfig,
     build_multibody_diagram,
     foot_slip_per_stance,
+    observer_estimator_factory,
     run_multibody,
     walk_summary,
 )
 from cartpush_drake.preview import PreviewConfig
+from cartpush_drake.systems.force_observer import ForceObserverConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.kinematic_com import KinematicCom
+from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
 DURATION = 5.0  # [s]: 1.5 s stand, then 4 steps
 
@@ -29,9 +32,13 @@ def _walk():
 
 @pytest.fixture(scope="module")
 def short_walk():
+    walk = _walk()
+    steps = FootstepPlan(walk, DURATION).step_boundaries()
+    factory = observer_estimator_factory(ForceObserverConfig(),
+                                         MassEstimatorConfig(), steps)
     diagram, handles = build_multibody_diagram(
-        _walk(), PreviewConfig(), SchedulerConfig(), MultibodyConfig(),
-        duration=DURATION)
+        walk, PreviewConfig(), SchedulerConfig(), MultibodyConfig(),
+        duration=DURATION, estimator_factory=factory)
     run = run_multibody(diagram, handles, duration=DURATION)
     return diagram, handles, run
 
@@ -70,11 +77,9 @@ def test_logged_signals_have_one_row_per_tick(short_walk):
     for name in ("t", "torso_tilt_deg", "fsr_total", "hand_height", "cart_x",
                  "w_left", "scheduled_mass", "load_true"):
         assert run.log[name].shape == (n,), name
-    assert foot_slip_per_stance(run.log, run and _plan(short_walk)).size >= 4
-
-
-def _plan(short_walk):
-    return short_walk[1].plan
+    assert run.log["force_estimate"].shape == (n, 2)
+    assert run.log["mass_estimate"].shape == (n,)
+    assert foot_slip_per_stance(run.log, short_walk[1].plan).size >= 4
 
 
 def test_measured_com_matches_truth(short_walk):
@@ -113,7 +118,9 @@ def test_wiring_uses_measured_signals_only(short_walk):
                 f"{dst.get_name()} reads {src.get_name()}."
                 f"{src.get_output_port(src_port).get_name()}")
             checked += 1
-    assert checked >= 12
+    names = {dst.get_name() for (dst, _) in diagram.connection_map()}
+    assert {"force_observer", "mass_estimator"} <= names
+    assert checked >= 18
     S = KinematicCom.encoder_selector(handles.plant, handles.nao)
     nq = handles.plant.num_positions(handles.nao)
     assert S.shape == (26, nq + handles.plant.num_velocities(handles.nao))
