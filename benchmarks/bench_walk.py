@@ -32,7 +32,8 @@ LOAD_T = STEP0 + 8 * 0.75  # 7.65 s: a step boundary
 def _case(name: str) -> dict:
     base = dict(duration=30.0, load=0.0, load_time=LOAD_T, fdc=2e-4, dt=0.002,
                 shoulder_pitch=0.95, zmp_off=0.015, step=0.03, trigger="none",
-                trigger_time=LOAD_T + 5.0, shove=None, estimator=False)
+                trigger_time=LOAD_T + 5.0, shove=None, estimator=False,
+                handle_offset=-0.20, lever="hand", hands_follow=True)
     cases = {
         "walk30_empty": dict(),
         "walk30_5kg": dict(load=5.0),
@@ -42,6 +43,14 @@ def _case(name: str) -> dict:
         "walk40_8kg_comp": dict(duration=40.0, load=8.0, trigger="time",
                                 trigger_time=LOAD_T,
                                 shoulder_pitch=1.2, zmp_off=0.030, step=0.02),
+        "walk40_8kg": dict(duration=40.0, load=8.0, shoulder_pitch=1.2,
+                           zmp_off=0.030, step=0.02),
+        "walk30_5kg_hands_low": dict(load=5.0, shoulder_pitch=1.3,
+                                     handle_offset=-0.28),
+        "walk30_5kg_hands_low_comp_zc": dict(load=5.0, shoulder_pitch=1.3,
+                                             handle_offset=-0.28, trigger="time",
+                                             lever="zc"),
+        "walk30_5kg_no_hand_track": dict(load=5.0, hands_follow=False),
         "walk20_5kg_dt1ms": dict(duration=20.0, load=5.0, dt=0.001),
         "walk20_5kg_dt2ms": dict(duration=20.0, load=5.0, dt=0.002),
         "shove": dict(duration=8.0, shove=(4.0, 0.1, (0.0, 40.0))),
@@ -70,7 +79,8 @@ def run_case(name: str) -> dict:
     c = _case(name)
     walk = WalkConfig(step_length=c["step"], zmp_forward_offset=c["zmp_off"])
     mb = MultibodyConfig(time_step=c["dt"], fdc_gain=c["fdc"],
-                         shoulder_pitch=c["shoulder_pitch"])
+                         shoulder_pitch=c["shoulder_pitch"],
+                         hands_follow_com=c["hands_follow"])
     if c["shove"] is not None:
         t0, dur, f = c["shove"]
         mb = dc.replace(mb, shove_time=t0, shove_duration=dur, shove_force=list(f))
@@ -78,7 +88,7 @@ def run_case(name: str) -> dict:
 
     p_l, p_r = nominal_hand_points(mb)
     z_hand = float(0.5 * (p_l[2] + p_r[2]) + mb.torso_height)
-    preview = PreviewConfig(lever_arm=z_hand)
+    preview = PreviewConfig(lever_arm=z_hand if c["lever"] == "hand" else 0.0)
     est = c["estimator"]
     sched = SchedulerConfig(trigger=c["trigger"], trigger_time=c["trigger_time"],
                             mass_source="estimate" if est else "given",
@@ -91,7 +101,10 @@ def run_case(name: str) -> dict:
         factory = observer_estimator_factory(ForceObserverConfig(),
                                              MassEstimatorConfig(),
                                              plan.step_boundaries())
-    diagram, h = build_multibody_diagram(walk, preview, sched, mb,
+    from cartpush_drake.cart import CartConfig
+
+    cart = CartConfig(handle_offset_x=c["handle_offset"])
+    diagram, h = build_multibody_diagram(walk, preview, sched, mb, cart,
                                          duration=c["duration"],
                                          estimator_factory=factory)
     run = run_multibody(diagram, h, duration=c["duration"], load_mass_kg=c["load"],
@@ -161,6 +174,8 @@ def run_case(name: str) -> dict:
 def main(argv: list[str]) -> None:
     names = argv or ["walk30_empty", "walk30_5kg", "walk30_5kg_nofdc",
                      "walk30_5kg_comp", "walk30_5kg_comp_est", "walk40_8kg_comp",
+                     "walk40_8kg", "walk30_5kg_hands_low",
+                     "walk30_5kg_hands_low_comp_zc", "walk30_5kg_no_hand_track",
                      "walk20_5kg_dt1ms", "walk20_5kg_dt2ms", "shove"]
     with ProcessPoolExecutor(max_workers=2) as pool:
         results = list(pool.map(run_case, names))

@@ -88,7 +88,8 @@ class MultibodyConfig:
         elbow_yaw: elbow yaw [rad].
         elbow_roll: elbow bend [rad] (≥ 0.0349).
         hands_follow_com: move the hands along x with the CoM plan.
-        fdc_gain: foot-force-difference control gain [m/(N·s)] (0: off).
+        fdc_gain: foot-force-difference control gain [m/(N·s)] (0: off); 5e-4
+            (the experiment's) rocked the standing robot from foot to foot.
         fdc_leak: FDC leak time constant [s].
         fdc_limit: FDC height-offset limit [m].
         with_cart: add the cart and hold its handle (False: walk alone).
@@ -124,6 +125,17 @@ class MultibodyConfig:
     shove_time: float = -1.0  # [s]
     shove_duration: float = 0.1  # [s]
     shove_force: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])  # [N]
+
+    def validate(self) -> None:
+        """Raise ValueError on a setting that cannot work."""
+        if not 0.0 < self.time_step <= 0.005:
+            raise ValueError(f"multibody.time_step must be in (0, 5 ms], got {self.time_step}")
+        if min(self.kp, self.kd, self.ankle_kp, self.ankle_kd) <= 0.0:
+            raise ValueError("multibody PD gains must be > 0")
+        if self.com_iterations < 0 or self.fdc_gain < 0 or self.fdc_leak <= 0:
+            raise ValueError("com_iterations >= 0, fdc_gain >= 0 and fdc_leak > 0 needed")
+        if len(self.shove_force) != 2:
+            raise ValueError("multibody.shove_force needs 2 values (x, y) [N]")
 
     def walking_ik_config(self) -> WalkingIKConfig:
         """The :class:`WalkingIKConfig` part of these settings."""
@@ -226,6 +238,7 @@ def build_multibody_diagram(
     Returns:
         ``(diagram, handles)``.
     """
+    mb.validate()
     cart_cfg = cart or CartConfig()
     floor_cfg = floor or FloorConfig()
     T = preview.period

@@ -30,6 +30,10 @@ left-foot weight, ``ΔF_d = (2 w_L − 1)(F_L + F_R)`` and
 sole target is raised by ``Δz/2`` and the right one lowered by ``Δz/2``. It
 acts on the vertical load sharing only, so it cannot integrate away the
 sagittal ZMP offset the load causes. ``F_L, F_R`` are the measured FSR sums.
+The loop sees the FSRs one tick late and acts through the first-order hold:
+K = 5e-4 m/(N·s) (the second experiment's value) made the standing robot rock
+from foot to foot (0 ↔ 120 N within 0.1 s); 2e-4 is stable and keeps the
+feet from slipping (≤ 0.1 mm per stance in 30 s walks, bench_walk.py).
 """
 
 from __future__ import annotations
