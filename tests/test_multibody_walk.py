@@ -128,3 +128,19 @@ def test_wiring_uses_measured_signals_only(short_walk):
     assert np.all(S.sum(axis=1) == 1.0)
     encoders = handles.systems["encoders"]
     assert np.array_equal(encoders.D(), S)
+
+
+def test_shove_reports_a_clean_fall():
+    """A 40 N lateral shove on the torso for 0.1 s at t = 2 s topples the robot:
+    the run stops at the fall (tilt > 30°) within 1 s of the shove, without an
+    exception, and the logs end at the fall time."""
+    mb = MultibodyConfig(shove_time=2.0, shove_duration=0.1, shove_force=[0.0, 40.0])
+    diagram, handles = build_multibody_diagram(
+        _walk(), PreviewConfig(), SchedulerConfig(), mb, duration=4.0)
+    run = run_multibody(diagram, handles, duration=4.0)
+    assert run.fell
+    assert 2.0 < run.fall_time < 3.0
+    assert run.sim_time == pytest.approx(run.fall_time)
+    assert run.log["t"][-1] == pytest.approx(run.fall_time)
+    assert run.log["torso_tilt_deg"][-1] > mb.fall_tilt_deg
+    assert run.log["torso_tilt_deg"][run.log["t"] < 2.0].max() < 1.0
