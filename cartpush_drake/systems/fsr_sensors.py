@@ -44,6 +44,9 @@ from cartpush_drake import nao as nao_model
 #: Order of the 8 FSR readings in ``fsr_forces``.
 FSR_NAMES: tuple[str, ...] = nao_model.FSR_NAMES
 
+#: Seed-sequence key of the random gain errors (the noise uses the tick number).
+_GAIN_STREAM = 1 << 40
+
 
 @dc.dataclass
 class FsrSensorsConfig:
@@ -61,6 +64,10 @@ class FsrSensorsConfig:
             (empty = none).
         gain_error: Relative gain error per sensor, 8 values [-]
             (0.02 reads 2 % high; empty = none).
+        gain_error_range: Random gain errors: each sensor's gain error is
+            drawn once, uniform in ±``gain_error_range``, from the system's
+            seed (a stream separate from the noise) and added to
+            ``gain_error`` [-] (0.1: the ±10 % case; 0 = none).
         quantization: Resolution of the reading [N] (0 = continuous).
         clip_negative: Clamp readings at 0 N (an FSR cannot read tension).
         max_force: Saturation of each reading [N] (the NAO FSRs read
@@ -72,6 +79,7 @@ class FsrSensorsConfig:
     noise_std: float = 0.0  # [N]
     bias: list[float] = dc.field(default_factory=list)  # [N], 8 values or empty
     gain_error: list[float] = dc.field(default_factory=list)  # [-], 8 values or empty
+    gain_error_range: float = 0.0  # [-]
     quantization: float = 0.0  # [N]
     clip_negative: bool = False
     max_force: float = math.inf  # [N]
@@ -132,6 +140,10 @@ class FsrSensors(LeafSystem):
         self._bias = [float(b) for b in config.bias] or [0.0] * n
         self._gain = [1.0 + float(g) for g in config.gain_error] or [1.0] * n
         self._seed = int(seed)
+        if config.gain_error_range > 0.0:
+            r = float(config.gain_error_range)
+            draw = np.random.default_rng((self._seed, _GAIN_STREAM)).uniform(-r, r, n)
+            self._gain = [g + float(d) for g, d in zip(self._gain, draw, strict=True)]
 
         # geometry id -> FSR index, and each FSR's body index and lowest point
         # in its body frame (for FSRs without contact).
@@ -191,6 +203,11 @@ class FsrSensors(LeafSystem):
     def body_poses_input_port(self):
         """The optional ``body_poses`` input port."""
         return self._poses_port
+
+    @property
+    def gains(self) -> list[float]:
+        """The 8 sensor gains ``1 + gain error`` in use (incl. the random draw) [-]."""
+        return list(self._gain)
 
     def _Update(self, context, discrete_state):
         cfg = self._config

@@ -48,6 +48,11 @@ class ImuConfig:
         accel_bias: Specific-force bias, 3 values in T or empty [m/s²].
         orientation_noise_std: Std of a small random rotation (per roll,
             pitch, yaw axis, applied in T) of the orientation outputs [rad].
+        orientation_bias: A constant attitude error of the orientation
+            outputs, (roll, pitch, yaw) applied in T after the noise
+            [rad], or empty (none). It models a bias of the NAO's attitude
+            estimate (AngleX/AngleY); the gyro and accelerometer readings
+            stay in the true torso frame.
     """
 
     period: float = 0.01  # [s]
@@ -56,6 +61,7 @@ class ImuConfig:
     accel_noise_std: float = 0.0  # [m/s^2]
     accel_bias: list[float] = dc.field(default_factory=list)  # [m/s^2]
     orientation_noise_std: float = 0.0  # [rad]
+    orientation_bias: list[float] = dc.field(default_factory=list)  # [rad]
 
 
 class Imu(LeafSystem):
@@ -97,11 +103,13 @@ class Imu(LeafSystem):
         """
         super().__init__()
         self._config = config = config or ImuConfig()
-        for field in ("gyro_bias", "accel_bias"):
+        for field in ("gyro_bias", "accel_bias", "orientation_bias"):
             if len(getattr(config, field)) not in (0, 3):
                 raise ValueError(f"ImuConfig.{field} needs 0 or 3 values")
         self._gyro_bias = np.array(config.gyro_bias or (0.0, 0.0, 0.0), float)
         self._accel_bias = np.array(config.accel_bias or (0.0, 0.0, 0.0), float)
+        self._R_bias = (RotationMatrix(RollPitchYaw(np.asarray(config.orientation_bias, float)))
+                        if config.orientation_bias else None)
         self._seed = int(seed)
         torso = plant.GetBodyByName(nao_model.TORSO_BODY, instance)
         self._torso_index = int(torso.index())
@@ -162,6 +170,8 @@ class Imu(LeafSystem):
             if cfg.orientation_noise_std > 0.0:
                 d = cfg.orientation_noise_std * n[6:9]
                 R_out = R_WT @ RotationMatrix(RollPitchYaw(d))
+        if self._R_bias is not None:
+            R_out = R_out @ self._R_bias
         omega_T = omega_T + self._gyro_bias
         f_T = f_T + self._accel_bias
         q: Quaternion = R_out.ToQuaternion()
