@@ -18,8 +18,10 @@ from cartpush_drake.gait import WalkConfig
 from cartpush_drake.multibody import MultibodyConfig
 from cartpush_drake.preview import PreviewConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
+from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
 from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
+from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
@@ -49,10 +51,14 @@ class SensorsConfig:
     Args:
         fsr: the 8 foot force sensors (noise, bias, gain errors, quantisation).
         imu: the torso IMU (noise and biases).
+        encoders: the joint encoders (quantisation, offsets).
+        tare: the in-air FSR tare on the estimation side (off by default).
     """
 
     fsr: FsrSensorsConfig = dc.field(default_factory=FsrSensorsConfig)
     imu: ImuConfig = dc.field(default_factory=ImuConfig)
+    encoders: EncoderConfig = dc.field(default_factory=EncoderConfig)
+    tare: FsrTareConfig = dc.field(default_factory=FsrTareConfig)
 
 
 @dc.dataclass
@@ -132,6 +138,7 @@ class Scenario:
             self.scheduler.validate()
             self.observer.validate()
             self.estimator.validate()
+            self.sensors.tare.validate()
             for name, value in _floats(self):
                 _check(not math.isnan(value), f"{name} must be a number, got {value}")
         except ValueError as e:

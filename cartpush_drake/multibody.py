@@ -54,7 +54,9 @@ from cartpush_drake.cart import (
 )
 from cartpush_drake.gait import FootstepPlan, WalkConfig
 from cartpush_drake.preview import GainTable, PreviewConfig
+from cartpush_drake.systems.encoders import EncoderConfig, JointEncoders
 from cartpush_drake.systems.fsr_sensors import FsrSensors, FsrSensorsConfig
+from cartpush_drake.systems.fsr_tare import FsrTare, FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import GainScheduler, SchedulerConfig
 from cartpush_drake.systems.hand_force import hand_forces_on_cart_W
 from cartpush_drake.systems.imu import Imu, ImuConfig
@@ -213,6 +215,8 @@ def build_multibody_diagram(
     fsr_config: FsrSensorsConfig | None = None,
     imu_config: ImuConfig | None = None,
     seed: int = 0,
+    encoder_config: EncoderConfig | None = None,
+    tare_config: FsrTareConfig | None = None,
     meshcat=None,
 ) -> tuple[Diagram, MultibodyHandles]:
     """Builds the NAO + cart diagram.
@@ -229,9 +233,18 @@ def build_multibody_diagram(
             systems: dict)``, adding the force observer and mass estimator;
             ``measured`` maps names to the measured output ports
             ("zmp_measured", "com_measured", "com_acc_measured", "lever_arm",
-            "foot_forces", "fsr_forces"). None: constant estimate 0 kg (the
+            "foot_forces", "fsr_forces" (tared when the tare is on),
+            "fsr_forces_raw", "joint_positions" (the encoder readings),
+            "imu_orientation", "imu_linear_acceleration"). None: constant
+            estimate 0 kg (the
             scheduler's "given" mass source still works).
         fsr_config, imu_config: sensor models (default ideal).
+        encoder_config: joint-encoder quantisation (default ideal: none);
+            when active a ``JointEncoders`` system ("encoder_quantizer")
+            sits between the encoder selector and ``KinematicCom``.
+        tare_config: in-air FSR tare; when enabled an ``FsrTare``
+            ("fsr_tare") feeds ``KinematicCom`` and ``measured["fsr_forces"]``
+            (the controller's foot forces stay untared).
         seed: sensor-noise seed.
         meshcat: a Meshcat to visualise in (None: no visualizer).
 
@@ -285,10 +298,23 @@ def build_multibody_diagram(
     builder.Connect(plant.get_state_output_port(nao), encoders.get_input_port())
     kcom = builder.AddSystem(KinematicCom(plant, nao, period=T))
     kcom.set_name("kinematic_com")
-    builder.Connect(encoders.get_output_port(), kcom.joint_positions_input)
+    joint_port = encoders.get_output_port()
+    if encoder_config is not None and encoder_config.active:
+        quant = builder.AddNamedSystem(
+            "encoder_quantizer", JointEncoders(len(nao_model.JOINT_NAMES), encoder_config))
+        builder.Connect(joint_port, quant.joint_positions_true_input)
+        joint_port = quant.joint_positions_output
+        systems["encoder_quantizer"] = quant
+    fsr_port = fsr.fsr_forces_port
+    if tare_config is not None and tare_config.enabled:
+        tare = builder.AddNamedSystem("fsr_tare", FsrTare(tare_config, plan))
+        builder.Connect(fsr.fsr_forces_port, tare.fsr_forces_input)
+        fsr_port = tare.fsr_forces_tared_output
+        systems["fsr_tare"] = tare
+    builder.Connect(joint_port, kcom.joint_positions_input)
     builder.Connect(imu.orientation_port, kcom.imu_orientation_input)
     builder.Connect(imu.linear_acceleration_port, kcom.imu_linear_acceleration_input)
-    builder.Connect(fsr.fsr_forces_port, kcom.fsr_forces_input)
+    builder.Connect(fsr_port, kcom.fsr_forces_input)
     builder.Connect(fsr.zmp_port, kcom.zmp_measured_input)
     systems.update(fsr=fsr, imu=imu, kinematic_com=kcom, encoders=encoders)
 
@@ -308,7 +334,11 @@ def build_multibody_diagram(
         "com_acc_measured": kcom.com_acc_measured_output,
         "lever_arm": kcom.hand_height_output,
         "foot_forces": fsr.foot_forces_port,
-        "fsr_forces": fsr.fsr_forces_port,
+        "fsr_forces": fsr_port,
+        "fsr_forces_raw": fsr.fsr_forces_port,
+        "joint_positions": joint_port,
+        "imu_orientation": imu.orientation_port,
+        "imu_linear_acceleration": imu.linear_acceleration_port,
     }
     if estimator_factory is None:
         src = builder.AddSystem(ConstantVectorSource([0.0]))

@@ -59,6 +59,7 @@ def build(scenario: Scenario, meshcat=None):
         estimator_factory=observer_factory(scenario, plan),
         fsr_config=scenario.sensors.fsr, imu_config=scenario.sensors.imu,
         seed=scenario.random_seed, meshcat=meshcat,
+        encoder_config=scenario.sensors.encoders, tare_config=scenario.sensors.tare,
     )
 
 
