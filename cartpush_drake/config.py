@@ -122,6 +122,8 @@ class Scenario:
             _check(p.com_height > 0 and p.robot_mass > 0, "preview: com_height, robot_mass > 0")
             _check(p.R > 0 and p.Qe > 0 and p.Qx >= 0, "preview: R > 0, Qe > 0, Qx >= 0")
             _check(p.friction_coefficient >= 0, "preview.friction_coefficient must be >= 0")
+            _check(p.lever_arm >= 0 or self.model == "multibody",
+                   "preview.lever_arm < 0 (the hand height) needs model: multibody")
             r = self.reduced
             _check(r.robot_mass > 0 and r.com_height > 0, "reduced: robot_mass, com_height > 0")
             _check(r.friction_coefficient >= 0 and r.cart_mass >= 0,

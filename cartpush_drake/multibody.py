@@ -394,8 +394,9 @@ def observer_estimator_factory(observer_config, estimator_config, step_times,
     """An ``estimator_factory`` with the project's ForceObserver and MassEstimator.
 
     The observer reads the measured ZMP, CoM, CoM acceleration and lever arm
-    (hand height); the estimator the observer's force and the measured CoM
-    acceleration. Nothing else is connected.
+    (hand height); the estimator the observer's per-tick force (``force_raw``:
+    whole-step means need no filter) and the measured CoM acceleration.
+    Nothing else is connected.
 
     Args:
         observer_config: a :class:`~cartpush_drake.systems.force_observer.ForceObserverConfig`.
@@ -413,7 +414,7 @@ def observer_estimator_factory(observer_config, estimator_config, step_times,
             builder.Connect(measured[name], obs.GetInputPort(name))
         est = builder.AddSystem(MassEstimator(estimator_config, step_times, period))
         est.set_name("mass_estimator")
-        builder.Connect(obs.GetOutputPort("force_estimate"),
+        builder.Connect(obs.GetOutputPort("force_raw"),
                         est.GetInputPort("force_estimate"))
         builder.Connect(measured["com_acc_measured"],
                         est.GetInputPort("com_acc_measured"))
@@ -499,9 +500,9 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
         duration: simulated time [s].
         load_mass_kg: the load put on the cart at ``load_time`` [kg].
         load_time: when [s] (between two ticks; ``inf``: never).
-        meshcat: record the run into this Meshcat (its recording is
-            started here and published at the end; the measured ZMP is a
-            moving red marker ``/zmp/marker`` and a trace ``/zmp/trace``).
+        meshcat: record the run into this Meshcat (its recording is started
+            and stopped here; publish it with ``meshcat.PublishRecording()``,
+            e.g. after :func:`cartpush_drake.recording.add_overlays`).
         log_push: read the true push from the reaction forces each tick.
     """
     plant = handles.plant
@@ -519,9 +520,8 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
     estimator = s.get("estimator")
     observer = s.get("observer")
     if meshcat is not None:
-        from pydrake.geometry import Rgba, Sphere
-
-        meshcat.SetObject("/zmp/marker", Sphere(0.006), Rgba(1.0, 0.1, 0.1, 1.0))
+        # the ZMP marker, trace and support polygon are animated into this
+        # recording afterwards (cartpush_drake.recording.add_overlays)
         meshcat.StartRecording(frames_per_second=32)
     rows: dict[str, list] = {}
 
@@ -597,24 +597,12 @@ def run_multibody(diagram: Diagram, handles: MultibodyHandles, *, duration: floa
         if observer is not None:
             put("force_estimate", observer.GetOutputPort("force_estimate").Eval(
                 ctx_of["observer"]).copy())
-        if meshcat is not None and k % 3 == 0:
-            z = rows["zmp_measured"][-1]
-            meshcat.SetTransform("/zmp/marker", RigidTransform([z[0], z[1], 0.002]),
-                                 time_in_recording=t)
         if X_WT.translation()[2] < mb.fall_height or tilt > mb.fall_tilt_deg:
             fell, fall_time = True, t
             break
     wall = time.perf_counter() - wall0
     if meshcat is not None:
         meshcat.StopRecording()
-        meshcat.PublishRecording()
-        z = np.asarray(rows["zmp_measured"])[::3]
-        if len(z) > 1:
-            from pydrake.geometry import Rgba
-
-            pts = np.vstack([z.T, np.full(len(z), 0.001)])
-            meshcat.SetLine("/zmp/trace", pts, line_width=2.0,
-                            rgba=Rgba(1.0, 0.1, 0.1, 1.0))
     log = {k: np.asarray(v) for k, v in rows.items()}
     sim_time = float(context.get_time())
     return MultibodyRun(log=log, fell=fell, fall_time=fall_time, sim_time=sim_time,

@@ -9,6 +9,7 @@ support point on the measured (resp. planned) soles, over whole-step windows,
 so that foot drift does not bias it.
 """
 
+import dataclasses as dc
 import math
 
 import numpy as np
@@ -20,43 +21,38 @@ from cartpush_drake.metrics import clean_for_json
 from cartpush_drake.multibody import (
     build_multibody_diagram,
     local_zmp_deviation,
+    nominal_hand_points,
+    observer_estimator_factory,
 )
 from cartpush_drake.multibody import (
     run_multibody as _simulate,
 )
-from cartpush_drake.systems.force_observer import ForceObserver
-from cartpush_drake.systems.mass_estimator import MassEstimator
 
 
-def observer_factory(scenario: Scenario, plan: FootstepPlan):
-    """``estimator_factory`` for :func:`build_multibody_diagram`: adds the
-    ForceObserver and MassEstimator on the measured signals."""
-    T = scenario.preview.period
+def nominal_hand_height(scenario: Scenario) -> float:
+    """Height of the hands above the soles in the scenario's arm pose [m]."""
+    p_l, p_r = nominal_hand_points(scenario.multibody)
+    return float(0.5 * (p_l[2] + p_r[2]) + scenario.multibody.torso_height)
 
-    def factory(builder, measured):
-        obs = builder.AddNamedSystem("force_observer", ForceObserver(scenario.observer, T))
-        est = builder.AddNamedSystem(
-            "mass_estimator", MassEstimator(scenario.estimator, plan.step_boundaries(), T)
-        )
-        builder.Connect(measured["zmp_measured"], obs.zmp_measured_input)
-        builder.Connect(measured["com_measured"], obs.com_measured_input)
-        builder.Connect(measured["com_acc_measured"], obs.com_acc_measured_input)
-        builder.Connect(measured["lever_arm"], obs.lever_arm_input)
-        builder.Connect(obs.force_raw_output, est.force_estimate_input)
-        builder.Connect(measured["com_acc_measured"], est.com_acc_measured_input)
-        return (est.mass_estimate_output, est.estimate_count_output,
-                {"observer": obs, "estimator": est})
 
-    return factory
+def controller_preview(scenario: Scenario):
+    """The preview settings the controller uses: ``lever_arm < 0`` means the
+    robot's nominal hand height (the lever arm the multibody runs measure)."""
+    p = scenario.preview
+    if p.lever_arm < 0:
+        p = dc.replace(p, lever_arm=nominal_hand_height(scenario))
+    return p
 
 
 def build(scenario: Scenario, meshcat=None):
     """The multibody diagram of a scenario: ``(diagram, handles)``."""
     plan = FootstepPlan(scenario.walk, scenario.duration)
     return build_multibody_diagram(
-        scenario.walk, scenario.preview, scenario.scheduler, scenario.multibody,
+        scenario.walk, controller_preview(scenario), scenario.scheduler, scenario.multibody,
         scenario.cart, scenario.floor, duration=scenario.duration,
-        estimator_factory=observer_factory(scenario, plan),
+        estimator_factory=observer_estimator_factory(
+            scenario.observer, scenario.estimator, plan.step_boundaries(),
+            scenario.preview.period),
         fsr_config=scenario.sensors.fsr, imu_config=scenario.sensors.imu,
         seed=scenario.random_seed, meshcat=meshcat,
         encoder_config=scenario.sensors.encoders, tare_config=scenario.sensors.tare,

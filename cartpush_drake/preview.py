@@ -49,7 +49,9 @@ class PreviewConfig:
         Qx: weight on the state increments.
         R: weight on the jerk increments.
         lever_arm: height at which the push acts [m]; 0 means Z_c, the
-            paper's form. The multibody experiments found it is the hand height.
+            paper's form. The multibody experiments found it is the hand height;
+            in multibody scenarios a negative value means the robot's nominal
+            hand height (:func:`cartpush_drake.multibody_run.controller_preview`).
         friction_coefficient: mu used by the controller's friction offset [-].
     """
 
@@ -61,7 +63,7 @@ class PreviewConfig:
     Qe: float = 1.0
     Qx: float = 0.0
     R: float = 1e-6
-    lever_arm: float = 0.0  # [m]; 0 → Z_c (paper)
+    lever_arm: float = 0.0  # [m]; 0 → Z_c (paper), < 0 → hand height (multibody)
     friction_coefficient: float = 0.07  # [-]
 
     @property

@@ -1,0 +1,96 @@
+"""The multibody scenario files end to end, with the figures issue 4 asks for.
+
+Runs each scenario of ``diagrams/`` through :func:`cartpush_drake.simulate.run_scenario`
+(two at a time on the 2-core machine, so the realtime factors are those of two
+parallel runs; recording off) and reports, as JSON: the public metrics plus
+
+* ``shift_x_m`` = zmp_offset_x_loaded − zmp_offset_x_before (the load's effect
+  before the trigger), its ratio to ``predicted_zmp_offset_x_hand_m`` and to
+  the Z_c prediction, and ``shift_y_m``;
+* ``final_minus_before_x_m`` and ``zmp_return_time_s`` (first whole step after
+  the trigger from which the mean local ZMP x stays within 3 mm of its
+  no-load value for 4 steps, measured from the trigger);
+* ``mass_error_rel``; the walk: distance, max torso tilt, max slip per stance.
+
+    python benchmarks/bench_scenarios.py [NAME ...] [--out FILE]
+"""
+
+import argparse
+import json
+import math
+import sys
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+
+DEFAULT = ["walk_empty_cart", "fig5_load_added", "fig8_experiment", "fig8_auto",
+           "fig8_hands_low", "fig8_hands_low_zc", "fig8_8kg", "fall_shove"]
+
+
+def run_one(name: str) -> dict:
+    from cartpush_drake import DIAGRAMS_DIR
+    from cartpush_drake.config import load_scenario
+    from cartpush_drake.multibody import foot_slip_per_stance
+    from cartpush_drake.simulate import run_scenario
+
+    scenario = load_scenario(DIAGRAMS_DIR / f"{name}.yaml")
+    r = run_scenario(scenario, record=False)
+    m = dict(r.metrics)
+    s, plan = r.series, r.plan
+    t = s["t"]
+    out = {"metrics": m}
+    if m.get("zmp_offset_x_loaded_m") is not None and m.get("zmp_offset_x_before_m") is not None:
+        shift = m["zmp_offset_x_loaded_m"] - m["zmp_offset_x_before_m"]
+        out["shift_x_m"] = shift
+        out["shift_y_m"] = m["zmp_offset_y_loaded_m"] - m["zmp_offset_y_before_m"]
+        if m["mass_true_kg"] > 0:
+            out["shift_ratio_hand"] = shift / m["predicted_zmp_offset_x_hand_m"]
+            out["shift_ratio_zc"] = shift / m["predicted_zmp_offset_x_m"]
+    if m.get("zmp_offset_x_final_m") is not None and m.get("zmp_offset_x_before_m") is not None:
+        out["final_minus_before_x_m"] = m["zmp_offset_x_final_m"] - m["zmp_offset_x_before_m"]
+    trig = m.get("trigger_time_s")
+    if trig is not None and m.get("zmp_offset_x_before_m") is not None:
+        d = s["deviation"][0]
+        b = plan.step_boundaries()
+        ok = []
+        for k in range(int(np.searchsorted(b, trig - 1e-9)), len(b) - 1):
+            if b[k + 1] > t[-1] + 1e-9:
+                break
+            sel = (t >= b[k]) & (t < b[k + 1])
+            ok.append((float(b[k + 1]), abs(d[sel].mean() - m["zmp_offset_x_before_m"]) < 3e-3))
+        ret = math.nan
+        for n, (tb, good) in enumerate(ok):
+            if good and all(g for _, g in ok[n:n + 4]):
+                ret = tb - trig
+                break
+        out["zmp_return_time_s"] = ret
+    if m["mass_true_kg"] > 0:
+        out["mass_error_rel"] = m["mass_estimate_kg"] / m["mass_true_kg"] - 1.0
+    feet = s["feet"].T
+    out["walked_m"] = float(0.5 * (feet[-1, 0] + feet[-1, 3]) - 0.5 * (feet[0, 0] + feet[0, 3]))
+    out["torso_tilt_max_deg"] = float(np.max(s["torso_tilt_deg"]))
+    slip = foot_slip_per_stance({"t": t, "feet": feet}, plan)
+    out["slip_max_per_stance_m"] = float(slip.max()) if len(slip) else 0.0
+    return {name: out}
+
+
+def main(argv=None) -> dict:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("names", nargs="*", default=DEFAULT)
+    p.add_argument("--out", type=Path, default=None)
+    a = p.parse_args(argv)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        results = {}
+        for r in pool.map(run_one, a.names):
+            results.update(r)
+    text = json.dumps(results, indent=1, default=float)
+    print(text)
+    if a.out:
+        a.out.parent.mkdir(parents=True, exist_ok=True)
+        a.out.write_text(text + "\n")
+    return results
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,9 @@
+# Paper Fig. 5: walking with the empty cart, then 5 kg put on the cart (at
+# 22 s on the real robot; here at 7.65 s, a step boundary, to keep the run
+# short). No compensation: the local ZMP moves back by mu·m·z_hand/Mc.
+description: "Multibody Fig. 5: 5 kg added at 7.65 s, no compensation"
+model: multibody
+duration: 16.0
+load: {mass_kg: 5.0, time: 7.65}
+walk: {step_length: 0.03, zmp_forward_offset: 0.015}
+scheduler: {trigger: none}
