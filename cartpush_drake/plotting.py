@@ -46,7 +46,18 @@ def plot_local_zmp(result, path: Path) -> Path:
     s = result.series
     fig, ax = plt.subplots(figsize=(8, 3.5))
     ax.plot(s["t"], s["local_ref_x"], label="planned", color="tab:blue", lw=0.9)
-    ax.plot(s["t"], s["local_zmp_x"], label="actual", color="tab:red", lw=0.9)
+    ax.plot(s["t"], s["local_zmp_x"], label="actual", color="tab:red", lw=0.6, alpha=0.7)
+    # the mean of each whole step: the statistic the metrics average
+    t = s["t"]
+    b = result.plan.step_boundaries()
+    tm, xm = [], []
+    for t0, t1 in zip(b[:-1], b[1:], strict=True):
+        sel = (t >= t0) & (t < t1)
+        if np.any(sel):
+            tm += [t0, t1]
+            xm += [float(np.mean(s["local_zmp_x"][sel]))] * 2
+    if tm:
+        ax.plot(tm, xm, color="k", lw=1.6, label="actual, mean of each step")
     _mark_events(ax, result)
     ax.set_xlabel("time [s]")
     ax.set_ylabel("local ZMP x [m]")

@@ -112,7 +112,7 @@ def place_camera(meshcat: Meshcat, x_start: float, x_end: float, z0: float = 0.0
     """Camera beside the walk, looking at its middle, robot and cart in view."""
     x_mid = 0.5 * (x_start + x_end) + 0.15
     span = max(0.6, x_end - x_start + 0.5)
-    meshcat.SetCameraPose([x_mid - 0.2 * span, -1.1 * span, z0 + 0.55 * span],
+    meshcat.SetCameraPose([x_mid - 0.25 * span, -0.85 * span, z0 + 0.4 * span],
                           [x_mid, 0.0, z0 + 0.2])
 
 
