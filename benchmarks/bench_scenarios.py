@@ -17,7 +17,6 @@ parallel runs; recording off) and reports, as JSON: the public metrics plus
 
 import argparse
 import json
-import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
@@ -49,22 +48,7 @@ def run_one(name: str) -> dict:
             out["shift_ratio_zc"] = shift / m["predicted_zmp_offset_x_m"]
     if m.get("zmp_offset_x_final_m") is not None and m.get("zmp_offset_x_before_m") is not None:
         out["final_minus_before_x_m"] = m["zmp_offset_x_final_m"] - m["zmp_offset_x_before_m"]
-    trig = m.get("trigger_time_s")
-    if trig is not None and m.get("zmp_offset_x_before_m") is not None:
-        d = s["deviation"][0]
-        b = plan.step_boundaries()
-        ok = []
-        for k in range(int(np.searchsorted(b, trig - 1e-9)), len(b) - 1):
-            if b[k + 1] > t[-1] + 1e-9:
-                break
-            sel = (t >= b[k]) & (t < b[k + 1])
-            ok.append((float(b[k + 1]), abs(d[sel].mean() - m["zmp_offset_x_before_m"]) < 3e-3))
-        ret = math.nan
-        for n, (tb, good) in enumerate(ok):
-            if good and all(g for _, g in ok[n:n + 4]):
-                ret = tb - trig
-                break
-        out["zmp_return_time_s"] = ret
+    out["zmp_return_time_s"] = m.get("zmp_return_time_s")
     if m["mass_true_kg"] > 0:
         out["mass_error_rel"] = m["mass_estimate_kg"] / m["mass_true_kg"] - 1.0
     feet = s["feet"].T

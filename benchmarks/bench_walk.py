@@ -152,21 +152,11 @@ def run_case(name: str) -> dict:
         off_f = mean_local_zmp_offset(log, *final)
         out["zmp_offset_final_m"] = off_f.tolist()
         out["final_minus_noload_x_m"] = float(off_f[0] - off_b[0])
-        # return time: end of the first whole step after the trigger whose mean
-        # local ZMP x is within 3 mm of the no-load value (and the next ones)
-        dev = local_zmp_deviation(log)[:, 0]
-        j = int(np.searchsorted(b, trig - 1e-9))
-        ok = []
-        for k in range(j, len(b) - 1):
-            if b[k + 1] > c["duration"] - 2.0:
-                break
-            m = (t >= b[k]) & (t < b[k + 1])
-            ok.append((float(b[k + 1]), abs(dev[m].mean() - off_b[0]) < 3e-3))
-        ret = math.nan
-        for n, (tb, good) in enumerate(ok):
-            if good and all(g for _, g in ok[n:n + 4]):
-                ret = tb - trig
-                break
+        from cartpush_drake.metrics import zmp_return_time
+
+        ret = zmp_return_time(t, local_zmp_deviation(log)[:, 0],
+                              b[b <= c["duration"] - 2.0], trigger_time=trig,
+                              baseline=float(off_b[0]))
         out["zmp_return_time_s"] = ret
     return out
 

@@ -138,3 +138,29 @@ def clean_for_json(metrics: dict) -> dict:
         else:
             out[k] = v
     return out
+
+
+def zmp_return_time(t, d_x, steps, *, trigger_time, baseline, tol: float = 3e-3,
+                    hold_steps: int = 4):
+    """Time from the trigger until the ZMP is back [s] (None if it never is).
+
+    "Back" is the end of the first whole step after ``trigger_time`` from which
+    the mean of ``d_x`` over each of ``hold_steps`` consecutive whole steps is
+    within ``tol`` of ``baseline`` (the no-load mean offset). Steps that end
+    after the last sample are not used.
+    """
+    if trigger_time is None or baseline is None or not math.isfinite(trigger_time):
+        return None
+    steps = np.asarray(steps, dtype=float)
+    good = []
+    for k in range(int(np.searchsorted(steps, trigger_time - 1e-9)), len(steps) - 1):
+        if steps[k + 1] > t[-1] + 1e-9:
+            break
+        sel = (t >= steps[k]) & (t < steps[k + 1])
+        if not np.any(sel):
+            break
+        good.append((float(steps[k + 1]), abs(float(np.mean(d_x[sel])) - baseline) < tol))
+    for n, (t_end, ok) in enumerate(good):
+        if ok and len(good) - n >= hold_steps and all(g for _, g in good[n:n + hold_steps]):
+            return t_end - trigger_time
+    return None

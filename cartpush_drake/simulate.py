@@ -15,7 +15,13 @@ from pydrake.systems.analysis import Simulator
 from cartpush_drake.config import Scenario
 from cartpush_drake.dynamics import zmp_offset
 from cartpush_drake.gait import FootstepPlan
-from cartpush_drake.metrics import clean_for_json, run_windows, window_mean, zmp_metrics
+from cartpush_drake.metrics import (
+    clean_for_json,
+    run_windows,
+    window_mean,
+    zmp_metrics,
+    zmp_return_time,
+)
 
 #: Support rectangle of one NAO sole around the ankle for the reduced model's
 #: fall test [m] (nao_facts.md §7: heel −48 mm, toe +112 mm, inner edge 38 mm;
@@ -140,6 +146,9 @@ def _common_metrics(scenario, plan, t, d, series, trigger_time, fall, wall) -> d
         "force_estimate_x_N": window_mean(t, series["force_estimate"][0], windows.final),
     }
     m.update(zmp_metrics(t, d, windows))
+    m["zmp_return_time_s"] = zmp_return_time(
+        t, d[0], plan.step_boundaries(), trigger_time=trigger_time,
+        baseline=m["zmp_offset_x_before_m"])
     return m
 
 

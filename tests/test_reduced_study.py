@@ -50,6 +50,8 @@ def test_fig7_ablations(fig7):
     assert b["zmp_offset_x_final_m"] == pytest.approx(predicted, rel=0.05)
     assert abs(c["zmp_offset_x_final_m"]) < 1e-3
     assert c["zmp_rms_x_final_m"] < 1e-3
+    assert c["zmp_return_time_s"] < 3.0  # the paper: back after about 3 s
+    assert b["zmp_return_time_s"] is None  # inertia only never brings it back
     for m in (a, b, c):
         assert m["trigger_time_s"] == pytest.approx(4.0)
         assert m["fell"] is False
