@@ -604,7 +604,7 @@ def identify_mu(quick: bool = False) -> tuple[dict, dict]:
                          mu_fit_on_true_push=mu_t, mu_standard_error_true_push=se_t)
             entry["runs"] = [{"label": r["label"], "mass_true_kg": r["mass_true_kg"],
                               "delta_force_estimate_N": d, "delta_force_true_N": dt,
-                              "acc_change_mps2": a, "seed": r["seed"]}
+                              "acc_used_mps2": a, "seed": r["seed"]}
                              for r, d, dt, a in zip(rs, dF, dFt, acc, strict=True)]
         floors[fl] = entry
     out = {"study": "identify-mu", "quick": quick, "scenario": f,
@@ -632,7 +632,7 @@ def plot_identify_mu(out: dict, extra: dict, folder: Path) -> None:
     for ax, (fl, e) in zip(axes[0], floors.items(), strict=False):
         mus = np.linspace(0.3 * e["mu_true"], 2.0 * e["mu_true"], 200)
         for r in e["runs"]:
-            m_hat = r["delta_force_estimate_N"] / (mus * GRAVITY + r["acc_change_mps2"])
+            m_hat = r["delta_force_estimate_N"] / (mus * GRAVITY + r["acc_used_mps2"])
             line, = ax.plot(mus, m_hat, label=f"{r['mass_true_kg']:g} kg run")
             ax.axhline(r["mass_true_kg"], color=line.get_color(), ls=":", lw=0.8)
         if "mu_fit" in e:
