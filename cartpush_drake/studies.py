@@ -536,16 +536,34 @@ def plot_mass_accuracy(out: dict, extra: dict, folder: Path) -> None:
     plt.close(fig)
 
     traces = extra.get("traces", {})
+    by_label = {r["label"]: r for r in out["runs"]}
     fig, ax = plt.subplots(figsize=(8, 4))
+    shown = 0
     for label, d in traces.items():
-        if "_gain" in label or not label.startswith("flat_") or label.endswith("_0kg"):
+        r = by_label.get(label)
+        if (r is None or not r.get("valid") or "kalman" not in r or r["floor"] != "flat"
+                or r["gain_error_range"] > 0 or r["mass_true_kg"] not in (2.0, 5.0, 8.0)):
             continue
-        line, = ax.plot(d["t"], d["kalman"], lw=1.0, label=f"Kalman, {label}")
-        ax.plot(d["t"], d["push_true"], lw=0.5, color=line.get_color(), alpha=0.4)
-    ax.set_xlabel("t [s]")
+        k = r["kalman"]
+        t_load = r["windows_s"]["before"][1]
+        m = (d["t"] > t_load - 1.5) & (d["t"] < t_load + 3.0)
+        line, = ax.plot(d["t"][m] - t_load, d["kalman"][m], lw=1.2,
+                        label=f"Kalman, {r['mass_true_kg']:g} kg (t90 {k['t90_s']:.2f} s)")
+        ax.plot(d["t"][m] - t_load, d["push_true"][m], lw=0.5, color=line.get_color(),
+                alpha=0.45)
+        level = k["force_before_N"] + 0.9 * (k["force_after_N"] - k["force_before_N"])
+        ax.hlines(level, 0, 3.0, colors=line.get_color(), linestyles=":", lw=0.8)
+        t90 = k["t90_s"]
+        if t90 is not None and math.isfinite(t90):
+            ax.plot(t90, level, "v", color=line.get_color())
+        shown += 1
+    ax.axvline(0.0, color="k", ls="--", lw=0.8, label="load on")
+    ax.set_xlabel("time from the load [s]")
     ax.set_ylabel("push x [N]")
-    ax.set_title("Kalman force estimate (thin: true push)")
-    ax.legend(fontsize=6, ncol=2)
+    ax.set_title("Kalman force estimate at the load step (thin: true push; "
+                 "dotted: 90 % level)", fontsize=10)
+    if shown:
+        ax.legend(fontsize=8)
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(folder / "kalman_response.png", dpi=110)
