@@ -267,11 +267,12 @@ def simulate(scenario: Scenario) -> dict:
     """
     from cartpush_drake.gait import FootstepPlan
     from cartpush_drake.multibody import build_multibody_diagram, run_multibody
+    from cartpush_drake.multibody_run import controller_preview
 
     plan = FootstepPlan(scenario.walk, scenario.duration)
     sinks: dict = {}
     diagram, handles = build_multibody_diagram(
-        scenario.walk, scenario.preview, scenario.scheduler, scenario.multibody,
+        scenario.walk, controller_preview(scenario), scenario.scheduler, scenario.multibody,
         scenario.cart, scenario.floor, duration=scenario.duration,
         estimator_factory=variants_factory(scenario, plan, sinks),
         fsr_config=scenario.sensors.fsr, imu_config=scenario.sensors.imu,
