@@ -863,7 +863,30 @@ def run_study(name: str, out_dir, quick: bool = False) -> int:
     fn, plot, json_name = _STUDIES[name]
     out, extra = fn(quick)
     written = write_study(out, extra, plot, json_name, Path(out_dir))
-    print(f"study {name}{' (quick)' if quick else ''}:")
+    print(f"study {name}{' (quick)' if quick else ''}: {_headline(out)}")
     for p in written:
         print(f"  {p}")
     return 0
+
+
+def _headline(out: dict) -> str:
+    """One line with the study's main figures and whether its targets are met."""
+    def pct(x):
+        return "n/a" if x is None else f"{100 * x:.1f} %"
+
+    if out["study"] == "mass-accuracy":
+        s = out["summary"]
+        return (f"flat 2-8 kg max |error| {pct(s['flat_default_max_abs_relative_error'])} "
+                f"(target met: {s['flat_default_all_within_target']}), ±10 % gains "
+                f"{pct(s['flat_gain10_max_abs_relative_error'])} "
+                f"({s['flat_gain10_all_within_target']}), Kalman t90 max "
+                f"{s['kalman_t90_s_max']:.2f} s ({s['kalman_t90_within_target']}); "
+                f"falls: {', '.join(s['falls']) or 'none'}")
+    if out["study"] == "identify-mu":
+        return "; ".join(f"{fl} mu {e.get('mu_fit', math.nan):.4f} ± "
+                         f"{e.get('mu_standard_error', math.nan):.4f} (true {e['mu_true']:g})"
+                         for fl, e in out["floors"].items()) + \
+            f"; target met: {out['all_within_target']}"
+    return "; ".join(f"{c['label']}: measured {c.get('force_measured_N', math.nan):.2f} N, "
+                     f"predicted {c.get('force_predicted_N', math.nan):.2f} N"
+                     for c in out["cases"]) + f"; target met: {out['all_within_target']}"
