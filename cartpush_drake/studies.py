@@ -880,7 +880,7 @@ def _headline(out: dict) -> str:
                 f"(target met: {s['flat_default_all_within_target']}), ±10 % gains "
                 f"{pct(s['flat_gain10_max_abs_relative_error'])} "
                 f"({s['flat_gain10_all_within_target']}), Kalman t90 max "
-                f"{s['kalman_t90_s_max']:.2f} s ({s['kalman_t90_within_target']}); "
+                f"{s['kalman_t90_s_max'] or math.nan:.2f} s ({s['kalman_t90_within_target']}); "
                 f"falls: {', '.join(s['falls']) or 'none'}")
     if out["study"] == "identify-mu":
         return "; ".join(f"{fl} mu {e.get('mu_fit', math.nan):.4f} ± "
