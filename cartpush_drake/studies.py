@@ -14,8 +14,15 @@
   - ``paper_zc``: the paper's form, lever arm and CoM height Z_c, tared,
     with the baseline;
   - ``uncalibrated``: hand height and tare but no empty-cart baseline: the
-    load is the absolute window force over ``mu g + ā`` minus the cart's own
-    mass.
+    load is the absolute window force over ``mu g`` minus the cart's own
+    mass;
+  - ``fsr_weight``: the default with the measured vertical load (the tared
+    FSR sum N) in place of M g, ``F = [N (c − p) − M c_z c̈]/z_h``, computed
+    from the logged observer inputs. The FSRs sample one plant step per 10 ms
+    tick and so miss the foot-impact force peaks: their window-mean sum is
+    ≈ 1.4 % below the robot's weight (all plant steps give it exactly), which
+    makes ``M g (c − p)`` over-scale the ZMP term; N is consistent with the
+    sampled ZMP.
 
   It also measures the Kalman estimate's response time to the load step.
   Writes ``mass_accuracy.json`` and ``mass_accuracy.png`` (estimate against
@@ -84,7 +91,7 @@ from cartpush_drake.dynamics import GRAVITY, push_force
 STUDY_NAMES = ("mass-accuracy", "identify-mu", "slope")
 
 #: Observer designs compared in every run (see the module doc).
-VARIANTS = ("default", "no_tare", "paper_zc", "uncalibrated")
+VARIANTS = ("default", "no_tare", "paper_zc", "uncalibrated", "fsr_weight")
 
 #: The paper's accuracy (±20 %), drawn as a band.
 PAPER_BAND = 0.20
@@ -235,6 +242,9 @@ def variants_factory(scenario: Scenario, plan, sinks: dict):
         log("paper_zc", obs_zc.force_raw_output)
         log("acc", acc)
         log("lever_arm", m["lever_arm"])
+        log("com", m["com_measured"])
+        log("zmp", zmp)
+        log("fsr", m["fsr_forces"])
         log("mass_estimator", est.mass_estimate_output)
         if m["fsr_forces"] is not m["fsr_forces_raw"]:
             plant = builder.GetSubsystemByName("plant")
@@ -293,9 +303,23 @@ def simulate(scenario: Scenario) -> dict:
         ts, data = lg.sample_times(), lg.data()
         # align to the runner's ticks (the loggers publish every tick)
         idx = np.clip(np.searchsorted(ts, t - 1e-6), 0, len(ts) - 1)
-        key = name if name in ("kalman", "acc", "lever_arm", "mass_estimator") \
-            else f"force_{name}"
-        out[key] = data[0, idx].copy()
+        data = data[:, idx]
+        if name == "com":
+            out["com_x"], out["com_z"] = data[0].copy(), data[2].copy()
+        elif name == "zmp":
+            out["zmp_x"] = data[0].copy()
+        elif name == "fsr":
+            out["fsr_sum"] = data.sum(axis=0)
+        else:
+            key = name if name in ("kalman", "acc", "lever_arm", "mass_estimator") \
+                else f"force_{name}"
+            out[key] = data[0].copy()
+    # the moment balance with the measured vertical load (the tared FSR sum)
+    # in place of M g: F = [N (c − p) − M c_z c̈] / z_h
+    M = scenario.observer.robot_mass
+    z_h = np.where(out["lever_arm"] > 0.01, out["lever_arm"], np.nan)
+    out["force_fsr_weight"] = (out["fsr_sum"] * (out["com_x"] - out["zmp_x"])
+                               - M * out["com_z"] * out["acc"]) / z_h
     return out
 
 
@@ -504,6 +528,7 @@ def plot_mass_accuracy(out: dict, extra: dict, folder: Path) -> None:
                         label="paper ±20 %")
         ax.plot(xs, xs, "k-", lw=0.8)
         styles = {"default": ("o", "tab:blue"), "no_tare": ("^", "tab:orange"),
+                  "fsr_weight": ("v", "tab:cyan"),
                   "paper_zc": ("s", "tab:green"), "uncalibrated": ("x", "tab:red")}
         for v, (mk, col) in styles.items():
             pts = [(r["mass_true_kg"], r["variants"][v]["mass_estimate_kg"])
