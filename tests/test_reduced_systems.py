@@ -261,3 +261,18 @@ def test_force_observer_kalman_tracks_a_force_step():
     assert f[0] == pytest.approx(F, abs=0.05)
     assert abs(f[1]) < 0.05
     assert dut.force_raw_output.Eval(ctx)[0] == pytest.approx(F)
+
+
+def test_mass_estimator_cancels_an_acceleration_bias():
+    """A constant accelerometer bias (0.12 m/s², both windows) does not bias the
+    estimate: the window's ā enters against the baseline's (ā − ā₀)."""
+    steps = np.arange(0.0, 9.01, 0.75)
+    dut = MassEstimator(MassEstimatorConfig(skip_steps=0), steps)
+    sim = Simulator(dut)
+    ctx = sim.get_mutable_context()
+    dut.force_estimate_input.FixValue(ctx, [1.0, 0.0])
+    dut.com_acc_measured_input.FixValue(ctx, [0.12, 0.0, 0.0])
+    sim.AdvanceTo(2.995)
+    dut.force_estimate_input.FixValue(ctx, [1.0 + 0.07 * GRAVITY * 5.0, 0.0])
+    sim.AdvanceTo(6.005)
+    assert dut.mass_estimate_output.Eval(ctx)[0] == pytest.approx(5.0, rel=1e-9)

@@ -50,10 +50,13 @@ class MassEstimator(LeafSystem):
     ``skip_steps``) is the empty-cart baseline ``F̄₀`` (cart friction, sensor
     bias); every later window gives
 
-        m̂ = (F̄ − F̄₀) / (mu g cos θ + g sin θ + ā),
+        m̂ = (F̄ − F̄₀) / (mu g cos θ + g sin θ + ā − ā₀),
 
-    clamped to ``[min_mass_kg, max_mass_kg]``. (A per-window least-squares fit
-    on ``mu g + ẍ`` was worse in the estimation experiment.)
+    clamped to ``[min_mass_kg, max_mass_kg]``. The mean acceleration enters
+    against the baseline's, ``ā − ā₀``: a measured ā carries the
+    accelerometer and tilt biases (≈ 0.12 m/s², 17 % of mu g, with the default
+    sensor errors), which the difference cancels. (A per-window least-squares
+    fit on ``mu g + ẍ`` was worse in the estimation experiment.)
 
     .. pydrake_system::
 
@@ -144,8 +147,10 @@ class MassEstimator(LeafSystem):
                         est[0], est[1] = f_bar, a_bar
                     else:
                         th = math.radians(c.slope_deg)
+                        # ā − ā₀: the accelerometer/tilt bias cancels against
+                        # the baseline window (over whole steps the true ā ≈ 0)
                         denom = (c.friction_coefficient * c.gravity * math.cos(th)
-                                 + c.gravity * math.sin(th) + a_bar)
+                                 + c.gravity * math.sin(th) + (a_bar - est[1]))
                         m = (f_bar - est[0]) / denom
                         est[3] = min(max(m, c.min_mass_kg), c.max_mass_kg)
                         est[4] += 1
