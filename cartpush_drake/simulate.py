@@ -1,5 +1,6 @@
 """Running scenarios: simulation, metrics and outputs written atomically."""
 
+import contextlib
 import dataclasses as dc
 import json
 import math
@@ -161,28 +162,35 @@ def run_scenario(scenario: Scenario, *, record: bool = True) -> RunResult:
     return run_multibody(scenario, record=record)
 
 
-def write_outputs(result: RunResult, out_dir: str | Path) -> list[Path]:
-    """Write ``metrics.json``, the plots and (multibody) ``recording.html``.
-
-    Everything is written to a temporary folder first and then moved into
-    ``out_dir``, so an interrupted run never leaves half-written files.
-    """
-    from cartpush_drake import plotting
-
+@contextlib.contextmanager
+def atomic_output_dir(out_dir: str | Path):
+    """Yields a temporary folder beside ``out_dir``; on success its files are
+    moved into ``out_dir`` (created if needed), on an exception nothing is, so
+    an interrupted run never leaves half-written outputs. The moved paths are
+    appended to the list the context manager yields as ``(tmp, written)``."""
     out_dir = Path(out_dir)
     out_dir.parent.mkdir(parents=True, exist_ok=True)
     tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
+    written: list[Path] = []
     try:
-        (tmp / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
-        plotting.plot_run(result, tmp)
-        if result.recording_html is not None:
-            (tmp / "recording.html").write_text(result.recording_html)
+        yield tmp, written
         out_dir.mkdir(parents=True, exist_ok=True)
-        written = []
         for f in sorted(tmp.iterdir()):
             dest = out_dir / f.name
             os.replace(f, dest)
             written.append(dest)
-        return written
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
+
+
+def write_outputs(result: RunResult, out_dir: str | Path) -> list[Path]:
+    """Write ``metrics.json``, the plots and (multibody) ``recording.html``,
+    atomically (:func:`atomic_output_dir`)."""
+    from cartpush_drake import plotting
+
+    with atomic_output_dir(out_dir) as (tmp, written):
+        (tmp / "metrics.json").write_text(json.dumps(result.metrics, indent=2) + "\n")
+        plotting.plot_run(result, tmp)
+        if result.recording_html is not None:
+            (tmp / "recording.html").write_text(result.recording_html)
+    return written

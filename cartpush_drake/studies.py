@@ -76,8 +76,6 @@ import dataclasses as dc
 import json
 import math
 import os
-import shutil
-import tempfile
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
@@ -858,23 +856,14 @@ def _clean(obj):
 
 
 def write_study(out: dict, extra: dict, plot, json_name: str, out_dir: Path) -> list[Path]:
-    """Writes the JSON and the plots to a temporary folder, then moves them into
-    ``out_dir`` (an interrupted study leaves no half-written files)."""
-    out_dir = Path(out_dir)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    tmp = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", dir=out_dir.parent))
-    try:
+    """Writes the JSON and the plots atomically into ``out_dir``
+    (:func:`cartpush_drake.simulate.atomic_output_dir`)."""
+    from cartpush_drake.simulate import atomic_output_dir
+
+    with atomic_output_dir(out_dir) as (tmp, written):
         (tmp / json_name).write_text(json.dumps(_clean(out), indent=2) + "\n")
         plot(out, extra, tmp)
-        out_dir.mkdir(parents=True, exist_ok=True)
-        written = []
-        for f in sorted(tmp.iterdir()):
-            dest = out_dir / f.name
-            os.replace(f, dest)
-            written.append(dest)
-        return written
-    finally:
-        shutil.rmtree(tmp, ignore_errors=True)
+    return written
 
 
 def run_study(name: str, out_dir, quick: bool = False) -> int:
