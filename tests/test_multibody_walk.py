@@ -144,3 +144,25 @@ def test_shove_reports_a_clean_fall():
     assert run.log["t"][-1] == pytest.approx(run.fall_time)
     assert run.log["torso_tilt_deg"][-1] > mb.fall_tilt_deg
     assert run.log["torso_tilt_deg"][run.log["t"] < 2.0].max() < 1.0
+
+
+def test_wiring_with_realistic_sensors_uses_measured_signals_only():
+    """The study scenario (FSR noise and bias, IMU noise, bias and tilt bias,
+    12-bit encoders, in-air FSR tare): the controllers and estimators still read
+    only sensors, the encoder quantiser and the tare, never the plant."""
+    from cartpush_drake import DIAGRAMS_DIR
+    from cartpush_drake.config import load_scenario
+    from cartpush_drake.multibody_run import build
+
+    scenario = load_scenario(DIAGRAMS_DIR / "study_mass_accuracy.yaml")
+    assert scenario.sensors.tare.enabled and scenario.sensors.encoders.resolution > 0
+    diagram, _ = build(scenario)
+    allowed = _ALLOWED_SOURCES | {"encoder_quantizer", "fsr_tare"}
+    names = set()
+    for (dst, _), (src, src_port) in diagram.connection_map().items():
+        names.add(src.get_name())
+        if dst.get_name() in _CONTROL or dst.get_name() in ("encoder_quantizer", "fsr_tare"):
+            assert src.get_name() in allowed, (
+                f"{dst.get_name()} reads {src.get_name()}."
+                f"{src.get_output_port(src_port).get_name()}")
+    assert {"encoder_quantizer", "fsr_tare"} <= names
