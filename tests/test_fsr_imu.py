@@ -6,14 +6,11 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.geometry import AddContactMaterial, HalfSpace, ProximityProperties
+from helpers import nao_on_flat_ground
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 from pydrake.multibody.plant import (
-    AddMultibodyPlant,
     ContactResults,
-    CoulombFriction,
-    MultibodyPlantConfig,
 )
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -32,15 +29,7 @@ IMU_NOISY = ImuConfig(gyro_noise_std=0.01, accel_noise_std=0.05,
 
 def _plant_and_builder():
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged",
-                             contact_model="point"), builder)
-    nao = N.add_nao(plant)
-    ground = ProximityProperties()
-    AddContactMaterial(friction=CoulombFriction(1.0, 1.0), properties=ground)
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(),
-                                    HalfSpace(), "ground", ground)
-    plant.Finalize()
+    plant, scene_graph, nao = nao_on_flat_ground(builder)
     return builder, plant, scene_graph, nao
 
 

@@ -9,13 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from pydrake.geometry import AddContactMaterial, HalfSpace, ProximityProperties
-from pydrake.math import RigidTransform, RollPitchYaw
-from pydrake.multibody.plant import (
-    AddMultibodyPlant,
-    CoulombFriction,
-    MultibodyPlantConfig,
-)
+from helpers import nao_on_flat_ground
+from pydrake.math import RollPitchYaw
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
@@ -29,15 +24,7 @@ SIM_TIME = 5.0  # [s]
 def build_standing(lean: float = 0.0, **pose):
     """Builds NAO on flat ground with FsrSensors; returns a dict of handles."""
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged",
-                             contact_model="point"), builder)
-    nao = N.add_nao(plant)
-    ground = ProximityProperties()
-    AddContactMaterial(friction=CoulombFriction(1.0, 1.0), properties=ground)
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(),
-                                    HalfSpace(), "ground", ground)
-    plant.Finalize()
+    plant, scene_graph, nao = nao_on_flat_ground(builder)
     q0 = N.standing_positions(plant, nao, lean=lean, **pose)
     plant.SetDefaultPositions(nao, q0)
     src = builder.AddSystem(ConstantVectorSource(N.desired_state_for(plant, nao, q0)))

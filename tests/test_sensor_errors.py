@@ -8,9 +8,8 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.geometry import AddContactMaterial, HalfSpace, ProximityProperties
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
-from pydrake.multibody.plant import AddMultibodyPlant, CoulombFriction, MultibodyPlantConfig
+from helpers import nao_on_flat_ground
+from pydrake.math import RollPitchYaw, RotationMatrix
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
@@ -59,15 +58,7 @@ def _standing(fsr_configs: dict, imu_configs: dict, duration: float = 0.3):
     """NAO standing on a half-space with the given FSR/IMU models and 12-bit
     encoders; returns (plant, context, systems)."""
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation="lagged",
-                             contact_model="point"), builder)
-    nao = N.add_nao(plant)
-    ground = ProximityProperties()
-    AddContactMaterial(friction=CoulombFriction(1.0, 1.0), properties=ground)
-    plant.RegisterCollisionGeometry(plant.world_body(), RigidTransform(), HalfSpace(),
-                                    "ground", ground)
-    plant.Finalize()
+    plant, scene_graph, nao = nao_on_flat_ground(builder)
     q0 = N.standing_positions(plant, nao)
     plant.SetDefaultPositions(nao, q0)
     src = builder.AddSystem(ConstantVectorSource(N.desired_state_for(plant, nao, q0)))
