@@ -137,6 +137,23 @@ class Scenario:
                    f"floor.kind must be flat|carpet|slope, got {self.floor.kind!r}")
             _check(self.cart.chassis_mass > 0 and self.cart.load_mass >= 0,
                    "cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
+            mb.validate()
+            fl = self.floor
+            _check(fl.rolling_coefficient >= 0 and fl.carpet_rolling_coefficient >= 0
+                   and fl.friction > 0, "floor: rolling coefficients >= 0, friction > 0")
+            _check(abs(fl.slope_deg) < 30, "floor.slope_deg must be within ±30°")
+            c = self.cart
+            _check(min(c.wheel_mass, c.wheel_radius, c.wheelbase, c.track) > 0,
+                   "cart: wheel_mass, wheel_radius, wheelbase, track > 0")
+            fsr, imu = self.sensors.fsr, self.sensors.imu
+            _check(len(fsr.bias) in (0, 8) and len(fsr.gain_error) in (0, 8),
+                   "sensors.fsr.bias and gain_error need 8 values (or none)")
+            _check(fsr.noise_std >= 0 and fsr.quantization >= 0 and fsr.gain_error_range >= 0,
+                   "sensors.fsr: noise_std, quantization, gain_error_range >= 0")
+            _check(len(imu.gyro_bias) in (0, 3) and len(imu.accel_bias) in (0, 3),
+                   "sensors.imu.gyro_bias and accel_bias need 3 values (or none)")
+            _check(min(imu.gyro_noise_std, imu.accel_noise_std, imu.orientation_noise_std) >= 0,
+                   "sensors.imu noise std >= 0")
             self.scheduler.validate()
             self.observer.validate()
             self.estimator.validate()

@@ -63,6 +63,9 @@ def test_gains_table_and_fig6(tmp_path):
         ("walk: {step_period: 0.1, double_support: 0.2}\n", "double_support"),
         ("model: quantum\n", "model"),
         ("load: [1, 2\n", ""),
+        ("model: multibody\nsensors: {fsr: {bias: [1.0, 2.0]}}\n", "8 values"),
+        ("model: multibody\nfloor: {kind: ice}\n", "floor.kind"),
+        ("model: multibody\nmultibody: {time_step: 0.05}\n", "time_step"),
     ],
 )
 def test_bad_scenarios_give_one_line_and_status_2(tmp_path, yaml_text, needle):
