@@ -1,11 +1,14 @@
 """cartpush-drake: simulate scenarios, compute gain tables, show the models.
 
 Bad input (a missing file, an unknown key, a wrong type, a negative mass...)
-gives a one-line error on stderr and exit status 2, and writes nothing.
+gives a one-line error on stderr and exit status 2, and writes nothing; a run
+that fails inside the simulation gives one line and exit status 1
+(``CARTPUSH_DEBUG=1`` shows the traceback).
 """
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -163,6 +166,16 @@ def main(argv=None) -> int:
         msg = " ".join(str(e).split())
         print(f"cartpush-drake: error: {msg}", file=sys.stderr)
         return EXIT_USAGE
+    except KeyboardInterrupt:
+        print("cartpush-drake: interrupted; no outputs were written", file=sys.stderr)
+        return 130
+    except Exception as e:  # a failure inside a run (e.g. the contact solver)
+        if os.environ.get("CARTPUSH_DEBUG"):
+            raise
+        msg = " ".join(str(e).split()) or type(e).__name__
+        print(f"cartpush-drake: error: run failed ({type(e).__name__}): {msg} "
+              "[set CARTPUSH_DEBUG=1 for the traceback]", file=sys.stderr)
+        return 1
 
 
 if __name__ == "__main__":
