@@ -93,3 +93,20 @@ def test_bad_arguments_exit_2(args):
     r = _cli(*args)
     assert r.returncode == 2
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_failure_inside_a_run_is_one_line_exit_1(tmp_path, monkeypatch, capsys):
+    """A run that fails in the simulation (here: a solver error) prints one line,
+    exits 1 and writes no outputs."""
+    import cartpush_drake.simulate as sim
+
+    def boom(*args, **kwargs):
+        raise RuntimeError("Call to Solve() failed: factorization not ready.")
+
+    monkeypatch.setattr(sim, "run_scenario", boom)
+    monkeypatch.delenv("CARTPUSH_DEBUG", raising=False)
+    out = tmp_path / "out"
+    rc = main(["simulate", str(DIAGRAMS_DIR / "fig4_model_validation.yaml"), "--out", str(out)])
+    err = capsys.readouterr().err.strip().splitlines()
+    assert rc == 1 and len(err) == 1 and "RuntimeError" in err[0]
+    assert not out.exists()
