@@ -71,8 +71,15 @@ from cartpush_drake.systems.zmp_reference import ZmpReference
 
 
 @dc.dataclass
-class MultibodyConfig:
+class MultibodyConfig(WalkingIKConfig):
     """Settings of the multibody NAO + cart simulation (plain types for YAML).
+
+    The walking-pattern fields (torso height, CoM iterations, the arm pose
+    ``shoulder_pitch`` …, ``hands_follow_com``, the FDC gains) are inherited
+    from :class:`~cartpush_drake.systems.walking_ik.WalkingIKConfig` and
+    documented there; with the elbows bent 0.7 rad, ShoulderPitch 0.95 puts the
+    hands 0.249 m high, 1.2 0.229 m. The FDC gain is 2e-4: the experiment's
+    5e-4 rocked the standing robot from foot to foot.
 
     Args:
         time_step: plant step [s] (2 ms changes no metric by more than 5 %
@@ -82,18 +89,6 @@ class MultibodyConfig:
         ankle_kp: PD stiffness of the ankle pitch/roll joints [N·m/rad].
         ankle_kd: PD damping of the ankle joints [N·m·s/rad].
         foot_friction: Coulomb friction of the sole spheres [-].
-        torso_height: torso origin above the soles [m].
-        com_iterations: whole-body CoM fixed-point iterations per tick.
-        shoulder_pitch: L/RShoulderPitch of the handle-holding pose [rad]
-            (with the elbows bent 0.7 rad: 0.95 puts the hands 0.249 m high, 1.2 0.229 m).
-        shoulder_roll: outward shoulder roll [rad].
-        elbow_yaw: elbow yaw [rad].
-        elbow_roll: elbow bend [rad] (≥ 0.0349).
-        hands_follow_com: move the hands along x with the CoM plan.
-        fdc_gain: foot-force-difference control gain [m/(N·s)] (0: off); 5e-4
-            (the experiment's) rocked the standing robot from foot to foot.
-        fdc_leak: FDC leak time constant [s].
-        fdc_limit: FDC height-offset limit [m].
         with_cart: add the cart and hold its handle (False: walk alone).
         rolling_omega_eps: tanh regularisation of the wheel drag [rad/s].
         fall_height: the run stops as fallen when the torso origin is lower
@@ -110,16 +105,6 @@ class MultibodyConfig:
     ankle_kp: float = 300.0  # [N·m/rad]
     ankle_kd: float = 3.0  # [N·m·s/rad]
     foot_friction: float = 1.0  # [-]
-    torso_height: float = 0.3128  # [m]
-    com_iterations: int = 2
-    shoulder_pitch: float = 0.95  # [rad]
-    shoulder_roll: float = 0.0  # [rad]
-    elbow_yaw: float = 0.0  # [rad]
-    elbow_roll: float = 0.7  # [rad]
-    hands_follow_com: bool = True
-    fdc_gain: float = 2e-4  # [m/(N·s)]
-    fdc_leak: float = 0.1  # [s]
-    fdc_limit: float = 0.005  # [m]
     with_cart: bool = True
     rolling_omega_eps: float = 0.05  # [rad/s]
     fall_height: float = 0.2  # [m]
@@ -141,12 +126,8 @@ class MultibodyConfig:
 
     def walking_ik_config(self) -> WalkingIKConfig:
         """The :class:`WalkingIKConfig` part of these settings."""
-        return WalkingIKConfig(
-            torso_height=self.torso_height, com_iterations=self.com_iterations,
-            shoulder_pitch=self.shoulder_pitch, shoulder_roll=self.shoulder_roll,
-            elbow_yaw=self.elbow_yaw, elbow_roll=self.elbow_roll,
-            hands_follow_com=self.hands_follow_com, fdc_gain=self.fdc_gain,
-            fdc_leak=self.fdc_leak, fdc_limit=self.fdc_limit)
+        return WalkingIKConfig(**{f.name: getattr(self, f.name)
+                                  for f in dc.fields(WalkingIKConfig)})
 
 
 @dc.dataclass

@@ -58,23 +58,36 @@ COUPLED_JOINTS = ("LHipYawPitch", "RHipYawPitch")
 #: "angle" is the normalised 0 (open) .. 1 (closed) command of NAOqi.
 ACTUATED_JOINTS = tuple(j for j in JOINT_NAMES if j != "RHipYawPitch")
 
-# Link lengths [m] (Aldebaran "Links" page; nao_facts.md §3).
-NECK_OFFSET_Z = 0.1265
-SHOULDER_OFFSET_Y = 0.098
-SHOULDER_OFFSET_Z = 0.100
-UPPER_ARM_LENGTH = 0.105
-ELBOW_OFFSET_Y = 0.015
-LOWER_ARM_LENGTH = 0.05595
-HAND_OFFSET_X = 0.05775
-HAND_OFFSET_Z = 0.01231
-HIP_OFFSET_Y = 0.050
-HIP_OFFSET_Z = 0.085
-THIGH = 0.100
-TIBIA = 0.1029
+def _load_figures():
+    """The generator script as a module (stdlib only, no side effects)."""
+    import importlib.util
+
+    path = MODELS_DIR / "nao" / "make_nao_urdf.py"
+    spec = importlib.util.spec_from_file_location("_nao_figures", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+# Link lengths [m]: the model generator's table of published figures
+# (models/nao/make_nao_urdf.py, nao_facts.md §3) is the single source.
+_FIGURES = _load_figures()
+NECK_OFFSET_Z = _FIGURES.NECK_OFFSET_Z
+SHOULDER_OFFSET_Y = _FIGURES.SHOULDER_OFFSET_Y
+SHOULDER_OFFSET_Z = _FIGURES.SHOULDER_OFFSET_Z
+UPPER_ARM_LENGTH = _FIGURES.UPPER_ARM_LENGTH
+ELBOW_OFFSET_Y = _FIGURES.ELBOW_OFFSET_Y
+LOWER_ARM_LENGTH = _FIGURES.LOWER_ARM_LENGTH
+HAND_OFFSET_X = _FIGURES.HAND_OFFSET_X
+HAND_OFFSET_Z = _FIGURES.HAND_OFFSET_Z
+HIP_OFFSET_Y = _FIGURES.HIP_OFFSET_Y
+HIP_OFFSET_Z = _FIGURES.HIP_OFFSET_Z
+THIGH = _FIGURES.THIGH_LENGTH
+TIBIA = _FIGURES.TIBIA_LENGTH
 #: Ankle-roll axis to sole plane [m].  0.04511 as in the official generated
 #: URDFs (the docs say 0.04519); the torso origin is then
 #: 0.085 + 0.100 + 0.1029 + 0.04511 = 0.33301 m above the soles, straight legs.
-FOOT_HEIGHT = 0.04511
+FOOT_HEIGHT = _FIGURES.FOOT_HEIGHT
 #: Torso origin above the sole plane in the zero pose [m].
 TORSO_HEIGHT_ZERO_POSE = HIP_OFFSET_Z + THIGH + TIBIA + FOOT_HEIGHT
 #: Total mass of the model [kg] (25 links + 2 dummy finger links of 2e-6 kg).
