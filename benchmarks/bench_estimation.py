@@ -23,6 +23,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+from _common import emit
 
 from cartpush_drake import studies
 from cartpush_drake.studies import VARIANTS, StudyRun, analyse, simulate, study_scenario
@@ -97,12 +98,7 @@ def main(argv=None) -> dict:
     result["ideal"] = {f"{load:g}kg": {v: by[f"ideal_{load:g}kg"]["variants"][v]
                                        ["relative_error"] for v in ("default", "paper_zc")}
                        for load in (2.0, 5.0, 8.0) if by[f"ideal_{load:g}kg"]["valid"]}
-    text = json.dumps(studies._clean(result), indent=2)
-    print(text)
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(text + "\n")
-    return result
+    return emit(studies._clean(result), a.out)
 
 
 if __name__ == "__main__":

@@ -9,10 +9,11 @@ machine swing by ±30 %.
 """
 
 import argparse
-import json
 import statistics
 import time
 from pathlib import Path
+
+from _common import emit
 
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.config import load_scenario
@@ -53,12 +54,7 @@ def main(argv=None) -> dict:
         "observer_recompute": recompute,
         "ratio_recompute_over_nearest": recompute["median_wall_s"] / nearest["median_wall_s"],
     }
-    text = json.dumps(result, indent=2)
-    print(text)
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(text + "\n")
-    return result
+    return emit(result, a.out)
 
 
 if __name__ == "__main__":

@@ -16,12 +16,12 @@ parallel runs; recording off) and reports, as JSON: the public metrics plus
 """
 
 import argparse
-import json
 import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
+from _common import emit
 
 DEFAULT = ["walk_empty_cart", "fig5_load_added", "fig8_experiment", "fig8_auto",
            "fig8_hands_low", "fig8_hands_low_zc", "fig8_8kg", "fall_shove"]
@@ -68,12 +68,7 @@ def main(argv=None) -> dict:
         results = {}
         for r in pool.map(run_one, a.names):
             results.update(r)
-    text = json.dumps(results, indent=1, default=float)
-    print(text)
-    if a.out:
-        a.out.parent.mkdir(parents=True, exist_ok=True)
-        a.out.write_text(text + "\n")
-    return results
+    return emit(results, a.out, indent=1, default=float)
 
 
 if __name__ == "__main__":
