@@ -26,7 +26,15 @@ import numpy as np
 from _common import emit
 
 from cartpush_drake import studies
-from cartpush_drake.studies import VARIANTS, StudyRun, analyse, simulate, study_scenario
+from cartpush_drake.outputs import json_safe
+from cartpush_drake.studies.common import (
+    VARIANTS,
+    StudyRun,
+    analyse,
+    pool_map,
+    run_variants,
+    study_scenario,
+)
 
 SCENARIO = "study_mass_accuracy.yaml"
 
@@ -45,7 +53,7 @@ def _case(args) -> dict:
         s.sensors.imu = ImuConfig()
         s.sensors.encoders = EncoderConfig()
         s.sensors.tare.enabled = False
-    return analyse(run, s, simulate(s))
+    return analyse(run, s, run_variants(s))
 
 
 def _stats(recs: list[dict]) -> dict:
@@ -90,7 +98,7 @@ def main(argv=None) -> dict:
             cases.append((f"gain_{load:g}kg_{k}", load, 300 + k, 0.1, False))
     for load in (2.0, 5.0, 8.0):
         cases.append((f"ideal_{load:g}kg", load, 0, 0.0, True))
-    recs = studies._pool_map(_case, cases)
+    recs = pool_map(_case, cases)
     by = {c[0]: r for c, r in zip(cases, recs, strict=True)}
     result["seeds"] = {
         f"{kind}_{load:g}kg": _stats([by[f"{kind}_{load:g}kg_{k}"] for k in range(a.seeds)])
@@ -98,7 +106,7 @@ def main(argv=None) -> dict:
     result["ideal"] = {f"{load:g}kg": {v: by[f"ideal_{load:g}kg"]["variants"][v]
                                        ["relative_error"] for v in ("default", "paper_zc")}
                        for load in (2.0, 5.0, 8.0) if by[f"ideal_{load:g}kg"]["valid"]}
-    return emit(studies._clean(result), a.out)
+    return emit(json_safe(result), a.out)
 
 
 if __name__ == "__main__":

@@ -15,19 +15,18 @@ from pathlib import Path
 
 from _common import emit
 
-from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.config import load_scenario
-from cartpush_drake.simulate import run_reduced
+from cartpush_drake.scenario import load_scenario
+from cartpush_drake.simulation import simulate
 
 
 def _time(scenario_file: str, repeats: int, **scheduler) -> dict:
     walls = []
     for _ in range(repeats):
-        s = load_scenario(DIAGRAMS_DIR / scenario_file)
+        s = load_scenario(scenario_file)
         for k, v in scheduler.items():
             setattr(s.scheduler, k, v)
         t0 = time.perf_counter()
-        r = run_reduced(s)
+        r = simulate(s)
         walls.append(time.perf_counter() - t0)
     wall = statistics.median(walls)
     return {

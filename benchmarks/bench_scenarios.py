@@ -1,6 +1,6 @@
-"""The multibody scenario files end to end, with the figures issue 4 asks for.
+"""The multibody scenario files end to end, with the load-shift and walk figures.
 
-Runs each scenario of ``diagrams/`` through :func:`cartpush_drake.simulate.run_scenario`
+Runs each scenario of ``diagrams/`` through :func:`cartpush_drake.simulation.simulate`
 (two at a time on the 2-core machine, so the realtime factors are those of two
 parallel runs; recording off) and reports, as JSON: the public metrics plus
 
@@ -20,7 +20,6 @@ import sys
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
-import numpy as np
 from _common import emit
 
 DEFAULT = ["walk_empty_cart", "fig5_load_added", "fig8_experiment", "fig8_auto",
@@ -28,16 +27,12 @@ DEFAULT = ["walk_empty_cart", "fig5_load_added", "fig8_experiment", "fig8_auto",
 
 
 def run_one(name: str) -> dict:
-    from cartpush_drake import DIAGRAMS_DIR
-    from cartpush_drake.config import load_scenario
-    from cartpush_drake.multibody import foot_slip_per_stance
-    from cartpush_drake.simulate import run_scenario
+    from cartpush_drake.metrics import walk_summary
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.simulation import simulate
 
-    scenario = load_scenario(DIAGRAMS_DIR / f"{name}.yaml")
-    r = run_scenario(scenario, record=False)
+    r = simulate(load_scenario(name))
     m = dict(r.metrics)
-    s, plan = r.series, r.plan
-    t = s["t"]
     out = {"metrics": m}
     if m.get("zmp_offset_x_loaded_m") is not None and m.get("zmp_offset_x_before_m") is not None:
         shift = m["zmp_offset_x_loaded_m"] - m["zmp_offset_x_before_m"]
@@ -51,11 +46,9 @@ def run_one(name: str) -> dict:
     out["zmp_return_time_s"] = m.get("zmp_return_time_s")
     if m["mass_true_kg"] > 0:
         out["mass_error_rel"] = m["mass_estimate_kg"] / m["mass_true_kg"] - 1.0
-    feet = s["feet"].T
-    out["walked_m"] = float(0.5 * (feet[-1, 0] + feet[-1, 3]) - 0.5 * (feet[0, 0] + feet[0, 3]))
-    out["torso_tilt_max_deg"] = float(np.max(s["torso_tilt_deg"]))
-    slip = foot_slip_per_stance({"t": t, "feet": feet}, plan)
-    out["slip_max_per_stance_m"] = float(slip.max()) if len(slip) else 0.0
+    w = walk_summary(r)
+    for k in ("walked_m", "torso_tilt_max_deg", "slip_max_per_stance_m"):
+        out[k] = w[k]
     return {name: out}
 
 

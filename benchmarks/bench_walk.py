@@ -7,7 +7,7 @@ the realtime factors are those of two parallel runs.
     .venv/bin/python benchmarks/bench_walk.py            # all cases
     .venv/bin/python benchmarks/bench_walk.py walk30_5kg shove
 
-Statistics (``cartpush_drake.multibody``): the local ZMP deviation
+Statistics (``cartpush_drake.metrics``): the local ZMP deviation
 ``(ZMP_meas − S_meas) − (ZMP_plan − S_plan)`` (S the support point with the
 plan's foot weights; the measured soles for S_meas) averaged over 4 whole
 steps before the load and over 4 whole steps starting 1.5 s after it; the
@@ -16,9 +16,7 @@ prediction is ``−mu m z_hand / M_c`` with the nominal hand height.
 
 from __future__ import annotations
 
-import dataclasses as dc
 import json
-import math
 import sys
 from concurrent.futures import ProcessPoolExecutor
 
@@ -59,85 +57,66 @@ def _case(name: str) -> dict:
     return base
 
 
-def run_case(name: str) -> dict:
-    from cartpush_drake.gait import WalkConfig
-    from cartpush_drake.multibody import (
-        MultibodyConfig,
-        build_multibody_diagram,
-        local_zmp_deviation,
-        mean_local_zmp_offset,
-        observer_estimator_factory,
-        run_multibody,
-        step_window,
-        walk_summary,
-    )
-    from cartpush_drake.preview import PreviewConfig
-    from cartpush_drake.systems.force_observer import ForceObserverConfig
-    from cartpush_drake.systems.gain_scheduler import SchedulerConfig
-    from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
+def case_scenario(name: str):
+    """The scenario of one case (a multibody scenario with the case's settings)."""
+    from cartpush_drake.dynamics import LeverArmConfig
+    from cartpush_drake.scenario import parse_scenario
 
     c = _case(name)
-    walk = WalkConfig(step_length=c["step"], zmp_forward_offset=c["zmp_off"])
-    mb = MultibodyConfig(time_step=c["dt"], fdc_gain=c["fdc"],
-                         shoulder_pitch=c["shoulder_pitch"],
-                         hands_follow_com=c["hands_follow"])
+    s = parse_scenario("model: multibody", name)
+    s.duration = c["duration"]
+    s.walk.step_length, s.walk.zmp_forward_offset = c["step"], c["zmp_off"]
+    mb = s.multibody
+    mb.time_step, mb.fdc_gain = c["dt"], c["fdc"]
+    mb.shoulder_pitch, mb.hands_follow_com = c["shoulder_pitch"], c["hands_follow"]
     if c["shove"] is not None:
-        t0, dur, f = c["shove"]
-        mb = dc.replace(mb, shove_time=t0, shove_duration=dur, shove_force=list(f))
-    from cartpush_drake.multibody import nominal_hand_points
+        mb.shove_time, mb.shove_duration, f = c["shove"]
+        mb.shove_force = list(f)
+    s.preview.lever_arm = LeverArmConfig("hand_height" if c["lever"] == "hand"
+                                         else "com_height")
+    s.scheduler.trigger, s.scheduler.trigger_time = c["trigger"], c["trigger_time"]
+    s.scheduler.mass_source = "estimate" if c["estimator"] else "given"
+    s.scheduler.given_mass_kg = c["load"]
+    s.cart.handle_offset_x = c["handle_offset"]
+    s.load.mass_kg, s.load.time = c["load"], c["load_time"]
+    s.validate()
+    return s
 
-    p_l, p_r = nominal_hand_points(mb)
-    z_hand = float(0.5 * (p_l[2] + p_r[2]) + mb.torso_height)
-    preview = PreviewConfig(lever_arm=z_hand if c["lever"] == "hand" else 0.0)
-    est = c["estimator"]
-    sched = SchedulerConfig(trigger=c["trigger"], trigger_time=c["trigger_time"],
-                            mass_source="estimate" if est else "given",
-                            given_mass_kg=c["load"])
-    factory = None
-    if est:
-        from cartpush_drake.gait import FootstepPlan
 
-        plan = FootstepPlan(walk, c["duration"])
-        factory = observer_estimator_factory(ForceObserverConfig(),
-                                             MassEstimatorConfig(),
-                                             plan.step_boundaries())
-    from cartpush_drake.cart import CartConfig
+def run_case(name: str) -> dict:
+    from cartpush_drake.metrics import walk_summary, whole_steps_from, window_mean
+    from cartpush_drake.simulation import simulate
 
-    cart = CartConfig(handle_offset_x=c["handle_offset"])
-    diagram, h = build_multibody_diagram(walk, preview, sched, mb, cart,
-                                         duration=c["duration"],
-                                         estimator_factory=factory)
-    run = run_multibody(diagram, h, duration=c["duration"], load_mass_kg=c["load"],
-                        load_time=c["load_time"] if c["load"] > 0 else math.inf)
-    out = {"case": name, "settings": {k: v for k, v in c.items()}}
-    out.update(walk_summary(run, h.plan))
-    out["hand_height_m"] = h.hand_height
-    log = run.log
-    if run.fell or c["load"] <= 0 and c["shove"] is not None:
+    c = _case(name)
+    r = simulate(case_scenario(name))
+    out = {"case": name, "settings": dict(c)}
+    out.update(walk_summary(r))
+    s, m = r.series, r.metrics
+    z_hand = m["hand_height_m"]
+    out["hand_height_m"] = z_hand
+    if m["fell"] or c["load"] <= 0 and c["shove"] is not None:
         return out
-    b = h.plan.step_boundaries()
+    b = r.plan.step_boundaries()
     i = int(np.searchsorted(b, c["load_time"] + 1e-9)) - 1
     before = (float(b[i - 4]), float(b[i]))
-    after = step_window(h.plan, c["load_time"] + 1.5, 4)
-    off_b = mean_local_zmp_offset(log, *before)
-    off_a = mean_local_zmp_offset(log, *after)
-    t = log["t"]
+    after = whole_steps_from(b, c["load_time"] + 1.5, 4)
+    t, d = s["t"], s["deviation"]
 
-    def mean_in(key, w, col=None):
-        m = (t >= w[0] - 1e-9) & (t < w[1] - 1e-9)
-        v = log[key][m]
-        return float((v[:, col] if col is not None else v).mean())
+    def mean_in(x, w):
+        return window_mean(t, x, w)
 
+    off_b = [mean_in(d[k], before) for k in range(2)]
+    off_a = [mean_in(d[k], after) for k in range(2)]
     out.update(
         window_before_s=before, window_after_s=after,
-        zmp_offset_before_m=off_b.tolist(), zmp_offset_loaded_m=off_a.tolist(),
-        shift_x_m=float(off_a[0] - off_b[0]), shift_y_m=float(off_a[1] - off_b[1]),
+        zmp_offset_before_m=off_b, zmp_offset_loaded_m=off_a,
+        shift_x_m=off_a[0] - off_b[0], shift_y_m=off_a[1] - off_b[1],
         predicted_zmp_offset_x_hand_m=-MU * c["load"] * z_hand / MC,
         predicted_zmp_offset_x_zc_m=-MU * c["load"] * ZC / MC,
-        push_before_N=mean_in("push_true", before, 0),
-        push_loaded_N=mean_in("push_true", after, 0),
-        fsr_total_before_N=mean_in("fsr_total", before),
-        fsr_total_loaded_N=mean_in("fsr_total", after),
+        push_before_N=mean_in(s["force_true"][0], before),
+        push_loaded_N=mean_in(s["force_true"][0], after),
+        fsr_total_before_N=mean_in(s["fsr_total"], before),
+        fsr_total_loaded_N=mean_in(s["fsr_total"], after),
     )
     if c["load"] > 0:
         pred = out["predicted_zmp_offset_x_hand_m"]
@@ -145,19 +124,17 @@ def run_case(name: str) -> dict:
             out["shift_ratio_to_prediction"] = out["shift_x_m"] / pred
     if c["trigger"] != "none":
         trig = c["trigger_time"]
-        if est and "mass_estimate" in log:
-            out["mass_estimate_kg"] = float(log["mass_estimate"][-1])
-            out["scheduled_mass_kg"] = float(log["scheduled_mass"][-1])
-        final = step_window(h.plan, c["duration"] - 4 * 0.75 - 2.0, 4)
-        off_f = mean_local_zmp_offset(log, *final)
-        out["zmp_offset_final_m"] = off_f.tolist()
-        out["final_minus_noload_x_m"] = float(off_f[0] - off_b[0])
+        if c["estimator"]:
+            out["mass_estimate_kg"] = float(s["mass_estimate"][-1])
+            out["scheduled_mass_kg"] = float(s["scheduled_mass"][-1])
+        final = whole_steps_from(b, c["duration"] - 4 * 0.75 - 2.0, 4)
+        off_f = [mean_in(d[k], final) for k in range(2)]
+        out["zmp_offset_final_m"] = off_f
+        out["final_minus_noload_x_m"] = off_f[0] - off_b[0]
         from cartpush_drake.metrics import zmp_return_time
 
-        ret = zmp_return_time(t, local_zmp_deviation(log)[:, 0],
-                              b[b <= c["duration"] - 2.0], trigger_time=trig,
-                              baseline=float(off_b[0]))
-        out["zmp_return_time_s"] = ret
+        out["zmp_return_time_s"] = zmp_return_time(
+            t, d[0], b[b <= c["duration"] - 2.0], trigger_time=trig, baseline=off_b[0])
     return out
 
 

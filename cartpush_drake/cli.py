@@ -12,10 +12,8 @@ import os
 import sys
 from pathlib import Path
 
-from cartpush_drake import DIAGRAMS_DIR
-
 #: The scenario ``make demo`` runs.
-DEMO_SCENARIO = "fig8_experiment.yaml"
+DEMO_SCENARIO = "fig8_experiment"
 
 EXIT_USAGE = 2
 
@@ -48,8 +46,9 @@ def _parse_masses(text: str):
 
 
 def _cmd_simulate(args) -> int:
-    from cartpush_drake.config import load_scenario
-    from cartpush_drake.simulate import run_scenario, write_outputs
+    from cartpush_drake.outputs import write_run
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.simulation import simulate
 
     scenario = load_scenario(args.scenario)
     if args.duration is not None:
@@ -57,8 +56,8 @@ def _cmd_simulate(args) -> int:
             raise CliError("--duration must be > 0 s")
         scenario.duration = args.duration
         scenario.validate()
-    result = run_scenario(scenario, record=not args.no_recording)
-    written = write_outputs(result, args.out)
+    result = simulate(scenario, record=not args.no_recording)
+    written = write_run(result, args.out)
     m = result.metrics
     print(f"{m['scenario']} ({m['model']}): {m['sim_time_s']:.2f} s simulated, "
           f"RTF {m['realtime_factor']:.2f}, fell: {m['fell']}")
@@ -94,17 +93,19 @@ def _cmd_gains(args) -> int:
 
 
 def _cmd_show_models(args) -> int:
-    from cartpush_drake.show_models import run_show_models
+    from cartpush_drake.studies.show_models import show_models
 
+    if not args.duration > 0:
+        raise CliError(f"--duration must be > 0 s, got {args.duration}")
     out = Path(args.out)
-    metrics = run_show_models(out, duration=args.duration)
+    metrics = show_models(out, duration=args.duration)
     print(f"show-models: fell: {metrics.get('fell')}")
     print(f"  {out / 'recording.html'}\n  {out / 'metrics.json'}")
     return 0
 
 
 def _cmd_demo(args) -> int:
-    args.scenario = str(DIAGRAMS_DIR / DEMO_SCENARIO)
+    args.scenario = DEMO_SCENARIO
     args.duration = None
     args.no_recording = False
     return _cmd_simulate(args)
@@ -121,7 +122,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
 
     s = sub.add_parser("simulate", help="run a scenario file, write metrics and plots")
-    s.add_argument("scenario", help="scenario YAML (see diagrams/)")
+    s.add_argument("scenario", help="scenario YAML file, or the name of a bundled one "
+                   "(e.g. fig8_experiment; see diagrams/)")
     s.add_argument("--out", required=True, help="output folder")
     s.add_argument("--duration", type=float, default=None, help="override the duration [s]")
     s.add_argument("--no-recording", action="store_true",
@@ -154,7 +156,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 def main(argv=None) -> int:
     """Entry point of the ``cartpush-drake`` console script."""
-    from cartpush_drake.config import ScenarioError
+    from cartpush_drake.scenario import ScenarioError
 
     try:
         args = build_parser().parse_args(argv)

@@ -7,17 +7,59 @@ cart [kg], ``mu`` rolling-friction coefficient [-], ``g`` gravity [m/s²].
 The paper (Hawley & Suleiman, eq. 2–4) puts the push at the CoM height. The
 general form, with the push acting at a lever arm ``z_h`` (the hand height),
 is kept as a parameter: a multibody experiment found the ZMP shift follows the
-hand height (shared/notes/walking_experiment.md). ``lever_arm=None`` means the
-paper's form (``z_h = Z_c``).
+hand height. ``lever_arm=None`` means the paper's form (``z_h = Z_c``);
+:class:`LeverArmConfig` is how a scenario chooses it.
 """
 
 from __future__ import annotations
 
+import dataclasses as dc
 import math
 
 import numpy as np
 
 GRAVITY = 9.81  # [m/s²]
+
+#: The lever-arm sources a :class:`LeverArmConfig` may name.
+LEVER_ARM_SOURCES = ("com_height", "hand_height", "value")
+
+
+@dc.dataclass
+class LeverArmConfig:
+    """Where the push acts above the ZMP plane: the lever arm ``z_h`` of eq. (4).
+
+    Args:
+        source: ``"com_height"`` (Z_c, the paper's form), ``"hand_height"``
+            (the hands: for the controller the robot's nominal hand height at
+            its arm pose, for the observer the measured one, for the reduced
+            plant invalid), or ``"value"`` (``value``).
+        value: the lever arm with ``source: value`` [m].
+    """
+
+    source: str = "com_height"
+    value: float = 0.0  # [m]
+
+    def validate(self, where: str) -> None:
+        """Raise ValueError naming the field ``where`` on a bad choice."""
+        if self.source not in LEVER_ARM_SOURCES:
+            raise ValueError(f"{where}.source must be one of {'|'.join(LEVER_ARM_SOURCES)}, "
+                             f"got {self.source!r}")
+        if self.source == "value" and not self.value > 0:
+            raise ValueError(f"{where}.value must be > 0 m with source: value, "
+                             f"got {self.value}")
+
+    def height(self) -> float | None:
+        """The lever arm for the functions below [m]: None for Z_c.
+
+        Raises:
+            ValueError: for ``hand_height``, which only a diagram factory or
+                a measured input can resolve.
+        """
+        if self.source == "com_height":
+            return None
+        if self.source == "value":
+            return self.value
+        raise ValueError("a hand-height lever arm must be resolved to a value first")
 
 
 def push_force(

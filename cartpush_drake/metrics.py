@@ -16,6 +16,11 @@ import math
 
 import numpy as np
 
+from cartpush_drake.dynamics import zmp_offset
+from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.outputs import json_safe
+from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_INNER_Y, SOLE_TOE_X
+
 #: The public metric names, in the order they are written.
 METRIC_KEYS = (
     "scenario",
@@ -123,21 +128,10 @@ def zmp_metrics(t, d, windows: Windows) -> dict:
 
 def clean_for_json(metrics: dict) -> dict:
     """NaN/inf → None and numpy scalars → Python, keys in the public order first."""
-    out = {}
     keys = [k for k in METRIC_KEYS if k in metrics] + [
         k for k in metrics if k not in METRIC_KEYS
     ]
-    for k in keys:
-        v = metrics[k]
-        if isinstance(v, (bool, np.bool_)):
-            out[k] = bool(v)
-        elif isinstance(v, (int, np.integer)):
-            out[k] = int(v)
-        elif isinstance(v, (float, np.floating)):
-            out[k] = _finite_or_none(v)
-        else:
-            out[k] = v
-    return out
+    return {k: json_safe(metrics[k]) for k in keys}
 
 
 def zmp_return_time(t, d_x, steps, *, trigger_time, baseline, tol: float = 3e-3,
@@ -164,3 +158,141 @@ def zmp_return_time(t, d_x, steps, *, trigger_time, baseline, tol: float = 3e-3,
         if ok and len(good) - n >= hold_steps and all(g for _, g in good[n:n + hold_steps]):
             return t_end - trigger_time
     return None
+
+
+def whole_steps_from(steps, t_start: float, n_steps: int) -> tuple[float, float]:
+    """``[t_a, t_b)`` covering ``n_steps`` whole steps from the first step
+    boundary at or after ``t_start`` [s] (the counterpart of :func:`step_window`,
+    which ends at a time).
+
+    Raises:
+        ValueError: fewer than ``n_steps`` whole steps follow ``t_start``.
+    """
+    b = np.asarray(steps, dtype=float)
+    i = int(np.searchsorted(b, t_start - 1e-9))
+    if i + n_steps >= len(b):
+        raise ValueError(f"not {n_steps} whole steps after t = {t_start} s")
+    return float(b[i]), float(b[i + n_steps])
+
+
+def support_points(plan: FootstepPlan, t: np.ndarray) -> np.ndarray:
+    """The plan's support point (2, K) at the sample times ``t`` [m]."""
+    S = np.empty((2, len(t)))
+    for i, ti in enumerate(t):
+        S[:, i] = plan.support_point(float(ti))
+    return S
+
+
+def local_zmp_deviation(zmp_measured, support_measured, zmp_plan, support_plan):
+    """``(ZMP_meas − S_meas) − (ZMP_plan − S_plan)`` (2, K) [m].
+
+    S is the support point (the plan's foot weights on the measured or the
+    planned soles), so foot drift and slip cancel: the paper's local ZMP.
+    """
+    return (zmp_measured - support_measured) - (zmp_plan - support_plan)
+
+
+def reduced_fall_time(t, zmp, plan: FootstepPlan) -> float | None:
+    """First time the true ZMP (2, K) leaves the stance sole in single support [s].
+
+    The reduced model cannot fall; a ZMP outside the support polygon is where
+    a real robot would start to tip, so it is reported as a fall. The lateral
+    test uses the sole's narrower inner half-width on both sides.
+    """
+    for i, ti in enumerate(t):
+        phase, _ = plan.support_phase(float(ti))
+        if phase == "D":
+            continue
+        foot = plan.feet_positions(float(ti))[phase]
+        dx = zmp[0, i] - foot[0]
+        dy = zmp[1, i] - foot[1]
+        if not (SOLE_HEEL_X <= dx <= SOLE_TOE_X) or abs(dy) > SOLE_INNER_Y:
+            return float(ti)
+    return None
+
+
+def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
+                fall_time, wall_time: float) -> dict:
+    """The public metrics of a run from its series (see the module docstring
+    and :mod:`cartpush_drake.simulation` for the series)."""
+    t = series["t"]
+    d = series["deviation"]
+    windows = run_windows(plan.step_boundaries(), load_time=scenario.load.time,
+                          trigger_time=trigger_time, t_end=float(t[-1]),
+                          n_steps=scenario.estimator.window_steps)
+    sim_time = float(t[-1])  # a multibody run that falls ends at the fall
+    m = {
+        "scenario": scenario.name,
+        "model": scenario.model,
+        "sim_time_s": sim_time,
+        "wall_time_s": wall_time,
+        "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
+        "fell": fall_time is not None,
+        "fall_time_s": fall_time,
+        "load_time_s": scenario.load.time,
+        "trigger_time_s": trigger_time,
+        "mass_true_kg": scenario.load.mass_kg,
+        "mass_estimate_kg": float(series["mass_estimate"][-1]),
+        "force_true_x_N": window_mean(t, series["force_true"][0], windows.final),
+        "force_estimate_x_N": window_mean(t, series["force_estimate"][0], windows.final),
+    }
+    m.update(zmp_metrics(t, d, windows))
+    m["zmp_return_time_s"] = zmp_return_time(
+        t, d[0], plan.step_boundaries(), trigger_time=trigger_time,
+        baseline=m["zmp_offset_x_before_m"])
+    m_o = scenario.load.mass_kg
+    if scenario.model == "reduced":
+        r = scenario.reduced
+        m["predicted_zmp_offset_x_m"] = -zmp_offset(
+            m_o, r.friction_coefficient, r.robot_mass, r.com_height, r.lever_arm.height())
+    else:
+        p = scenario.preview
+        mu = scenario.floor.c_rr()
+        z_hand = float(np.mean(series["hand_height"]))
+        m["predicted_zmp_offset_x_m"] = -zmp_offset(m_o, mu, p.robot_mass, p.com_height)
+        m["hand_height_m"] = z_hand
+        m["predicted_zmp_offset_x_hand_m"] = -zmp_offset(
+            m_o, mu, p.robot_mass, p.com_height, z_hand)
+    return m
+
+
+def foot_slip_per_stance(t: np.ndarray, feet: np.ndarray, plan: FootstepPlan,
+                         settle: float = 0.05) -> np.ndarray:
+    """Largest horizontal sole displacement within each stance phase [m].
+
+    ``feet`` (6, K) are the measured soles [p_L; p_R]. A stance of a foot runs
+    from its landing (+ ``settle`` s) to its next lift (the plan's times); the
+    displacement is taken from the stance's first sample. Returns one value
+    per stance with samples.
+    """
+    out = []
+    for k, side in enumerate("LR"):
+        steps = [fs for fs in plan.footsteps if fs.side == side]
+        starts = [0.0] + [fs.t_land + settle for fs in steps]
+        ends = [fs.t_lift for fs in steps] + [math.inf]
+        for a, b in zip(starts, ends, strict=True):
+            m = (t >= a) & (t < b)
+            if m.sum() < 2:
+                continue
+            p = feet[3 * k:3 * k + 2, m]
+            out.append(float(np.max(np.linalg.norm(p - p[:, :1], axis=0))))
+    return np.asarray(out)
+
+
+def walk_summary(result) -> dict:
+    """Distance, tilt, slip and CoM tracking of a multibody run (plain floats)."""
+    s, plan = result.series, result.plan
+    feet = s["feet"]
+    slip = foot_slip_per_stance(s["t"], feet, plan)
+    com_err = s["com_true"][:2] - s["com_plan"][[0, 3]]
+    m = result.metrics
+    return {
+        "fell": bool(m["fell"]),
+        "fall_time_s": m["fall_time_s"],
+        "sim_time_s": m["sim_time_s"],
+        "walked_m": float(0.5 * (feet[0, -1] + feet[3, -1]) - 0.5 * (feet[0, 0] + feet[3, 0])),
+        "torso_tilt_max_deg": float(np.max(s["torso_tilt_deg"])),
+        "slip_max_per_stance_m": float(slip.max()) if len(slip) else 0.0,
+        "com_tracking_rms_m": [float(v) for v in np.sqrt(np.mean(com_err**2, axis=1))],
+        "realtime_factor": m["realtime_factor"],
+    }

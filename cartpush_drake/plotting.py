@@ -31,7 +31,8 @@ def plot_zmp_global(result, path: Path) -> Path:
     fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
     for a, (ax, name) in enumerate(zip(axes, ("x (sagittal)", "y (coronal)"), strict=True)):
         ax.plot(s["t"], s["zmp_ref"][a], label="planned ZMP", color="tab:blue")
-        ax.plot(s["t"], s["zmp"][a], label="actual ZMP", color="tab:red", lw=0.9)
+        actual = s["zmp_true"] if "zmp_true" in s else s["zmp_measured"]
+        ax.plot(s["t"], actual[a], label="actual ZMP", color="tab:red", lw=0.9)
         ax.set_ylabel(f"ZMP {name} [m]")
         _mark_events(ax, result)
         ax.grid(alpha=0.3)

@@ -29,6 +29,7 @@ from pydrake.math import DiscreteAlgebraicRiccatiEquation
 
 from cartpush_drake.dynamics import (
     GRAVITY,
+    LeverArmConfig,
     cart_table_matrices,
     effective_height,
     zmp_offset,
@@ -48,10 +49,9 @@ class PreviewConfig:
         Qe: weight on the ZMP error [1/m²].
         Qx: weight on the state increments.
         R: weight on the jerk increments.
-        lever_arm: height at which the push acts [m]; 0 means Z_c, the
-            paper's form. The multibody experiments found it is the hand height;
-            in multibody scenarios a negative value means the robot's nominal
-            hand height (:func:`cartpush_drake.multibody_run.controller_preview`).
+        lever_arm: where the push acts in the controller's model (default
+            Z_c, the paper's form; ``hand_height`` is the robot's nominal hand
+            height, resolved by the multibody diagram factory).
         friction_coefficient: mu used by the controller's friction offset [-].
     """
 
@@ -63,7 +63,7 @@ class PreviewConfig:
     Qe: float = 1.0
     Qx: float = 0.0
     R: float = 1e-6
-    lever_arm: float = 0.0  # [m]; 0 → Z_c (paper), < 0 → hand height (multibody)
+    lever_arm: LeverArmConfig = dc.field(default_factory=LeverArmConfig)
     friction_coefficient: float = 0.07  # [-]
 
     @property
@@ -73,7 +73,7 @@ class PreviewConfig:
     @property
     def lever(self) -> float | None:
         """The lever arm for :mod:`cartpush_drake.dynamics` (None = Z_c)."""
-        return None if self.lever_arm <= 0.0 else self.lever_arm
+        return self.lever_arm.height()
 
 
 @dc.dataclass
@@ -288,7 +288,9 @@ class GainTable:
     def load(cls, path: str | Path) -> "GainTable":
         """Read a table written by :meth:`save` (no DARE is solved)."""
         data = json.loads(Path(path).read_text())
-        config = PreviewConfig(**data["config"])
+        fields = dict(data["config"])
+        fields["lever_arm"] = LeverArmConfig(**fields.get("lever_arm", {}))
+        config = PreviewConfig(**fields)
         self = cls.__new__(cls)
         self.config = config
         self.masses = np.asarray(data["masses"], dtype=float)

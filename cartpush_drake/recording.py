@@ -12,25 +12,15 @@ from pydrake.geometry import Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform
 
 from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.robots.nao import sole_corners
 
-#: NAO sole outline around the ankle (x toe/heel, y outer/inner, left foot) [m]
-#: from nao_facts.md §7; mirrored in y for the right foot.
-SOLE_OUTLINE = (0.112, -0.048, 0.050, -0.038)
+#: Frames per second of the recordings.
 FPS = 32.0
 
 
 def make_meshcat() -> Meshcat:
     """A headless Meshcat on a free ephemeral port (one per run)."""
     return Meshcat(MeshcatParams(port=0, host="localhost"))
-
-
-def _sole_corners(p, side: str) -> np.ndarray:
-    toe, heel, outer, inner = SOLE_OUTLINE
-    if side == "R":
-        outer, inner = -outer, -inner
-    x, y = p[0], p[1]
-    return np.array([[x + toe, y + inner], [x + toe, y + outer],
-                     [x + heel, y + outer], [x + heel, y + inner]])
 
 
 def _hull(points: np.ndarray) -> np.ndarray:
@@ -96,11 +86,11 @@ def add_overlays(meshcat: Meshcat, plan: FootstepPlan, t: np.ndarray, zmp: np.nd
     for i, (phase, a, b) in enumerate(phases):
         pl, pr = feet[a, :3], feet[a, 3:]
         if phase == "L":
-            poly = _sole_corners(pl, "L")
+            poly = sole_corners(pl, "L")
         elif phase == "R":
-            poly = _sole_corners(pr, "R")
+            poly = sole_corners(pr, "R")
         else:
-            poly = _hull(np.vstack([_sole_corners(pl, "L"), _sole_corners(pr, "R")]))
+            poly = _hull(np.vstack([sole_corners(pl, "L"), sole_corners(pr, "R")]))
         path = f"/overlays/support/{i:04d}"
         meshcat.SetLine(path, _loop3(poly, z0 + 0.001), 3.0, Rgba(0.1, 0.4, 0.9, 1.0))
         anim.SetProperty(0, path, "visible", False)

@@ -7,7 +7,7 @@ duration: 40.0
 load: {mass_kg: 8.0, time: 7.65}
 walk: {step_length: 0.02, zmp_forward_offset: 0.030}
 multibody: {shoulder_pitch: 1.2}
-preview: {lever_arm: -1.0}
+preview: {lever_arm: {source: hand_height}}
 scheduler:
   trigger: time
   trigger_time: 7.65

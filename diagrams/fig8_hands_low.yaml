@@ -11,7 +11,7 @@ load: {mass_kg: 5.0, time: 7.65}
 walk: {step_length: 0.03, zmp_forward_offset: 0.015}
 multibody: {shoulder_pitch: 1.3}
 cart: {handle_offset_x: -0.28}
-preview: {lever_arm: -1.0}
+preview: {lever_arm: {source: hand_height}}
 scheduler:
   trigger: time
   trigger_time: 12.65

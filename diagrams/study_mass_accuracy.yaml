@@ -31,7 +31,7 @@ load: {mass_kg: 5.0, time: 5.4}
 walk: {step_length: 0.02, zmp_forward_offset: 0.03}
 multibody: {shoulder_pitch: 1.2}
 scheduler: {trigger: none}
-observer: {lever_arm_source: measured, estimate: kalman}
+observer: {lever_arm: {source: hand_height}, estimate: kalman}
 estimator: {window_steps: 4, skip_steps: 1, friction_coefficient: 0.07}
 sensors:
   fsr:

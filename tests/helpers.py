@@ -2,8 +2,8 @@
 
 from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
 
-from cartpush_drake import nao as N
-from cartpush_drake.cart import FloorConfig, add_floor
+from cartpush_drake.robots import nao as N
+from cartpush_drake.robots.cart import FloorConfig, add_floor
 
 
 def nao_on_flat_ground(builder, time_step: float = 1e-3):

@@ -19,7 +19,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource
 
-from cartpush_drake.cart import (
+from cartpush_drake.robots.cart import (
     CartConfig,
     FloorConfig,
     add_cart,

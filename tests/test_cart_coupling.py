@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cartpush_drake import nao as nao_model
-from cartpush_drake.show_models import build_standing_scene, fsr_normal_sum
+from cartpush_drake.diagrams.standing import build_standing_scene, fsr_normal_sum
+from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.systems.hand_force import (
     hand_forces_on_cart_W,
     handle_force_on_chassis_W,
@@ -86,14 +86,11 @@ def test_hand_force_equals_push(pushed):
 
 
 def test_hand_force_sensor_system(pushed):
-    """HandForceSensor (10 ms state) matches the functions within 1e-4 N.
-
-    (Measured 6e-6 N: the sensor samples at the start of a tick, one plant step
-    before the functions read the port at its end.)
-    """
+    """HandForceSensor's outputs equal the functions' values at the same instant
+    (within 1e-9 N): both read the plant's reaction forces at that time."""
     np.testing.assert_allclose(pushed["sensor"][:6], pushed["hands"].ravel(),
-                               atol=1e-4)
-    np.testing.assert_allclose(pushed["sensor"][6:], pushed["handle"], atol=1e-4)
+                               atol=1e-9)
+    np.testing.assert_allclose(pushed["sensor"][6:], pushed["handle"], atol=1e-9)
     assert pushed["sensor"][0] + pushed["sensor"][3] == pytest.approx(-PUSH_N,
                                                                       rel=0.02)
 
@@ -126,7 +123,7 @@ def test_attach_hands_call_forms():
     from pydrake.math import RigidTransform
     from pydrake.multibody.plant import MultibodyPlant
 
-    from cartpush_drake.cart import CartConfig, add_cart, attach_hands
+    from cartpush_drake.robots.cart import CartConfig, add_cart, attach_hands
 
     p_W = [np.array([0.145, 0.109, 0.247]), np.array([0.145, -0.109, 0.247])]
     X_WC = RigidTransform([0.345, 0.0, 0.0])

@@ -98,12 +98,12 @@ def test_bad_arguments_exit_2(args):
 def test_failure_inside_a_run_is_one_line_exit_1(tmp_path, monkeypatch, capsys):
     """A run that fails in the simulation (here: a solver error) prints one line,
     exits 1 and writes no outputs."""
-    import cartpush_drake.simulate as sim
+    import cartpush_drake.simulation as sim
 
     def boom(*args, **kwargs):
         raise RuntimeError("Call to Solve() failed: factorization not ready.")
 
-    monkeypatch.setattr(sim, "run_scenario", boom)
+    monkeypatch.setattr(sim, "simulate", boom)
     monkeypatch.delenv("CARTPUSH_DEBUG", raising=False)
     out = tmp_path / "out"
     rc = main(["simulate", str(DIAGRAMS_DIR / "fig4_model_validation.yaml"), "--out", str(out)])

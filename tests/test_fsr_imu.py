@@ -16,7 +16,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from cartpush_drake import nao as N
+from cartpush_drake.robots import nao as N
 from cartpush_drake.systems.fsr_sensors import FSR_NAMES, FsrSensors, FsrSensorsConfig
 from cartpush_drake.systems.imu import Imu, ImuConfig
 

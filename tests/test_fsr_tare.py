@@ -120,9 +120,11 @@ def test_tare_in_the_multibody_walk():
     tare wired in by the scenario's ``sensors.tare`` learns 1.0 ± 0.1 N for that
     sensor and |offset| < 0.1 N for the others, and KinematicCom reads the tared
     forces (its FSR input is the tare's output)."""
-    from cartpush_drake.config import parse_scenario
-    from cartpush_drake.multibody import run_multibody
-    from cartpush_drake.multibody_run import build
+    from pydrake.systems.analysis import Simulator
+
+    from cartpush_drake.diagrams.multibody import make_multibody_diagram
+    from cartpush_drake.scenario import parse_scenario
+    from cartpush_drake.simulation import initialize_multibody
 
     s = parse_scenario("""
 model: multibody
@@ -133,13 +135,16 @@ sensors:
   fsr: {noise_std: 0.3, bias: [1.0, 0, 0, 0, 0, 0, 0, 0]}
   tare: {enabled: true}
 """)
-    diagram, handles = build(s)
-    tare = handles.systems["fsr_tare"]
-    kcom = handles.systems["kinematic_com"]
+    built = make_multibody_diagram(s)
+    diagram = built.diagram
+    tare = diagram.GetSubsystemByName("fsr_tare")
+    kcom = built.parts["kinematic_com"]
     src = diagram.connection_map()[(kcom, kcom.fsr_forces_input.get_index())]
     assert src[0] is tare
-    run = run_multibody(diagram, handles, duration=s.duration)
-    assert not run.fell
-    off = tare.offsets_output.Eval(tare.GetMyContextFromRoot(run.context))
+    simulator = Simulator(diagram)
+    initialize_multibody(built, simulator.get_mutable_context())
+    status = simulator.AdvanceTo(s.duration)
+    assert status.reason() == status.ReturnReason.kReachedBoundaryTime  # no fall
+    off = tare.offsets_output.Eval(tare.GetMyContextFromRoot(simulator.get_context()))
     assert off[0] == pytest.approx(1.0, abs=0.1)
     assert np.max(np.abs(off[1:])) < 0.1

@@ -21,7 +21,7 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
 from cartpush_drake import MODELS_DIR
-from cartpush_drake import nao as N
+from cartpush_drake.robots import nao as N
 
 PLANT_CONFIG = MultibodyPlantConfig(
     time_step=1e-3, discrete_contact_approximation="lagged", contact_model="point"

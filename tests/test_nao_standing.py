@@ -15,7 +15,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource
 
-from cartpush_drake import nao as N
+from cartpush_drake.robots import nao as N
 from cartpush_drake.systems.fsr_sensors import FsrSensors
 
 SIM_TIME = 5.0  # [s]

@@ -5,7 +5,6 @@ import pytest
 from pydrake.all import PiecewisePolynomial, ZmpPlanner
 from pydrake.systems.controllers import DiscreteTimeLinearQuadraticRegulator
 
-from cartpush_drake.config import parse_scenario
 from cartpush_drake.dynamics import cart_table_matrices, effective_height
 from cartpush_drake.preview import (
     GainTable,
@@ -13,7 +12,8 @@ from cartpush_drake.preview import (
     axis_gains,
     compute_preview_gains,
 )
-from cartpush_drake.simulate import run_reduced
+from cartpush_drake.scenario import parse_scenario
+from cartpush_drake.simulation import simulate as run_reduced
 
 CONFIG = PreviewConfig()
 

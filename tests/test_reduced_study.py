@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.config import load_scenario
-from cartpush_drake.simulate import run_reduced
+from cartpush_drake.scenario import load_scenario
+from cartpush_drake.simulation import simulate as run_reduced
 
 
 def _run(name, **changes):
@@ -78,7 +78,7 @@ def test_gain_switch_transient_below_steady_peak(mode):
         r = _run("reduced_observer_auto", **{"scheduler.mode": mode,
                                               "scheduler.ramp_duration": ramp})
         s, tt = r.series, r.metrics["trigger_time_s"]
-        d = s["zmp"][0] - s["zmp_ref"][0]
+        d = s["zmp_true"][0] - s["zmp_ref"][0]
         t = s["t"]
         before = np.abs(d[(t >= tt - 3) & (t < tt)]).max()
         after = np.abs(d[(t >= tt) & (t < tt + 3)]).max()

@@ -8,7 +8,7 @@ import pytest
 from pydrake.common.value import AbstractValue
 from pydrake.systems.analysis import Simulator
 
-from cartpush_drake.dynamics import GRAVITY
+from cartpush_drake.dynamics import GRAVITY, LeverArmConfig
 from cartpush_drake.gait import FootstepPlan, WalkConfig
 from cartpush_drake.preview import GainTable, PreviewConfig, compute_preview_gains
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig, CartLipmPlant
@@ -208,7 +208,7 @@ def test_force_observer_moment_balance_by_hand():
     ctx.SetDiscreteState(2, [1.0])
     new = dut.EvalUniquePeriodicDiscreteUpdate(ctx)
     np.testing.assert_allclose(new.get_vector(1).value(), [0.1 * fx, 0.1 * fy])
-    paper = ForceObserver(ForceObserverConfig(lever_arm_source="com_height",
+    paper = ForceObserver(ForceObserverConfig(lever_arm=LeverArmConfig("com_height"),
                                               use_measured_height=False))
     f = paper.instantaneous_force([0.01, 0], [0.03, 0, 0.3], [0.1, 0, 0], 0.248)
     assert f[0] == pytest.approx(5.305 * (GRAVITY * 0.02 - 0.26 * 0.1) / 0.26)
@@ -244,7 +244,7 @@ def test_mass_estimator_whole_step_windows():
 def test_force_observer_kalman_tracks_a_force_step():
     """The Kalman mode on exact pendulum data: with a constant 3 N push it
     converges to 3 N (±0.05) within 1 s, and holds its state in the Context."""
-    cfg = ForceObserverConfig(estimate="kalman", lever_arm_source="com_height",
+    cfg = ForceObserverConfig(estimate="kalman", lever_arm=LeverArmConfig("com_height"),
                               use_measured_height=False)
     dut = ForceObserver(cfg)
     sim = Simulator(dut)

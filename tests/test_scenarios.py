@@ -3,7 +3,7 @@
 import pytest
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.config import Scenario, ScenarioError, load_scenario, parse_scenario
+from cartpush_drake.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 
 FILES = sorted(DIAGRAMS_DIR.glob("*.yaml"))
 

@@ -15,8 +15,8 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, MatrixGain
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake import nao as N
-from cartpush_drake.config import load_scenario
+from cartpush_drake.robots import nao as N
+from cartpush_drake.scenario import load_scenario
 from cartpush_drake.systems.encoders import ENCODER_12BIT, EncoderConfig, JointEncoders
 from cartpush_drake.systems.fsr_sensors import FsrSensors, FsrSensorsConfig
 from cartpush_drake.systems.imu import Imu, ImuConfig

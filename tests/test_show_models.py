@@ -8,7 +8,7 @@ import re
 
 import pytest
 
-from cartpush_drake.show_models import run_show_models
+from cartpush_drake.studies.show_models import show_models as run_show_models
 
 
 @pytest.fixture(scope="module")

@@ -14,6 +14,7 @@ import pytest
 
 from cartpush_drake import studies
 from cartpush_drake.cli import main
+from cartpush_drake.studies import common, identify_mu
 
 
 @pytest.fixture(scope="module")
@@ -36,13 +37,13 @@ def test_mass_accuracy_quick(mass_quick):
     out, d = mass_quick
     r5 = _run(d, "flat_5kg")
     assert r5["valid"] and not r5["fell"]
-    assert abs(r5["relative_error"]) <= studies.TARGET_MASS_REL
+    assert abs(r5["relative_error"]) <= common.TARGET_MASS_REL
     truth = (r5["force_true_after_N"] - r5["force_true_before_N"]) / (r5["mu"] * 9.81)
     assert truth == pytest.approx(5.0, rel=0.03)
     assert abs(_run(d, "flat_0kg")["mass_estimate_kg"]) < 0.15
     g = _run(d, "flat_5kg_gain10")
     assert g["gain_error_range"] == 0.1
-    assert abs(g["relative_error"]) <= studies.TARGET_GAIN_REL
+    assert abs(g["relative_error"]) <= common.TARGET_GAIN_REL
     assert d["summary"]["flat_default_all_within_target"]
     for f in ("mass_accuracy.json", "mass_accuracy.png", "kalman_response.png"):
         assert (out / f).stat().st_size > 1000
@@ -56,7 +57,7 @@ def test_design_choices_side_by_side(mass_quick):
     observer (no empty-cart baseline) is off by more than the default."""
     _, d = mass_quick
     v = _run(d, "flat_5kg")["variants"]
-    assert set(v) == set(studies.VARIANTS)
+    assert set(v) == set(common.VARIANTS)
     assert v["paper_zc"]["mass_estimate_kg"] < 0.95 * v["default"]["mass_estimate_kg"]
     assert abs(v["uncalibrated"]["error_kg"]) > abs(v["default"]["error_kg"])
     assert abs(v["no_tare"]["relative_error"]) < 0.05
@@ -68,7 +69,7 @@ def test_kalman_response_time(mass_quick):
     definition, 0.3 s, is the smoothing's share)."""
     _, d = mass_quick
     k = _run(d, "flat_5kg")["kalman"]
-    assert k["t90_s"] <= studies.TARGET_KF_T90
+    assert k["t90_s"] <= common.TARGET_KF_T90
     assert k["t90_true_push_s"] == pytest.approx(0.3, abs=0.05)
     assert k["t90_s"] >= k["t90_true_push_s"]
 
@@ -105,10 +106,10 @@ def test_fit_mu_recovers_a_known_coefficient():
     error; with noise the error bar covers the truth."""
     m = np.array([3.0, 5.0, 7.0])
     a = np.array([0.01, -0.02, 0.0])
-    mu, se = studies.fit_mu(m, m * (0.07 * 9.81 + a), a)
+    mu, se = identify_mu.fit_mu(m, m * (0.07 * 9.81 + a), a)
     assert mu == pytest.approx(0.07, rel=1e-12) and se == pytest.approx(0.0, abs=1e-12)
     noisy = m * 0.15 * 9.81 + np.array([0.05, -0.04, 0.02])
-    mu, se = studies.fit_mu(m, noisy, np.zeros(3))
+    mu, se = identify_mu.fit_mu(m, noisy, np.zeros(3))
     assert abs(mu - 0.15) < 3 * se and se > 0
 
 
@@ -119,9 +120,9 @@ def test_response_time_of_a_known_step():
     a small width."""
     t = np.arange(0, 6, 0.01)
     step = np.where(t >= 2.0, 1.0, 0.0)
-    assert studies.response_time(t, step, 2.0, 0.0, 1.0, 0.75) == pytest.approx(0.3, abs=0.011)
+    assert common.response_time(t, step, 2.0, 0.0, 1.0, 0.75) == pytest.approx(0.3, abs=0.011)
     lag = np.where(t >= 2.0, 1 - np.exp(-(t - 2.0) / 0.2), 0.0)
-    assert studies.response_time(t, lag, 2.0, 0.0, 1.0, 0.01) == pytest.approx(
+    assert common.response_time(t, lag, 2.0, 0.0, 1.0, 0.01) == pytest.approx(
         0.2 * math.log(10), abs=0.011)
 
 

@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from pydrake.multibody.plant import MultibodyPlant
 
-from cartpush_drake import nao as nao_model
 from cartpush_drake.gait import FootstepPlan, WalkConfig
-from cartpush_drake.leg_ik import LEG_JOINTS, leg_fk, leg_ik, stand_sole_position
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robots.leg_ik import LEG_JOINTS, leg_fk, leg_ik, stand_sole_position
 from cartpush_drake.systems.walking_ik import WalkingIK, WalkingIKConfig
 
 

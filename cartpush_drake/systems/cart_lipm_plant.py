@@ -8,7 +8,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
-from cartpush_drake.dynamics import GRAVITY, push_force, zmp_x, zmp_y
+from cartpush_drake.dynamics import GRAVITY, LeverArmConfig, push_force, zmp_x, zmp_y
 
 
 @dc.dataclass
@@ -19,7 +19,7 @@ class CartLipmConfig:
         robot_mass: M_c [kg].
         com_height: Z_c [m].
         friction_coefficient: the cart's true rolling coefficient mu [-].
-        lever_arm: height at which the push acts [m]; 0 → Z_c (the paper).
+        lever_arm: where the push acts (default Z_c, the paper; or a value).
         cart_mass: the cart's own rolling mass, included in the push [kg]
             (0: the paper's form, only the load).
         slope_deg: floor slope, uphill in the walking direction [deg].
@@ -32,7 +32,7 @@ class CartLipmConfig:
     robot_mass: float = 5.305  # [kg]
     com_height: float = 0.26  # [m]
     friction_coefficient: float = 0.07  # [-]
-    lever_arm: float = 0.0  # [m]
+    lever_arm: LeverArmConfig = dc.field(default_factory=LeverArmConfig)
     cart_mass: float = 0.0  # [kg]
     slope_deg: float = 0.0  # [deg]
     zmp_noise: float = 0.0  # [m]
@@ -92,7 +92,8 @@ class CartLipmPlant(LeafSystem):
         self._load_time = float(load_time)
         self._period = period
         self._seed = int(seed)
-        self._lever = config.lever_arm if config.lever_arm > 0 else config.com_height
+        lever = config.lever_arm.height()
+        self._lever = config.com_height if lever is None else lever
         self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
         deps = {self.time_ticket(), self.com_plan_input.ticket()}
         # All outputs share one evaluation of the truth per (time, input).
@@ -123,7 +124,7 @@ class CartLipmPlant(LeafSystem):
         """All outputs at time ``t`` for the CoM state ``X`` (see class doc)."""
         c = self._c
         m = self.load_mass_at(t)
-        lever = c.lever_arm if c.lever_arm > 0 else None
+        lever = c.lever_arm.height()
         slope = math.radians(c.slope_deg)
         zx = zmp_x(
             X[0], X[2], m_load=m, m_c=c.robot_mass, z_c=c.com_height,

@@ -6,7 +6,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from cartpush_drake.dynamics import GRAVITY
+from cartpush_drake.dynamics import GRAVITY, LeverArmConfig
 
 
 @dc.dataclass
@@ -16,10 +16,10 @@ class ForceObserverConfig:
     Args:
         robot_mass: M_c [kg].
         com_height: Z_c, used as the CoM height when ``use_measured_height``
-            is false and as the lever arm with ``lever_arm_source = "com_height"``.
-        lever_arm_source: "measured" (the ``lever_arm`` input: the hand height,
-            which the multibody experiments found right) or "com_height" (the
-            paper's form, the push at Z_c).
+            is false and as the lever arm with ``lever_arm.source: com_height``.
+        lever_arm: the lever arm of the moment balance: ``hand_height`` (the
+            ``lever_arm`` input, the measured hand height; the default),
+            ``com_height`` (the paper's form, the push at Z_c) or ``value``.
         use_measured_height: use the measured CoM height ``c_z`` in the
             moment balance instead of ``com_height``.
         time_constant: first-order low-pass of ``force_estimate`` [s]
@@ -37,7 +37,8 @@ class ForceObserverConfig:
 
     robot_mass: float = 5.305  # [kg]
     com_height: float = 0.26  # [m]
-    lever_arm_source: str = "measured"
+    lever_arm: LeverArmConfig = dc.field(
+        default_factory=lambda: LeverArmConfig(source="hand_height"))
     use_measured_height: bool = True
     time_constant: float = 0.1  # [s]
     estimate: str = "lowpass"
@@ -49,11 +50,7 @@ class ForceObserverConfig:
     gravity: float = GRAVITY  # [m/s²]
 
     def validate(self) -> None:
-        if self.lever_arm_source not in ("measured", "com_height"):
-            raise ValueError(
-                "observer.lever_arm_source must be measured|com_height, "
-                f"got {self.lever_arm_source!r}"
-            )
+        self.lever_arm.validate("observer.lever_arm")
         if self.robot_mass <= 0 or self.com_height <= 0 or self.time_constant < 0:
             raise ValueError("observer robot_mass, com_height > 0 and time_constant >= 0")
         if self.estimate not in ("lowpass", "kalman"):
@@ -140,10 +137,17 @@ class ForceObserver(LeafSystem):
             period_sec=period, offset_sec=0.0, update=self._Update
         )
 
+    def lever_arm(self, measured: float) -> float:
+        """The lever arm used [m], given the ``lever_arm`` input ``measured``."""
+        la = self._c.lever_arm
+        if la.source == "hand_height":
+            return float(measured)
+        return self._c.com_height if la.source == "com_height" else la.value
+
     def instantaneous_force(self, p, c, cdd, lever) -> np.ndarray:
         """The moment-balance force (x, y) [N] for one sample (see class doc)."""
         cfg = self._c
-        z_h = cfg.com_height if cfg.lever_arm_source == "com_height" else float(lever)
+        z_h = self.lever_arm(lever)
         c_z = float(c[2]) if cfg.use_measured_height else cfg.com_height
         g = cfg.gravity
         return np.array(
@@ -156,7 +160,7 @@ class ForceObserver(LeafSystem):
     def _kalman(self, context, discrete_state, started, p, c, cdd, lever) -> np.ndarray:
         """One predict + update of both axes' filters; returns their F (x, y)."""
         cfg = self._c
-        z_h = cfg.com_height if cfg.lever_arm_source == "com_height" else float(lever)
+        z_h = self.lever_arm(lever)
         c_z = float(c[2]) if cfg.use_measured_height else cfg.com_height
         g = cfg.gravity
         X = context.get_discrete_state(self._kf_x_index).get_value().reshape(2, 4).copy()
@@ -185,7 +189,7 @@ class ForceObserver(LeafSystem):
         c = self.com_measured_input.Eval(context)
         cdd = self.com_acc_measured_input.Eval(context)
         lever = self.lever_arm_input.Eval(context)[0]
-        z_h = self._c.com_height if self._c.lever_arm_source == "com_height" else lever
+        z_h = self.lever_arm(lever)
         if not (z_h > 0.01 and np.all(np.isfinite(p)) and np.all(np.isfinite(c))
                 and np.all(np.isfinite(cdd))):
             return  # no valid sample yet (sensors before their first tick): hold

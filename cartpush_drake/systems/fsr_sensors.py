@@ -1,7 +1,7 @@
 """NAO's 8 foot force-sensitive resistors (FSRs), CoPs and measured ZMP.
 
 Each FSR is one collision sphere of the NAO model (``l_fsr_front_left`` …,
-radius 5 mm, bottom on the sole plane; ``cartpush_drake.nao.FSR_NAMES``), so
+radius 5 mm, bottom on the sole plane; ``cartpush_drake.robots.nao.FSR_NAMES``), so
 the simulated reading of sensor k is the normal force of the point contacts
 of that sphere, taken from the plant's contact results.  From the 8 readings
 F_k and their world positions p_k the system computes
@@ -39,7 +39,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
-from cartpush_drake import nao as nao_model
+from cartpush_drake.robots import nao as nao_model
 
 #: Order of the 8 FSR readings in ``fsr_forces``.
 FSR_NAMES: tuple[str, ...] = nao_model.FSR_NAMES

@@ -42,7 +42,7 @@ import numpy as np
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.systems.framework import Context, LeafSystem
 
-from cartpush_drake import nao as nao_model
+from cartpush_drake.robots import nao as nao_model
 
 #: NAO's hand weld joints, left then right.
 HAND_WELD_JOINTS = (nao_model.LEFT_HAND_WELD_JOINT, nao_model.RIGHT_HAND_WELD_JOINT)
@@ -87,7 +87,7 @@ def handle_force_on_chassis_W(plant: MultibodyPlant, plant_context: Context,
 
 
 class HandForceSensor(LeafSystem):
-    """Ground-truth hand forces on the cart, sampled at the control rate.
+    """Ground-truth hand forces on the cart (evaluation only).
 
     .. pydrake_system::
 
@@ -107,12 +107,13 @@ class HandForceSensor(LeafSystem):
         F_Handle_W: the force reaching the chassis through the handle, world
             frame [N] (as :func:`handle_force_on_chassis_W`).
 
-    Both outputs are discrete state refreshed every ``period`` [s] (zero-order
-    hold); they read 0 before the first tick after the first plant step.
+    Both outputs are computed from the inputs when evaluated (direct
+    feedthrough, no state): a logger at the control period reads them at its
+    sample times, and nothing evaluates them at the plant rate.
     """
 
     def __init__(self, plant: MultibodyPlant, nao_instance, cart, *,
-                 period: float = 0.01, joint_names=HAND_WELD_JOINTS):
+                 joint_names=HAND_WELD_JOINTS):
         super().__init__()
         joints = [plant.GetJointByName(n, nao_instance) for n in joint_names]
         joints.append(cart.handle_joints[0])
@@ -122,25 +123,24 @@ class HandForceSensor(LeafSystem):
              j.frame_on_child().GetFixedPoseInBodyFrame().rotation(),
              -1.0 if k == len(joints) - 1 else 1.0)
             for k, j in enumerate(joints)]
+        self._n_hands = len(joint_names)
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate())
-        self._hands_index = self.DeclareDiscreteState(3 * len(joint_names))
-        self._handle_index = self.DeclareDiscreteState(3)
-        self.DeclarePeriodicDiscreteUpdateEvent(
-            period_sec=period, offset_sec=0.0, update=self._Update)
-        self.F_Hands_W_port = self.DeclareStateOutputPort("F_Hands_W",
-                                                          self._hands_index)
-        self.F_Handle_W_port = self.DeclareStateOutputPort("F_Handle_W",
-                                                           self._handle_index)
+        self.F_Hands_W_port = self.DeclareVectorOutputPort(
+            "F_Hands_W", 3 * self._n_hands,
+            lambda context, out: out.SetFromVector(self._forces(context)[:-3]))
+        self.F_Handle_W_port = self.DeclareVectorOutputPort(
+            "F_Handle_W", 3,
+            lambda context, out: out.SetFromVector(self._forces(context)[-3:]))
 
-    def _Update(self, context, discrete_state):
+    def _forces(self, context) -> np.ndarray:
+        """[hands…, handle] forces in world, stacked (3 per reading) [N]."""
         reactions = self._reaction_port.Eval(context)
         poses = self._poses_port.Eval(context)
         forces = []
         for joint_index, body_index, R_BJc, sign in self._readings:
             R_WJc = poses[body_index].rotation() @ R_BJc
             forces.append(sign * (R_WJc @ reactions[joint_index].translational()))
-        discrete_state.set_value(self._hands_index, np.concatenate(forces[:-1]))
-        discrete_state.set_value(self._handle_index, forces[-1])
+        return np.concatenate(forces)

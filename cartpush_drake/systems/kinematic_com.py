@@ -32,8 +32,8 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
-from cartpush_drake import nao as nao_model
 from cartpush_drake.dynamics import GRAVITY
+from cartpush_drake.robots import nao as nao_model
 
 
 class KinematicCom(LeafSystem):

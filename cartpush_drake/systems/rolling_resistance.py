@@ -169,7 +169,7 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
     Args:
         builder: The builder holding the (finalized) plant.
         plant: The plant.
-        cart: The :class:`cartpush_drake.cart.CartModel`.
+        cart: The :class:`cartpush_drake.robots.cart.CartModel`.
         config: Coefficient, regularisation, period and mode.
         connect: Connect the torque to the plant's applied generalized force
             input (set False to sum it with other generalized forces yourself).

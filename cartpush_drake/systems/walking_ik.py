@@ -11,7 +11,7 @@ tick ``t_{k+1} = t_k + T``:
    fixed-point iteration so that the **whole-body** CoM, computed on a private
    kinematic context of the plant (a scratch context, not state), lands on the
    plan: ``p_torso = c_plan − δ``, ``δ = CoM(q) − p_torso``;
-4. the legs by closed-form IK (:mod:`cartpush_drake.leg_ik`), the arms at the
+4. the legs by closed-form IK (:mod:`cartpush_drake.robots.leg_ik`), the arms at the
    nominal handle-holding pose plus a move of both hands along torso x by
    ``Δ(c_plan,x) − Δ(p_torso,x)`` (the arm angles for that move are tabulated
    once by damped Newton on the hand points and interpolated), so that the
@@ -45,9 +45,9 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
 from pydrake.systems.framework import BasicVector, LeafSystem
 
-from cartpush_drake import nao as nao_model
 from cartpush_drake.gait import FootstepPlan
-from cartpush_drake.leg_ik import LEG_JOINTS, leg_ik
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robots.leg_ik import LEG_JOINTS, leg_ik
 
 #: Arm joints moved by the hand x-tracking, per side.
 _ARM_TRACK_JOINTS = ("ShoulderPitch", "ShoulderRoll", "ElbowYaw", "ElbowRoll")

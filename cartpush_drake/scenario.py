@@ -1,8 +1,12 @@
-"""Scenario files: typed dataclasses loaded with Drake's ``yaml_load_typed``.
+"""The scenario tree: typed dataclasses loaded with Drake's ``yaml_load_typed``.
 
 A scenario is one YAML file in ``diagrams/``; every key is optional and falls
 back to the documented default, unknown keys and wrong types are errors. Units
 are SI (m, s, kg, N) unless a field name says otherwise (``_deg``).
+
+This module is a leaf of the package: it imports only the config dataclasses
+of the systems, the robot models and the maths, never a diagram factory or
+the runner. :meth:`Scenario.validate` is the one validation entry point.
 """
 
 
@@ -13,10 +17,10 @@ from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
 
-from cartpush_drake.cart import CartConfig, FloorConfig
+from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.gait import WalkConfig
-from cartpush_drake.multibody import MultibodyConfig
 from cartpush_drake.preview import PreviewConfig
+from cartpush_drake.robots.cart import CartConfig, FloorConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
@@ -25,10 +29,69 @@ from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
+from cartpush_drake.systems.walking_ik import WalkingIKConfig
 
 
 class ScenarioError(ValueError):
     """A scenario that cannot be loaded or run; its message is one line."""
+
+
+@dc.dataclass
+class MultibodyConfig(WalkingIKConfig):
+    """Settings of the multibody NAO + cart simulation (plain types for YAML).
+
+    The walking-pattern fields (torso height, CoM iterations, the arm pose
+    ``shoulder_pitch`` …, ``hands_follow_com``, the FDC gains) are inherited
+    from :class:`~cartpush_drake.systems.walking_ik.WalkingIKConfig` and
+    documented there (with the elbows bent 0.7 rad, ShoulderPitch 0.95 puts
+    the hands 0.249 m high, 1.2 0.229 m).
+
+    Args:
+        time_step: plant step [s].
+        kp: PD stiffness of all non-ankle joints [N·m/rad].
+        kd: PD damping of all non-ankle joints [N·m·s/rad].
+        ankle_kp: PD stiffness of the ankle pitch/roll joints [N·m/rad].
+        ankle_kd: PD damping of the ankle joints [N·m·s/rad].
+        foot_friction: Coulomb friction of the sole spheres [-].
+        with_cart: add the cart and hold its handle (False: walk alone).
+        rolling_omega_eps: tanh regularisation of the wheel drag [rad/s].
+        fall_height: the run stops as fallen when the torso origin is lower
+            than this above the floor [m].
+        fall_tilt_deg: ...or the torso tilts more than this [deg].
+        shove_time: start of a horizontal shove on the torso [s] (< 0: none).
+        shove_duration: its duration [s].
+        shove_force: its force (x, y) in world [N].
+    """
+
+    time_step: float = 0.002  # [s]
+    kp: float = 1000.0  # [N·m/rad]
+    kd: float = 6.3  # [N·m·s/rad]
+    ankle_kp: float = 300.0  # [N·m/rad]
+    ankle_kd: float = 3.0  # [N·m·s/rad]
+    foot_friction: float = 1.0  # [-]
+    with_cart: bool = True
+    rolling_omega_eps: float = 0.05  # [rad/s]
+    fall_height: float = 0.2  # [m]
+    fall_tilt_deg: float = 30.0  # [deg]
+    shove_time: float = -1.0  # [s]
+    shove_duration: float = 0.1  # [s]
+    shove_force: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])  # [N]
+
+    def validate(self) -> None:
+        """Raise ValueError on a setting that cannot work."""
+        if not 0.0 < self.time_step <= 0.005:
+            raise ValueError(f"multibody.time_step must be in (0, 5 ms], got {self.time_step}")
+        if min(self.kp, self.kd, self.ankle_kp, self.ankle_kd) <= 0.0:
+            raise ValueError("multibody PD gains must be > 0")
+        if self.com_iterations < 0 or self.fdc_gain < 0 or self.fdc_leak <= 0:
+            raise ValueError("com_iterations >= 0, fdc_gain >= 0 and fdc_leak > 0 needed")
+        if len(self.shove_force) != 2:
+            raise ValueError("multibody.shove_force needs 2 values (x, y) [N]")
+
+    def walking_ik_config(self) -> WalkingIKConfig:
+        """The :class:`WalkingIKConfig` part of these settings."""
+        return WalkingIKConfig(**{f.name: getattr(self, f.name)
+                                  for f in dc.fields(WalkingIKConfig)})
 
 
 @dc.dataclass
@@ -122,14 +185,18 @@ class Scenario:
             _check(p.com_height > 0 and p.robot_mass > 0, "preview: com_height, robot_mass > 0")
             _check(p.R > 0 and p.Qe > 0 and p.Qx >= 0, "preview: R > 0, Qe > 0, Qx >= 0")
             _check(p.friction_coefficient >= 0, "preview.friction_coefficient must be >= 0")
-            _check(p.lever_arm >= 0 or self.model == "multibody",
-                   "preview.lever_arm < 0 (the hand height) needs model: multibody")
+            p.lever_arm.validate("preview.lever_arm")
+            _check(p.lever_arm.source != "hand_height" or self.model == "multibody",
+                   "preview.lever_arm.source: hand_height needs model: multibody")
             r = self.reduced
             _check(r.robot_mass > 0 and r.com_height > 0, "reduced: robot_mass, com_height > 0")
             _check(r.friction_coefficient >= 0 and r.cart_mass >= 0,
                    "reduced: friction_coefficient, cart_mass >= 0")
             _check(min(r.zmp_noise, r.com_noise, r.acc_noise) >= 0, "reduced: noise std >= 0")
             _check(abs(r.slope_deg) < 45, "reduced.slope_deg must be within ±45°")
+            r.lever_arm.validate("reduced.lever_arm")
+            _check(r.lever_arm.source != "hand_height",
+                   "reduced.lever_arm.source must be com_height or value (no hands)")
             mb = self.multibody
             _check(0 < mb.time_step <= self.preview.period,
                    "multibody.time_step must be in (0, preview.period]")
@@ -178,16 +245,31 @@ def _floats(obj, prefix=""):
             yield prefix + f.name, v
 
 
+def scenario_path(name_or_path: str | Path) -> Path:
+    """The file of a scenario given by path, or by the name of a bundled one
+    (``fig8_experiment`` or ``fig8_experiment.yaml`` in ``diagrams/``).
+
+    Raises:
+        ScenarioError: neither a file nor a bundled scenario's name.
+    """
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    bundled = DIAGRAMS_DIR / (path.name if path.suffix == ".yaml" else f"{path.name}.yaml")
+    if path.parent == Path(".") and bundled.is_file():
+        return bundled
+    raise ScenarioError(f"scenario file not found: {path} (nor a bundled scenario of that "
+                        "name; `ls diagrams/`)")
+
+
 def load_scenario(path: str | Path) -> Scenario:
-    """Load and validate a scenario file.
+    """Load and validate a scenario file (a path, or a bundled scenario's name).
 
     Raises:
         ScenarioError: missing file, bad YAML, an unknown key, a wrong type
             or an invalid value; the message is a single line.
     """
-    path = Path(path)
-    if not path.is_file():
-        raise ScenarioError(f"scenario file not found: {path}")
+    path = scenario_path(path)
     try:
         text = path.read_text()
     except OSError as e:

@@ -1,33 +1,19 @@
-"""NAO standing and holding the cart: the scene builder and the ``show-models`` run.
+"""NAO standing and holding the cart: the scene of ``show-models`` and the coupling tests.
 
 :func:`build_standing_scene` assembles the full-physics scene used to look at the
 models and to test the hand–cart coupling: NAO (in-plant PD, arms forward) standing
 on the floor, the cart placed under its hands with the handle tied to both hands by
-ball constraints, the rolling-resistance torque on the wheels, and optionally a
-constant horizontal push on the chassis.
-
-:func:`run_show_models` simulates it for a short time with a headless Meshcat,
-records the motion and writes ``recording.html`` (self-contained, opens offline) and
-``metrics.json``.
+ball constraints, the rolling-resistance torque on the wheels, ideal FSRs, the
+true hand forces, and optionally a constant horizontal push on the chassis.
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
-import json
-import os
-import tempfile
-import time
-from pathlib import Path
 
 import numpy as np
 from pydrake.common.value import AbstractValue
-from pydrake.geometry import (
-    Meshcat,
-    MeshcatParams,
-    MeshcatVisualizer,
-    MeshcatVisualizerParams,
-)
+from pydrake.geometry import Meshcat, MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
 from pydrake.multibody.math import SpatialForce
 from pydrake.multibody.plant import (
@@ -38,10 +24,14 @@ from pydrake.multibody.plant import (
 )
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
+from pydrake.systems.primitives import (
+    ConstantValueSource,
+    ConstantVectorSource,
+    LogVectorOutput,
+)
 
-from cartpush_drake import nao as nao_model
-from cartpush_drake.cart import (
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robots.cart import (
     CartConfig,
     CartModel,
     FloorConfig,
@@ -50,15 +40,13 @@ from cartpush_drake.cart import (
     attach_hands,
     place_cart,
 )
-from cartpush_drake.systems.hand_force import (
-    HandForceSensor,
-    hand_forces_on_cart_W,
-    handle_force_on_chassis_W,
-)
+from cartpush_drake.systems.fsr_sensors import FsrSensors
+from cartpush_drake.systems.hand_force import HandForceSensor
 from cartpush_drake.systems.rolling_resistance import (
     RollingResistanceConfig,
     add_rolling_resistance,
 )
+from cartpush_drake.systems.walk_monitor import WalkMonitor
 
 
 @dc.dataclass
@@ -76,6 +64,9 @@ class StandingScene:
     X_WC: RigidTransform
     hand_points_W: np.ndarray
     hand_force_sensor: HandForceSensor
+    fsr: FsrSensors
+    monitor: WalkMonitor
+    loggers: dict
     meshcat: Meshcat | None = None
 
 
@@ -111,6 +102,9 @@ def build_standing_scene(
     meshcat: Meshcat | None = None,
     publish_period: float = 1.0 / 32,
     rolling_resistance: RollingResistanceConfig | None = None,
+    fall_height: float = 0.25,
+    fall_tilt_deg: float = 30.0,
+    loggers: bool = False,
 ) -> StandingScene:
     """NAO standing (arms forward) holding the cart; optional constant push.
 
@@ -131,6 +125,8 @@ def build_standing_scene(
         rolling_resistance: Wheel rolling-resistance settings; default
             ``RollingResistanceConfig(c_rr=floor.c_rr())``; ``mode="none"`` leaves
             the wheels free.
+        fall_height, fall_tilt_deg: the monitor's fall test: torso origin
+            below [m] or tilted more than [deg] (ends the simulation).
     """
     floor = floor or FloorConfig()
     p_W_hands = standing_hand_points(shoulder_pitch)
@@ -172,6 +168,21 @@ def build_standing_scene(
                     sensor.GetInputPort("reaction_forces"))
     builder.Connect(plant.get_body_poses_output_port(),
                     sensor.GetInputPort("body_poses"))
+    fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(plant, scene_graph, nao))
+    builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
+    builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
+    monitor = builder.AddNamedSystem("walk_monitor", WalkMonitor(
+        plant, nao, chassis_body_index=cart.chassis.index(), fall_height=fall_height,
+        fall_tilt_deg=fall_tilt_deg, period=0.01))
+    builder.Connect(plant.get_body_poses_output_port(), monitor.body_poses_input)
+    builder.Connect(plant.get_state_output_port(nao), monitor.nao_state_input)
+    logs = {}
+    if loggers:
+        for name, port in (("torso", monitor.torso_output),
+                           ("foot_forces", fsr.foot_forces_port),
+                           ("hand_forces", sensor.F_Hands_W_port),
+                           ("handle_force", sensor.F_Handle_W_port)):
+            logs[name] = LogVectorOutput(port, builder, publish_period=0.01)
     if meshcat is not None:
         MeshcatVisualizer.AddToBuilder(
             builder, scene_graph, meshcat,
@@ -183,7 +194,8 @@ def build_standing_scene(
     plant.SetPositions(plant_context, nao, q_stand)
     place_cart(plant, plant_context, cart, X_WC)
     return StandingScene(diagram, simulator, plant, scene_graph, nao, cart,
-                         plant_context, q_stand, X_WC, p_W_hands, sensor, meshcat)
+                         plant_context, q_stand, X_WC, p_W_hands, sensor, fsr, monitor,
+                         logs, meshcat)
 
 
 def fsr_normal_sum(plant: MultibodyPlant, plant_context, nao_instance) -> float:
@@ -199,89 +211,3 @@ def fsr_normal_sum(plant: MultibodyPlant, plant_context, nao_instance) -> float:
             n = info.point_pair().nhat_BA_W
             total += abs(float(f @ n))
     return total
-
-
-def _atomic_write(path: Path, data: str) -> None:
-    """Writes ``data`` to ``path`` through a temp file in the same folder + rename."""
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as f:
-            f.write(data)
-        os.chmod(tmp, 0o644)
-        os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
-
-
-def run_show_models(out_dir: Path, duration: float = 2.0, *,
-                    push_N: float = 0.0) -> dict:
-    """Simulates NAO holding the cart on a flat floor; writes HTML and metrics.
-
-    Outputs (each written to a temp file, then renamed into place):
-
-    * ``out_dir/recording.html``: Meshcat ``StaticHtml()`` of the recorded run
-      (32 fps), self-contained;
-    * ``out_dir/metrics.json``: ``sim_time_s``, ``wall_time_s``,
-      ``realtime_factor``, ``fell`` (torso below 0.25 m), ``torso_height_m``,
-      ``fsr_sum_N`` (mean of the last 0.5 s), ``weight_N``,
-      ``hand_force_x_N`` / ``hand_force_z_N`` (sum of both hands' forces on the
-      cart, mean of the last 0.5 s), ``handle_force_x_N``, ``push_N``,
-      ``cart_x_m`` (chassis displacement).
-
-    Args:
-        out_dir: Output folder (created if missing).
-        duration: Simulated time [s].
-        push_N: Constant push on the chassis along +x [N].
-
-    Returns:
-        The metrics dictionary.
-    """
-    out_dir = Path(out_dir)
-    out_dir.mkdir(parents=True, exist_ok=True)
-    meshcat = Meshcat(MeshcatParams(port=0))
-    scene = build_standing_scene(push_N=push_N, meshcat=meshcat)
-    plant, ctx, sim = scene.plant, scene.plant_context, scene.simulator
-    meshcat.SetCameraPose(np.array([0.35, -1.1, 0.55]), np.array([0.25, 0.0, 0.18]))
-    sim.Initialize()
-    meshcat.StartRecording(frames_per_second=32)
-    torso = plant.GetBodyByName(nao_model.TORSO_BODY, scene.nao)
-    fsr, fx, fz, fhx, z_min = [], [], [], [], np.inf
-    t, tick = 0.0, 0.01
-    wall0 = time.perf_counter()
-    while t < duration - 1e-9:
-        t = min(t + tick, duration)
-        sim.AdvanceTo(t)
-        z_min = min(z_min, plant.EvalBodyPoseInWorld(ctx, torso).translation()[2])
-        if t > duration - 0.5 - 1e-9:
-            fsr.append(fsr_normal_sum(plant, ctx, scene.nao))
-            F = hand_forces_on_cart_W(plant, ctx, scene.nao).sum(axis=0)
-            fx.append(F[0])
-            fz.append(F[2])
-            fhx.append(handle_force_on_chassis_W(plant, ctx, scene.cart)[0])
-    wall = time.perf_counter() - wall0
-    meshcat.StopRecording()
-    meshcat.PublishRecording()
-    html = meshcat.StaticHtml()
-    g = -plant.gravity_field().gravity_vector()[2]
-    X_WC = plant.EvalBodyPoseInWorld(ctx, scene.cart.chassis)
-    metrics = {
-        "sim_time_s": float(duration),
-        "wall_time_s": float(wall),
-        "realtime_factor": float(duration / wall),
-        "fell": bool(z_min < 0.25),
-        "torso_height_m": float(plant.EvalBodyPoseInWorld(ctx, torso)
-                                .translation()[2]),
-        "fsr_sum_N": float(np.mean(fsr)),
-        "weight_N": float(plant.CalcTotalMass(ctx, [scene.nao]) * g),
-        "hand_force_x_N": float(np.mean(fx)),
-        "hand_force_z_N": float(np.mean(fz)),
-        "handle_force_x_N": float(np.mean(fhx)),
-        "push_N": float(push_N),
-        "cart_x_m": float(X_WC.translation()[0] - scene.X_WC.translation()[0]),
-        "html_bytes": len(html.encode("utf-8")),
-    }
-    _atomic_write(out_dir / "recording.html", html)
-    _atomic_write(out_dir / "metrics.json", json.dumps(metrics, indent=2) + "\n")
-    return metrics

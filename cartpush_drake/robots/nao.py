@@ -129,6 +129,24 @@ FSR_POSITIONS = {
 }
 _URDF_FOOT_FRICTION = 1.0
 
+#: Sole outline of the left foot around the ankle axis [m] (published H25 V5
+#: foot dimensions): toe x, heel x, outer-edge y, inner-edge y; the right foot
+#: is its mirror image in y.
+SOLE_TOE_X = 0.112
+SOLE_HEEL_X = -0.048
+SOLE_OUTER_Y = 0.050
+SOLE_INNER_Y = 0.038
+
+
+def sole_corners(p, side: str) -> np.ndarray:
+    """The 4 sole corners (x, y) in world [m] of the foot ``side`` ("L"/"R")
+    whose sole frame is at ``p`` (x, y, ...) and faces +x."""
+    outer, inner = (SOLE_OUTER_Y, -SOLE_INNER_Y) if side == "L" else (-SOLE_OUTER_Y,
+                                                                        SOLE_INNER_Y)
+    x, y = float(p[0]), float(p[1])
+    return np.array([[x + SOLE_TOE_X, y + inner], [x + SOLE_TOE_X, y + outer],
+                     [x + SOLE_HEEL_X, y + outer], [x + SOLE_HEEL_X, y + inner]])
+
 #: Joints that get the ankle gains in :func:`add_nao`.
 ANKLE_JOINTS = ("LAnklePitch", "LAnkleRoll", "RAnklePitch", "RAnkleRoll")
 
@@ -378,3 +396,25 @@ def leg_angles_for_torso_height(height: float) -> tuple[float, float, float]:
     knee = math.acos(max(-1.0, min(1.0, c)))
     hip = -math.atan2(TIBIA * math.sin(knee), THIGH + TIBIA * math.cos(knee))
     return hip, knee, -(hip + knee)
+
+
+def hand_points_at_pose(*, shoulder_pitch: float, shoulder_roll: float = 0.0,
+                        elbow_yaw: float = 0.0, elbow_roll: float = 0.0349066
+                        ) -> tuple[np.ndarray, np.ndarray]:
+    """Left and right hand points in the torso frame at an arm pose [m].
+
+    Computed on a throw-away NAO plant, so that a cart's handle height can be
+    chosen before the simulation plant is finalized. The arm angles are those
+    of :func:`nominal_joint_angles`.
+    """
+    plant = MultibodyPlant(time_step=1e-3)
+    nao = add_nao(plant)
+    plant.Finalize()
+    ctx = plant.CreateDefaultContext()
+    angles = nominal_joint_angles(shoulder_pitch=shoulder_pitch, shoulder_roll=shoulder_roll,
+                                  elbow_yaw=elbow_yaw, elbow_roll=elbow_roll)
+    for name, value in angles.items():
+        plant.GetJointByName(name, nao).set_angle(ctx, value)
+    T = plant.GetFrameByName(TORSO_BODY, nao)
+    return tuple(plant.GetFrameByName(h, nao).CalcPose(ctx, T).translation()
+                 for h in (LEFT_HAND, RIGHT_HAND))

@@ -7,7 +7,7 @@ the torso (upright torso, flat feet, no yaw) the five angles follow in closed
 form (shared/notes/drake_notes.md §4).
 
 Frames: the torso frame T (x forward, y left, z up; the URDF ``torso`` link).
-Link lengths are those of :mod:`cartpush_drake.nao` (nao_facts.md §3):
+Link lengths are those of :mod:`cartpush_drake.robots.nao` (nao_facts.md §3):
 
 * hip joint centre at ``(0, ±HIP_OFFSET_Y, −HIP_OFFSET_Z)`` in T,
 * thigh ``THIGH_LENGTH`` and tibia ``TIBIA_LENGTH`` along −z at the zero pose,
@@ -23,9 +23,9 @@ import math
 
 import numpy as np
 
-from cartpush_drake.nao import FOOT_HEIGHT, HIP_OFFSET_Y, HIP_OFFSET_Z
-from cartpush_drake.nao import THIGH as THIGH_LENGTH
-from cartpush_drake.nao import TIBIA as TIBIA_LENGTH
+from cartpush_drake.robots.nao import FOOT_HEIGHT, HIP_OFFSET_Y, HIP_OFFSET_Z
+from cartpush_drake.robots.nao import THIGH as THIGH_LENGTH
+from cartpush_drake.robots.nao import TIBIA as TIBIA_LENGTH
 
 __all__ = ["FOOT_HEIGHT", "HIP_OFFSET_Y", "HIP_OFFSET_Z", "LEG_JOINTS",
            "STRAIGHT_LEG_SOLE_Z", "THIGH_LENGTH", "TIBIA_LENGTH", "hip_offset",

@@ -1,0 +1,150 @@
+"""The paper's control stack, written once for both plants.
+
+:func:`add_control_stack` adds ZmpReference → PreviewController ← GainScheduler
+← MassEstimator ← ForceObserver to a builder and wires them among themselves
+and to the sensor side, a :class:`Measured` record of output ports. The
+reduced diagram passes the CartLipmPlant's "measured" outputs, the multibody
+diagram the FSR ZMP, the kinematic CoM from the encoders and the IMU, the IMU
+CoM acceleration and the measured hand height. Nothing else reaches the
+observer or the estimator.
+
+A study or a user replaces the force observer through ``observer``: any
+LeafSystem with input ports named from ``zmp_measured`` (2, m),
+``com_measured`` (3, m), ``com_acc_measured`` (3, m/s²) and ``lever_arm``
+(1, m) (each connected when present) and an output port ``force_raw`` (2, N:
+the push on the hands, world x, y) that the mass estimator averages;
+``force_estimate`` (2, N) is logged when present.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+from collections.abc import Callable
+
+from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
+
+from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.preview import GainTable, PreviewConfig
+from cartpush_drake.scenario import Scenario
+from cartpush_drake.systems.force_observer import ForceObserver
+from cartpush_drake.systems.gain_scheduler import GainScheduler
+from cartpush_drake.systems.mass_estimator import MassEstimator
+from cartpush_drake.systems.preview_controller import PreviewController
+from cartpush_drake.systems.zmp_reference import ZmpReference
+
+#: The observer input ports the stack connects, by name, to :class:`Measured`.
+OBSERVER_INPUTS = {"zmp_measured": "zmp", "com_measured": "com",
+                   "com_acc_measured": "com_acc", "lever_arm": "lever_arm"}
+
+
+@dc.dataclass
+class Measured:
+    """The sensor-side output ports the control stack reads (world frame, SI).
+
+    Attributes:
+        zmp: the measured ZMP (x, y) [m].
+        com: the measured CoM (x, y, z) [m].
+        com_acc: the measured CoM acceleration (x, y, z) [m/s²].
+        lever_arm: the measured height of the push above the soles [m].
+        extra: further sensor ports a plant offers (multibody: ``fsr_forces``
+            (tared when the tare is on), ``fsr_forces_raw``, ``foot_forces``,
+            ``joint_positions``, ``imu_orientation``,
+            ``imu_linear_acceleration``), for observers that need them.
+        robot: multibody: ``(plant, nao_instance)``, for systems that need the
+            robot model (e.g. a second ``KinematicCom``); None for the reduced
+            model.
+    """
+
+    zmp: OutputPort
+    com: OutputPort
+    com_acc: OutputPort
+    lever_arm: OutputPort
+    extra: dict[str, OutputPort] = dc.field(default_factory=dict)
+    robot: tuple | None = None
+
+
+#: ``observer(scenario) -> LeafSystem``: a replacement force observer (see
+#: the module docstring for its ports).
+ObserverFactory = Callable[[Scenario], LeafSystem]
+
+
+@dc.dataclass
+class ControlStack:
+    """The systems :func:`add_control_stack` added, by role."""
+
+    plan: FootstepPlan
+    table: GainTable
+    reference: ZmpReference
+    controller: PreviewController
+    scheduler: GainScheduler
+    observer: LeafSystem
+    estimator: MassEstimator
+
+
+def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Measured, *,
+                      preview: PreviewConfig | None = None,
+                      plan: FootstepPlan | None = None,
+                      table: GainTable | None = None,
+                      observer: ObserverFactory | None = None) -> ControlStack:
+    """Adds and wires the reference, the controller and the paper's four systems.
+
+    Args:
+        builder: the diagram builder.
+        scenario: the scenario (walk, preview, scheduler, observer, estimator).
+        measured: the sensor-side ports (see :class:`Measured`).
+        preview: the controller's preview settings with the lever arm resolved
+            to a value or Z_c (default ``scenario.preview``).
+        plan: the footstep plan (default: from ``scenario.walk``).
+        table: the preview gain table (default: computed, 0–8 kg).
+        observer: a replacement for :class:`ForceObserver` (default: the
+            project's, configured by ``scenario.observer``).
+
+    Returns:
+        The added systems; the controller's ``com_plan`` output is left for the
+        caller (the reduced plant or the walking IK).
+    """
+    preview = preview or scenario.preview
+    T = preview.period
+    plan = plan or FootstepPlan(scenario.walk, scenario.duration)
+    table = table or GainTable(preview)
+    reference = builder.AddNamedSystem(
+        "zmp_reference", ZmpReference(plan, T, preview.n_preview, scenario.duration))
+    controller = builder.AddNamedSystem(
+        "preview_controller", PreviewController(preview, initial_com=plan.zmp_reference(0.0)))
+    scheduler = builder.AddNamedSystem(
+        "gain_scheduler", GainScheduler(table, scenario.scheduler, T))
+    obs = observer(scenario) if observer else ForceObserver(scenario.observer, T)
+    if not obs.get_name():
+        obs.set_name("force_observer")
+    obs = builder.AddSystem(obs)
+    estimator = builder.AddNamedSystem(
+        "mass_estimator", MassEstimator(scenario.estimator, plan.step_boundaries(), T))
+    # sensors -> observer and estimator (measured signals only)
+    for port_name, field in OBSERVER_INPUTS.items():
+        if obs.HasInputPort(port_name):
+            builder.Connect(getattr(measured, field), obs.GetInputPort(port_name))
+    builder.Connect(obs.GetOutputPort("force_raw"), estimator.force_estimate_input)
+    builder.Connect(measured.com_acc, estimator.com_acc_measured_input)
+    # estimator -> scheduler -> reference and controller
+    builder.Connect(estimator.mass_estimate_output, scheduler.mass_estimate_input)
+    builder.Connect(estimator.estimate_count_output, scheduler.estimate_count_input)
+    builder.Connect(scheduler.zmp_offset_output, reference.zmp_offset_input)
+    builder.Connect(reference.zmp_ref_window_output, controller.zmp_ref_window_input)
+    builder.Connect(scheduler.gains_output, controller.gains_input)
+    return ControlStack(plan, table, reference, controller, scheduler, obs, estimator)
+
+
+def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
+    """The control stack's signals every run logs, by series name."""
+    signals = {
+        "zmp_ref": stack.reference.zmp_ref_output,
+        "zmp_plan": stack.controller.zmp_plan_output,
+        "com_plan": stack.controller.com_plan_output,
+        "mass_estimate": stack.estimator.mass_estimate_output,
+        "scheduled_mass": stack.scheduler.scheduled_mass_output,
+        "trigger_time": stack.scheduler.trigger_time_output,
+    }
+    obs = stack.observer
+    name = "force_estimate" if obs.HasOutputPort("force_estimate") else "force_raw"
+    signals["force_estimate"] = obs.GetOutputPort(name)
+    return signals

@@ -1,0 +1,226 @@
+"""The multibody diagram: the NAO walks in a MultibodyPlant pushing the cart.
+
+Diagram (every controller and estimator at the NAO's 10 ms control period)::
+
+    ZmpReference → PreviewController → WalkingIK → plant (NAO + cart + floor)
+         ▲               ▲   gains        ▲ foot_forces      │
+         └ zmp_offset ─ GainScheduler ◄─ MassEstimator ◄─ ForceObserver
+                                                   ▲ (measured signals only)
+                 FsrSensors, Imu, encoders → KinematicCom ┘
+                 RollingResistance (wheel torques) → plant
+
+The observer side sees only what a NAO has (FSRs, IMU, joint encoders):
+``KinematicCom`` turns encoders, IMU orientation and FSRs into the measured
+CoM, lever arm (hand height) and CoM acceleration. Ground truth (the
+:class:`WalkMonitor`'s true state, the push read back from the hand
+constraints, the true load) is only logged, never wired into estimation or
+control.
+
+The walking settings (PD gains, 0.75 s steps with 0.15 s double support, the
+ZMP reference ahead of the ankle, whole-body CoM correction, hands following
+the CoM plan along x, the cart rolling on its axis with a ball-constrained
+sliding handle) are the scenario's defaults.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
+from pydrake.math import RigidTransform
+from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import MatrixGain
+
+from cartpush_drake.diagrams.built import BuiltDiagram, Probes, add_loggers
+from cartpush_drake.diagrams.control_stack import (
+    Measured,
+    ObserverFactory,
+    add_control_stack,
+    stack_signals,
+)
+from cartpush_drake.dynamics import LeverArmConfig
+from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.preview import GainTable, PreviewConfig
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robots.cart import add_cart, add_floor, attach_hands
+from cartpush_drake.scenario import Scenario
+from cartpush_drake.systems.encoders import JointEncoders
+from cartpush_drake.systems.fsr_sensors import FsrSensors
+from cartpush_drake.systems.fsr_tare import FsrTare
+from cartpush_drake.systems.hand_force import HandForceSensor
+from cartpush_drake.systems.imu import Imu
+from cartpush_drake.systems.kinematic_com import KinematicCom
+from cartpush_drake.systems.rolling_resistance import (
+    RollingResistanceConfig,
+    add_rolling_resistance,
+)
+from cartpush_drake.systems.walk_monitor import WalkMonitor
+from cartpush_drake.systems.walking_ik import WalkingIK
+
+#: Meshcat publish rate of the recording [Hz].
+RECORDING_FPS = 32.0
+
+
+def nominal_hand_height(scenario: Scenario) -> float:
+    """Height of the hands above the soles at the scenario's arm pose [m]."""
+    mb = scenario.multibody
+    p_l, p_r = nao_model.hand_points_at_pose(
+        shoulder_pitch=mb.shoulder_pitch, shoulder_roll=mb.shoulder_roll,
+        elbow_yaw=mb.elbow_yaw, elbow_roll=mb.elbow_roll)
+    return float(0.5 * (p_l[2] + p_r[2]) + mb.torso_height)
+
+
+def controller_preview(scenario: Scenario, hand_height: float) -> PreviewConfig:
+    """The controller's preview settings: a ``hand_height`` lever arm becomes
+    the value ``hand_height`` [m]."""
+    p = scenario.preview
+    if p.lever_arm.source == "hand_height":
+        p = dc.replace(p, lever_arm=LeverArmConfig("value", hand_height))
+    return p
+
+
+def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
+                           table: GainTable | None = None,
+                           observer: ObserverFactory | None = None,
+                           probes: Probes | None = None) -> BuiltDiagram:
+    """Builds the NAO + cart diagram of ``scenario`` (``model: multibody``).
+
+    Args:
+        scenario: the scenario; the cart's ``handle_height`` is replaced by
+            the nominal hand height of the arm pose.
+        meshcat: visualise (and so record) in this Meshcat (None: no visualizer).
+        table: the preview gain table (default: computed).
+        observer: a replacement force observer (see
+            :mod:`cartpush_drake.diagrams.control_stack`).
+        probes: extra signals to log (see :data:`~cartpush_drake.diagrams.built.Probes`).
+    """
+    mb = scenario.multibody
+    T = scenario.preview.period
+    plan = FootstepPlan(scenario.walk, scenario.duration)
+    builder = DiagramBuilder()
+
+    # 1. Plant: the NAO (in-plant PD servos), the floor, the cart held by the hands.
+    plant, scene_graph = AddMultibodyPlant(
+        MultibodyPlantConfig(time_step=mb.time_step, contact_model="point",
+                             discrete_contact_approximation="lagged"), builder)
+    nao = nao_model.add_nao(plant, kp=mb.kp, kd=mb.kd, ankle_kp=mb.ankle_kp,
+                            ankle_kd=mb.ankle_kd, foot_friction=mb.foot_friction)
+    add_floor(plant, scenario.floor)
+    p_TL, p_TR = nao_model.hand_points_at_pose(
+        shoulder_pitch=mb.shoulder_pitch, shoulder_roll=mb.shoulder_roll,
+        elbow_yaw=mb.elbow_yaw, elbow_roll=mb.elbow_roll)
+    hand_height = float(0.5 * (p_TL[2] + p_TR[2]) + mb.torso_height)
+    cart = X_WC_nominal = None
+    if mb.with_cart:
+        cart_cfg = dc.replace(scenario.cart, handle_height=hand_height)
+        cart = add_cart(plant, cart_cfg)
+        # the coupling with the torso at x = 0 (the cart is shifted at t = 0)
+        p_WL = p_TL + [0.0, 0.0, mb.torso_height]
+        p_WR = p_TR + [0.0, 0.0, mb.torso_height]
+        x_mid = 0.5 * (p_WL[0] + p_WR[0])
+        X_WC_nominal = RigidTransform([x_mid - cart_cfg.handle_offset_x, 0.0, 0.0])
+        attach_hands(plant, nao, cart, [p_WL, p_WR], X_WC_nominal,
+                     hand_frame_names=(nao_model.LEFT_HAND, nao_model.RIGHT_HAND))
+    plant.Finalize()
+    parts: dict = {"scene_graph": scene_graph, "nao": nao, "cart": cart,
+                   "hand_height": hand_height}
+
+    # 2. The NAO's sensors: FSRs (ZMP, foot forces), IMU, joint encoders.
+    seed = scenario.random_seed
+    sensors = scenario.sensors
+    fsr = builder.AddNamedSystem("fsr_sensors",
+                                 FsrSensors(plant, scene_graph, nao, sensors.fsr, seed=seed))
+    builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
+    builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
+    imu = builder.AddNamedSystem("imu", Imu(plant, nao, sensors.imu, seed=seed + 1))
+    builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
+    builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                    imu.GetInputPort("body_spatial_velocities"))
+    builder.Connect(plant.get_body_spatial_accelerations_output_port(),
+                    imu.GetInputPort("body_spatial_accelerations"))
+    encoders = builder.AddNamedSystem(
+        "joint_encoders", MatrixGain(KinematicCom.encoder_selector(plant, nao)))
+    builder.Connect(plant.get_state_output_port(nao), encoders.get_input_port())
+    joint_port = encoders.get_output_port()
+    if sensors.encoders.active:
+        quant = builder.AddNamedSystem(
+            "encoder_quantizer", JointEncoders(len(nao_model.JOINT_NAMES), sensors.encoders))
+        builder.Connect(joint_port, quant.joint_positions_true_input)
+        joint_port = quant.joint_positions_output
+    fsr_port = fsr.fsr_forces_port
+    if sensors.tare.enabled:
+        tare = builder.AddNamedSystem("fsr_tare", FsrTare(sensors.tare, plan))
+        builder.Connect(fsr.fsr_forces_port, tare.fsr_forces_input)
+        fsr_port = tare.fsr_forces_tared_output
+
+    # 3. The measured CoM, its acceleration and the hand height.
+    kcom = builder.AddNamedSystem("kinematic_com", KinematicCom(plant, nao, period=T))
+    builder.Connect(joint_port, kcom.joint_positions_input)
+    builder.Connect(imu.orientation_port, kcom.imu_orientation_input)
+    builder.Connect(imu.linear_acceleration_port, kcom.imu_linear_acceleration_input)
+    builder.Connect(fsr_port, kcom.fsr_forces_input)
+    builder.Connect(fsr.zmp_port, kcom.zmp_measured_input)
+    measured = Measured(
+        zmp=fsr.zmp_port, com=kcom.com_measured_output,
+        com_acc=kcom.com_acc_measured_output, lever_arm=kcom.hand_height_output,
+        extra={"fsr_forces": fsr_port, "fsr_forces_raw": fsr.fsr_forces_port,
+               "foot_forces": fsr.foot_forces_port, "joint_positions": joint_port,
+               "imu_orientation": imu.orientation_port,
+               "imu_linear_acceleration": imu.linear_acceleration_port},
+        robot=(plant, nao))
+
+    # 4. The cart's rolling resistance (C++ systems at the plant rate).
+    if cart is not None:
+        add_rolling_resistance(builder, plant, cart, RollingResistanceConfig(
+            c_rr=scenario.floor.c_rr(), omega_eps=mb.rolling_omega_eps, period=T))
+
+    # 5. The control stack, and the walking IK that turns the CoM plan into
+    #    joint targets for the in-plant PD.
+    stack = add_control_stack(builder, scenario, measured,
+                              preview=controller_preview(scenario, hand_height),
+                              plan=plan, table=table, observer=observer)
+    c0 = plan.zmp_reference(0.0)
+    wik = builder.AddNamedSystem("walking_ik", WalkingIK(
+        plant, nao, plan, mb.walking_ik_config(), initial_com=tuple(c0), period=T))
+    builder.Connect(stack.controller.com_plan_output, wik.com_plan_input)
+    builder.Connect(fsr.foot_forces_port, wik.foot_forces_input)
+    builder.Connect(wik.desired_state_output, plant.get_desired_state_input_port(nao))
+
+    # 6. Evaluation only: the true state, the fall test, the true push.
+    monitor = builder.AddNamedSystem("walk_monitor", WalkMonitor(
+        plant, nao, chassis_body_index=None if cart is None else cart.chassis.index(),
+        fall_height=mb.fall_height, fall_tilt_deg=mb.fall_tilt_deg, period=T))
+    builder.Connect(plant.get_body_poses_output_port(), monitor.body_poses_input)
+    builder.Connect(plant.get_state_output_port(nao), monitor.nao_state_input)
+    signals = {
+        "zmp_measured": fsr.zmp_port, "foot_forces": fsr.foot_forces_port,
+        "com_measured": kcom.com_measured_output, "hand_height": kcom.hand_height_output,
+        "feet_target": wik.feet_target_output, **stack_signals(stack),
+        "torso": monitor.torso_output, "feet": monitor.feet_output,
+        "com_true": monitor.com_true_output, "cart_x": monitor.cart_x_output,
+    }
+    if cart is not None:
+        hands = builder.AddNamedSystem("hand_force_sensor",
+                                       HandForceSensor(plant, nao, cart))
+        builder.Connect(plant.get_reaction_forces_output_port(),
+                        hands.GetInputPort("reaction_forces"))
+        builder.Connect(plant.get_body_poses_output_port(), hands.GetInputPort("body_poses"))
+        signals["hand_forces_true"] = hands.F_Hands_W_port
+    if probes is not None:
+        signals.update(probes(builder, measured, stack))
+    loggers = add_loggers(builder, signals, T)
+
+    # 7. Visualisation (recording) and the initial state.
+    if meshcat is not None:
+        MeshcatVisualizer.AddToBuilder(builder, scene_graph, meshcat,
+                                       MeshcatVisualizerParams(publish_period=1 / RECORDING_FPS))
+    diagram = builder.Build()
+    diagram.set_name("cartpush_multibody")
+    q0 = wik.initial_positions()
+    if X_WC_nominal is not None:
+        parts["X_WC0"] = RigidTransform([X_WC_nominal.translation()[0] + q0[4], q0[5], 0.0])
+    parts.update(q0_nao=q0, monitor=monitor, fsr=fsr, imu=imu, kinematic_com=kcom,
+                 walking_ik=wik)
+    return BuiltDiagram(diagram, scenario, "multibody", plan, stack, measured, plant,
+                        loggers, parts)

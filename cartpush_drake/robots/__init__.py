@@ -1,0 +1,7 @@
+"""The bodies: the project's NAO H25 V5 model, its leg kinematics, the cart and the floors.
+
+:mod:`~cartpush_drake.robots.nao` (model loading, joint names, sole outline,
+FSR layout, hand points at an arm pose), :mod:`~cartpush_drake.robots.leg_ik`
+(analytic leg IK/FK), :mod:`~cartpush_drake.robots.cart` (the wheeled cart,
+its load body and the floors).
+"""

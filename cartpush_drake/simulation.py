@@ -1,0 +1,226 @@
+"""One runner for both plants: :func:`simulate` a scenario into a :class:`RunResult`.
+
+The diagram logs every signal with Drake's ``LogVectorOutput`` at the control
+period; the load and the shove are events between ``AdvanceTo`` segments; a
+fall ends the simulation through the :class:`WalkMonitor`'s termination event.
+Nothing evaluates ports in a Python loop.
+
+Series (``RunResult.series``; numpy arrays, one column per control tick
+``t = k T``, k = 1..K; world frame, SI units; the same names for both
+models where both have the signal):
+
+* ``t`` (K,) [s];
+* ``zmp_measured`` (2, K) the measured ZMP (reduced: the plant's noisy one;
+  multibody: the FSR ZMP) [m]; ``zmp_true`` (2, K) the true ZMP (reduced);
+* ``zmp_ref`` (2, K) the reference incl. the scheduler's offset, ``zmp_plan``
+  (2, K) the preview model's ZMP [m]; ``com_plan`` (6, K) [x, ẋ, ẍ, y, ẏ, ÿ];
+* ``support`` (2, K) the plan's support point; multibody also
+  ``support_measured`` (2, K), the plan's foot weights on the measured soles [m];
+* ``deviation`` (2, K) the ZMP deviation the metrics average (reduced:
+  zmp_true − zmp_ref; multibody: (ZMP_meas − S_meas) − (ZMP_plan − S_plan));
+  ``local_zmp_x``, ``local_ref_x`` (K,) actual and planned ZMP x relative to
+  the support point [m];
+* ``force_true``, ``force_estimate`` (2, K) [N]; ``mass_true``,
+  ``mass_estimate``, ``scheduled_mass`` (K,) [kg]; ``trigger_time`` (K,) [s];
+* multibody only: ``com_measured``, ``com_true`` (3, K) [m]; ``hand_height``
+  (K,) [m]; ``foot_forces`` (2, K), ``fsr_total`` (K,) [N]; ``feet``,
+  ``feet_target`` (6, K) [m]; ``torso`` (4, K) [x, y, z, tilt°];
+  ``torso_tilt_deg`` (K,); ``cart_x`` (K,) [m]; and any probe's signals.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+import time
+
+import numpy as np
+from pydrake.multibody.math import SpatialForce
+from pydrake.multibody.plant import ExternallyAppliedSpatialForce
+from pydrake.systems.analysis import Simulator
+
+from cartpush_drake.diagrams import BuiltDiagram, make_diagram
+from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.metrics import (
+    clean_for_json,
+    local_zmp_deviation,
+    reduced_fall_time,
+    run_metrics,
+    support_points,
+)
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robots.cart import place_cart, set_load_mass
+from cartpush_drake.scenario import Scenario
+
+
+@dc.dataclass
+class RunResult:
+    """What a run produced.
+
+    Args:
+        scenario: the scenario that ran.
+        metrics: the public metrics (``metrics.json``).
+        series: logged signals (see the module docstring).
+        plan: the footstep plan.
+        recording_html: the Meshcat recording (multibody runs with
+            ``record=True``), or None.
+    """
+
+    scenario: Scenario
+    metrics: dict
+    series: dict
+    plan: FootstepPlan
+    recording_html: str | None = None
+
+
+def initialize_multibody(built: BuiltDiagram, context) -> None:
+    """Puts the NAO at its t = 0 pose and the cart at its handle with its
+    initial load, in the root ``context`` of a multibody ``built`` diagram."""
+    plant, parts = built.plant, built.parts
+    pc = plant.GetMyMutableContextFromRoot(context)
+    plant.SetPositions(pc, parts["nao"], parts["q0_nao"])
+    plant.SetVelocities(pc, parts["nao"], np.zeros(plant.num_velocities(parts["nao"])))
+    cart = parts["cart"]
+    if cart is not None:
+        place_cart(plant, pc, cart, parts["X_WC0"])
+        set_load_mass(plant, pc, cart, cart.config.load_mass)
+
+
+def _events(built: BuiltDiagram, context) -> list[tuple[float, object]]:
+    """The multibody run's events ``(time, apply)``, in time order: the load
+    put on the cart and the shove on the torso (on, then off)."""
+    s, plant, parts = built.scenario, built.plant, built.parts
+    pc = plant.GetMyMutableContextFromRoot(context)
+    events = []
+    cart = parts["cart"]
+    if cart is not None and s.load.mass_kg > 0:
+        events.append((s.load.time, lambda: set_load_mass(plant, pc, cart, s.load.mass_kg)))
+    mb = s.multibody
+    if mb.shove_time >= 0:
+        torso = plant.GetBodyByName(nao_model.TORSO_BODY, parts["nao"])
+
+        def shove(fx: float, fy: float):
+            f = ExternallyAppliedSpatialForce()
+            f.body_index = torso.index()
+            f.p_BoBq_B = np.zeros(3)
+            f.F_Bq_W = SpatialForce(np.zeros(3), np.array([fx, fy, 0.0]))
+            plant.get_applied_spatial_force_input_port().FixValue(pc, [f])
+
+        events.append((mb.shove_time, lambda: shove(*mb.shove_force)))
+        events.append((mb.shove_time + mb.shove_duration, lambda: shove(0.0, 0.0)))
+    return sorted(events, key=lambda e: e[0])
+
+
+def _advance(simulator: Simulator, events, duration: float) -> bool:
+    """Runs the events' segments to ``duration``; True when a fall ended it."""
+    for t_event, apply in events:
+        if t_event >= duration:
+            break
+        if t_event > simulator.get_context().get_time():
+            status = simulator.AdvanceTo(t_event)
+            if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+                return True
+        apply()
+    status = simulator.AdvanceTo(duration)
+    return status.reason() == status.ReturnReason.kReachedTerminationCondition
+
+
+def _read_logs(built: BuiltDiagram, context) -> dict:
+    """The loggers' samples at the control ticks k = 1..K: ``t`` and (n, K) or
+    (K,) arrays by name."""
+    logs = {k: v.FindLog(context) for k, v in built.loggers.items()}
+    first = next(iter(logs.values()))
+    t = first.sample_times()
+    keep = t > 1e-12  # the t = 0 initialization sample is not a tick
+    out = {"t": t[keep].copy()}
+    for name, log in logs.items():
+        data = log.data()[:, keep].copy()
+        out[name] = data[0] if data.shape[0] == 1 else data
+    return out
+
+
+def _reduced_series(s: dict, plan: FootstepPlan) -> dict:
+    s["support"] = support_points(plan, s["t"])
+    s["deviation"] = s["zmp_true"] - s["zmp_ref"]
+    s["local_zmp_x"] = s["zmp_true"][0] - s["support"][0]
+    s["local_ref_x"] = s["zmp_ref"][0] - s["support"][0]
+    return s
+
+
+def _multibody_series(s: dict, plan: FootstepPlan) -> dict:
+    t = s["t"]
+    s["support"] = support_points(plan, t)
+    w_l = np.array([plan.support_phase(float(ti))[1] for ti in t])
+    feet = s["feet"]
+    s["support_measured"] = w_l * feet[0:2] + (1.0 - w_l) * feet[3:5]
+    s["deviation"] = local_zmp_deviation(s["zmp_measured"], s["support_measured"],
+                                         s["zmp_plan"], s["support"])
+    s["local_zmp_x"] = s["zmp_measured"][0] - s["support_measured"][0]
+    s["local_ref_x"] = s["zmp_plan"][0] - s["support"][0]
+    s["torso_tilt_deg"] = s["torso"][3]
+    s["fsr_total"] = s["foot_forces"].sum(axis=0)
+    if "hand_forces_true" in s:
+        hands = s.pop("hand_forces_true")
+        s["force_true"] = (hands[0:2] + hands[3:5])
+    else:
+        s["force_true"] = np.zeros((2, len(t)))
+    return s
+
+
+def _mass_true(scenario: Scenario, t: np.ndarray) -> np.ndarray:
+    """The true load on the cart at each sample [kg] (the schedule applied)."""
+    m = scenario.load.mass_kg
+    return np.where(t > scenario.load.time + 1e-9, m, 0.0) if m > 0 else np.zeros_like(t)
+
+
+def simulate(scenario: Scenario, *, record: bool = False, observer=None,
+             probes=None) -> RunResult:
+    """Builds and simulates ``scenario`` (either model); computes its metrics.
+
+    Args:
+        scenario: a validated scenario.
+        record: multibody: record the run in a headless Meshcat and return the
+            self-contained page as ``recording_html``.
+        observer: a replacement force observer ``f(scenario) -> LeafSystem``
+            (see :mod:`cartpush_drake.diagrams.control_stack`).
+        probes: extra signals to log (see :data:`cartpush_drake.diagrams.built.Probes`);
+            they appear in ``series`` under their names.
+    """
+    from cartpush_drake import recording
+
+    meshcat = recording.make_meshcat() if record and scenario.model == "multibody" else None
+    built = make_diagram(scenario, meshcat=meshcat, observer=observer, probes=probes)
+    simulator = Simulator(built.diagram)
+    context = simulator.get_mutable_context()
+    events = []
+    if built.model == "multibody":
+        initialize_multibody(built, context)
+        events = _events(built, context)
+    if meshcat is not None:
+        meshcat.StartRecording(frames_per_second=recording.FPS)
+    wall0 = time.perf_counter()
+    simulator.Initialize()
+    fell = _advance(simulator, events, scenario.duration)
+    wall = time.perf_counter() - wall0
+    if meshcat is not None:
+        meshcat.StopRecording()
+    s = _read_logs(built, context)
+    plan = built.plan
+    trig = s["trigger_time"][-1]
+    trigger_time = float(trig) if math.isfinite(trig) else None
+    if built.model == "reduced":
+        s = _reduced_series(s, plan)
+        fall = reduced_fall_time(s["t"], s["zmp_true"], plan)
+    else:
+        s = _multibody_series(s, plan)
+        s["mass_true"] = _mass_true(scenario, s["t"])
+        fall = float(context.get_time()) if fell else None
+    metrics = run_metrics(scenario, plan, s, trigger_time=trigger_time, fall_time=fall,
+                          wall_time=wall)
+    html = None
+    if meshcat is not None:
+        recording.add_overlays(meshcat, plan, s["t"], s["zmp_measured"].T, s["feet"].T)
+        feet = s["feet"]
+        recording.place_camera(meshcat, float(feet[0, 0]), float(feet[0, -1]))
+        html = recording.export_html(meshcat)
+    return RunResult(scenario, clean_for_json(metrics), s, plan, recording_html=html)
