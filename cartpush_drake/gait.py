@@ -2,7 +2,7 @@
 
 World frame: x forward, y left, z up, the soles start at x = 0, y = ±width/2.
 Timeline: stand ``initial_stand`` s (≥ the preview horizon, so the controller
-starts at rest: control_notes.md §2.6 pitfall 5), a double-support ramp of the
+starts at rest), a double-support ramp of the
 ZMP onto the right foot, then steps of ``step_period`` s (single support
 ``step_period − double_support``, then a linear double-support ramp of the ZMP
 to the next stance foot), the last step closing the feet, then a final stand.

@@ -209,8 +209,8 @@ def compute_preview_gains(
 def interpolate_gains(a: PreviewGains, b: PreviewGains, s: float) -> PreviewGains:
     """Element-wise linear interpolation ``(1−s) a + s b`` of two gain sets.
 
-    The gains vary smoothly and monotonically with the load (control_notes.md
-    §2.4), so this is close to recomputing them at the intermediate mass.
+    The gains vary smoothly and monotonically with the load (the paper's
+    Fig. 6), so this is close to recomputing them at the intermediate mass.
     """
 
     def lerp(u, v):

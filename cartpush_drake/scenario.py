@@ -20,7 +20,8 @@ from pydrake.common.yaml import yaml_load_typed
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.gait import WalkConfig
 from cartpush_drake.preview import PreviewConfig
-from cartpush_drake.robots.cart import CartConfig, FloorConfig
+from cartpush_drake.robots.cart import CartConfig
+from cartpush_drake.robots.floor import FloorConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig

@@ -120,17 +120,15 @@ def test_python_m_help(installed):
 
 
 def test_python_m_simulate_reduced_scenario(installed, tmp_path):
-    """``python -m cartpush_drake simulate`` on the packaged reduced scenario, run from
-    outside the checkout, writes ``metrics.json`` with ``"model": "reduced"``."""
+    """``python -m cartpush_drake simulate fig4_model_validation --out DIR`` (the
+    packaged scenario by its name), run from outside the checkout, writes
+    ``metrics.json`` with ``"model": "reduced"``."""
     diagrams = Path(_py(installed, "-c",
                         "import cartpush_drake; print(cartpush_drake.DIAGRAMS_DIR)")
                     .stdout.strip())
     assert diagrams.resolve().is_relative_to(installed["site"].resolve()), diagrams
-    # TODO(scenario names): once `simulate` accepts a scenario by name, replace the
-    # next line with   scenario = SCENARIO   (the bare name "fig4_model_validation").
-    scenario = str(diagrams / f"{SCENARIO}.yaml")
     out = tmp_path / "fig4"
-    _py(installed, "-m", "cartpush_drake", "simulate", scenario, "--out", str(out))
+    _py(installed, "-m", "cartpush_drake", "simulate", SCENARIO, "--out", str(out))
     m = json.loads((out / "metrics.json").read_text())
     assert m["model"] == "reduced"
     assert m["scenario"] == SCENARIO

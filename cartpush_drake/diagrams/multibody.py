@@ -43,7 +43,8 @@ from cartpush_drake.dynamics import LeverArmConfig
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
-from cartpush_drake.robots.cart import add_cart, add_floor, attach_hands
+from cartpush_drake.robots.cart import add_cart, attach_hands
+from cartpush_drake.robots.floor import add_floor
 from cartpush_drake.scenario import Scenario
 from cartpush_drake.systems.encoders import JointEncoders
 from cartpush_drake.systems.fsr_sensors import FsrSensors

@@ -34,12 +34,11 @@ from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import (
     CartConfig,
     CartModel,
-    FloorConfig,
     add_cart,
-    add_floor,
     attach_hands,
     place_cart,
 )
+from cartpush_drake.robots.floor import FloorConfig, add_floor
 from cartpush_drake.systems.fsr_sensors import FsrSensors
 from cartpush_drake.systems.hand_force import HandForceSensor
 from cartpush_drake.systems.rolling_resistance import (

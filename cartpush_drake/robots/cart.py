@@ -1,4 +1,4 @@
-"""The wheeled cart (a small table on four wheels), its load, its handle and the floor.
+"""The wheeled cart (a small table on four wheels), its load and its handle.
 
 The cart is built in code from primitive shapes (no model file); every dimension and
 mass is a field of :class:`CartConfig` and is listed in ``models/cart/README.md``.
@@ -20,18 +20,15 @@ Frames (monogram notation):
   top; its mass and inertia are parameters of the plant context
   (:func:`set_load_mass`).
 
-The floor (:func:`add_floor`) is a half-space for ``flat`` / ``carpet`` and two boxes
-for ``slope`` (flat for x < ``slope_start_x``, then a ramp), so that robot and cart
-can start on level ground and meet the slope ahead of them.
+The floors are in :mod:`cartpush_drake.robots.floor`.
 """
 
 
 import dataclasses as dc
-import math
 
 import numpy as np
-from pydrake.geometry import Box, Cylinder, HalfSpace, ProximityProperties, Sphere
-from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
+from pydrake.geometry import Box, Cylinder, ProximityProperties, Sphere
+from pydrake.math import RigidTransform, RotationMatrix
 from pydrake.multibody.math import SpatialVelocity
 from pydrake.multibody.plant import (
     CoulombFriction,
@@ -58,11 +55,6 @@ _CHASSIS_RGBA = np.array([0.55, 0.35, 0.2, 1.0])
 _WHEEL_RGBA = np.array([0.1, 0.1, 0.1, 1.0])
 _HANDLE_RGBA = np.array([0.8, 0.1, 0.1, 1.0])
 _LOAD_RGBA = np.array([0.2, 0.4, 0.8, 0.8])
-_FLOOR_RGBA = {
-    "flat": np.array([0.75, 0.75, 0.72, 1.0]),
-    "carpet": np.array([0.45, 0.15, 0.15, 1.0]),
-    "slope": np.array([0.6, 0.7, 0.6, 1.0]),
-}
 
 #: Wheel names, in the order used by :class:`CartModel` lists.
 WHEEL_NAMES = ("wheel_front_left", "wheel_front_right", "wheel_rear_left",
@@ -137,49 +129,6 @@ class CartConfig:
         """
         return (self.own_mass + load_mass
                 + 4 * self.wheel_axial_inertia / self.wheel_radius**2)
-
-
-@dc.dataclass
-class FloorConfig:
-    """The floor under robot and cart.
-
-    Args:
-        kind: ``"flat"`` (level half-space), ``"carpet"`` (level half-space with
-            ``carpet_rolling_coefficient``) or ``"slope"`` (level for
-            x < ``slope_start_x``, then a ramp of ``slope_deg``).
-        rolling_coefficient: Rolling-resistance coefficient C_rr of the cart's
-            wheels on the flat or slope floor [-] (drag = C_rr·N).
-        carpet_rolling_coefficient: C_rr on the carpet floor [-].
-        friction: Coulomb friction coefficient of the floor surface [-].
-        slope_deg: Ramp angle, positive = uphill along world +x [deg].
-        slope_start_x: World x where the ramp begins [m]; the default leaves robot
-            (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground.
-    """
-
-    kind: str = "flat"
-    rolling_coefficient: float = 0.07  # [-]
-    carpet_rolling_coefficient: float = 0.15  # [-]
-    friction: float = 1.0  # [-]
-    slope_deg: float = 0.0  # [deg]
-    slope_start_x: float = 0.6  # [m]
-
-    def c_rr(self) -> float:
-        """The rolling-resistance coefficient in force on this floor [-]."""
-        if self.kind == "carpet":
-            return self.carpet_rolling_coefficient
-        return self.rolling_coefficient
-
-    def height_at(self, x: float) -> float:
-        """Floor height at world x (y-independent) [m]."""
-        if self.kind != "slope" or x <= self.slope_start_x:
-            return 0.0
-        return (x - self.slope_start_x) * math.tan(math.radians(self.slope_deg))
-
-    def pitch_at(self, x: float) -> float:
-        """Inclination of the floor at world x, positive = uphill along +x [rad]."""
-        if self.kind != "slope" or x <= self.slope_start_x:
-            return 0.0
-        return math.radians(self.slope_deg)
 
 
 @dc.dataclass
@@ -348,61 +297,6 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
         handle_joints=handle_joints)
 
 
-def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
-    """Registers the floor's collision and visual geometry on the world body.
-
-    ``flat`` and ``carpet`` are a half-space at z = 0 (they differ only in the
-    rolling coefficient the RollingResistance system uses and in colour).
-    ``slope`` is a 20 m flat box ending at ``slope_start_x`` plus a 40 m ramp box
-    beginning there, inclined by ``slope_deg`` about world y (uphill along +x for a
-    positive angle); both top faces meet at (slope_start_x, ·, 0).
-
-    Args:
-        plant: An unfinalized MultibodyPlant.
-        floor: The floor description; defaults to ``FloorConfig()``.
-    """
-    fl = floor or FloorConfig()
-    if fl.kind not in ("flat", "carpet", "slope"):
-        raise ValueError(f"unknown floor kind {fl.kind!r}")
-    props = ProximityProperties()
-    props.AddProperty("material", "coulomb_friction",
-                      CoulombFriction(fl.friction, fl.friction))
-    world = plant.world_body()
-    rgba = _FLOOR_RGBA[fl.kind]
-    if fl.kind in ("flat", "carpet"):
-        plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(),
-                                        f"floor_{fl.kind}", props)
-        plant.RegisterVisualGeometry(world, RigidTransform([0, 0, -0.005]),
-                                     Box(6.0, 6.0, 0.01), f"floor_{fl.kind}_visual",
-                                     rgba)
-        return
-    length, width, thick = 20.0, 20.0, 1.0
-    x0 = fl.slope_start_x
-    X_Wflat = RigidTransform([x0 - length / 2, 0.0, -thick / 2])
-    plant.RegisterCollisionGeometry(world, X_Wflat, Box(length, width, thick),
-                                    "floor_level", props)
-    plant.RegisterVisualGeometry(world, X_Wflat, Box(length, 6.0, thick),
-                                 "floor_level_visual", _FLOOR_RGBA["flat"])
-    X_WR = RigidTransform(RollPitchYaw(0.0, -math.radians(fl.slope_deg), 0.0),
-                          [x0, 0.0, 0.0])
-    X_Wramp = X_WR @ RigidTransform([length, 0.0, -thick / 2])
-    plant.RegisterCollisionGeometry(world, X_Wramp, Box(2 * length, width, thick),
-                                    "floor_ramp", props)
-    plant.RegisterVisualGeometry(world, X_Wramp, Box(2 * length, 6.0, thick),
-                                 "floor_ramp_visual", rgba)
-
-
-def cart_pose_on_floor(floor: FloorConfig, x: float, y: float = 0.0,
-                       yaw: float = 0.0) -> RigidTransform:
-    """X_WC for the cart standing on the floor with its chassis origin above x.
-
-    On the ramp the chassis is pitched with the floor (uphill = nose up).
-    """
-    pitch = floor.pitch_at(x)
-    return RigidTransform(RollPitchYaw(0.0, -pitch, yaw),
-                          [x, y, floor.height_at(x)])
-
-
 def place_cart(plant: MultibodyPlant, plant_context: Context, cart: CartModel,
                X_WC: RigidTransform) -> None:
     """Sets the chassis pose X_WC and zeroes the wheel and handle joints and speeds."""
@@ -424,7 +318,7 @@ def set_load_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel
 
     Uses ``RigidBody.SetSpatialInertiaInBodyFrame``; it takes effect at the next
     plant step, so it can be called between two ``AdvanceTo`` calls mid-run
-    (checked in drake 1.51.1: ΣN 13.88 → 33.50 N for +2 kg, the next 10 ms tick).
+    (``tests/robots/test_cart.py`` adds a load mid-run).
     ``RigidBody.SetMass`` also takes effect mid-run, but it only rescales the
     stored unit inertia: from the 0 kg start it leaves the load a point mass
     (rotational inertia 0), so it is not used.

@@ -4,10 +4,10 @@ NAO's three hip axes (yaw-pitch, roll, pitch) meet at one point, so with the
 yaw-pitch joint held at zero each leg is the chain hip roll (x), hip pitch (y),
 knee pitch (y), ankle pitch (y), ankle roll (x). With the sole kept parallel to
 the torso (upright torso, flat feet, no yaw) the five angles follow in closed
-form (shared/notes/drake_notes.md §4).
+form.
 
 Frames: the torso frame T (x forward, y left, z up; the URDF ``torso`` link).
-Link lengths are those of :mod:`cartpush_drake.robots.nao` (nao_facts.md §3):
+Link lengths are those of :mod:`cartpush_drake.robots.nao` (the published H25 link lengths):
 
 * hip joint centre at ``(0, ±HIP_OFFSET_Y, −HIP_OFFSET_Z)`` in T,
 * thigh ``THIGH_LENGTH`` and tibia ``TIBIA_LENGTH`` along −z at the zero pose,

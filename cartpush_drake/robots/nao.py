@@ -70,7 +70,7 @@ def _load_figures():
 
 
 # Link lengths [m]: the model generator's table of published figures
-# (models/nao/make_nao_urdf.py, nao_facts.md §3) is the single source.
+# (models/nao/make_nao_urdf.py, sources in models/nao/README.md) is the single source.
 _FIGURES = _load_figures()
 NECK_OFFSET_Z = _FIGURES.NECK_OFFSET_Z
 SHOULDER_OFFSET_Y = _FIGURES.SHOULDER_OFFSET_Y

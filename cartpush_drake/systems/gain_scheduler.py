@@ -27,7 +27,7 @@ class SchedulerConfig:
         compensate_friction: add the friction offset to the ZMP reference.
         compensate_inertia: use the gains (output matrix) for the load.
         ramp_duration: the new mass is blended in over this time [s]
-            (an abrupt switch causes a 0.2 m ZMP transient: control_notes §2.6.8).
+            (an abrupt switch of the gains makes a large ZMP transient).
         stable_count: "auto": this many consecutive estimates must agree...
         stable_tolerance_kg: ...within this spread [kg]...
         min_change_kg: ...and differ from the scheduled mass by at least this [kg].

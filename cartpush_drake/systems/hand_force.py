@@ -19,16 +19,8 @@ places where the push shows up:
   weight and inertia (3 × 5 g: the hands hold the handle up with +0.147 N, and the
   prismatic-z joint passes no vertical force at all).
 
-Measured (tests/test_cart_coupling.py, NAO standing and holding the cart, a +2 N
-push on the chassis, mean of 1.5–2 s): the hands' x forces on the cart are −0.9986
-and −0.9983 N, sum −1.997 N (−0.15 %: the cart still creeps 4 µm/s while the arm PD
-settles, so a little rolling resistance acts); the cart-side reading is the same
-−1.997 N. The hands' vertical force is +0.147 N = the handle chain's weight. The two
-hands also squeeze the rigid handle laterally (±0.17–0.20 N, equal and opposite):
-an internal force of the closed loop, which cancels in the sum.
-
-:class:`HandForceSensor` does the same inside a diagram (10 ms discrete state), for
-logging the ground truth next to the estimators.
+:class:`HandForceSensor` does the same inside a diagram (outputs computed when a
+logger reads them), for logging the ground truth next to the estimators.
 
 The functions and the system use the sampled reaction port (with the default
 ``use_sampled_output_ports=True`` it reports the last step and is zero before

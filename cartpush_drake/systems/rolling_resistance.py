@@ -21,28 +21,8 @@ Two ways of evaluating it are offered (``RollingResistanceConfig.mode``):
   stiff explicit damper (time constant m·ω_ε·r/(C_rr·m·g) ≈ 2 ms for ω_ε = 0.05
   rad/s) sampled at 10 ms, so it chatters.
 
-Measured (drake 1.51.1, 2-core x86, dt = 1 ms, point contact, SAP lagged; cart alone
-1.415 kg, C_rr = 0.07, ω_ε = 0.05 rad/s; ``tests/test_cart.py`` re-checks the
-accuracy figures):
-
-* Accuracy at speed (push 1.5 N, slope of v over 1–3 s): both modes 0.34839 against
-  the analytic (F − C_rr·m·g)/m_eff = 0.34873 m/s² (−0.10 %; the same −0.08 % offset
-  appears with C_rr = 0, so it is the contact model, not the resistance).
-* Below breakaway (push 0.49 N = half of C_rr·m·g = 0.97 N, 3 s): ``per_step`` creeps
-  smoothly, 2.49 mm (steady 0.83 mm/s, the tanh regularisation; speed σ over the last
-  2 s: 2e-9 m/s). ``held`` chatters: creep 4.48 mm, |v| up to 4.4 mm/s, speed σ
-  1.4 mm/s.
-* Cost, cart alone (10 s simulated, median of 7): no resistance 92 µs per plant
-  step; ``per_step`` 115 µs; ``held`` 109 µs; the same tanh law computed in a Python
-  output port pulled at every step (the pattern the performance notes warn about)
-  136 µs.
-* Cost, NAO standing + cart (3 s simulated, median of 4–5): no resistance
-  1.06 s; ``per_step`` 1.25–1.30 s; ``held`` 1.36 s. The Python part is only 0.04 s
-  of it (cProfile: 300 updates of 0.13 ms); the rest is framework overhead of the
-  extra systems and event, which the two modes share.
-
 ``per_step`` is the default: as accurate as ``held`` at speed, smooth near zero
-speed, and no more expensive.
+speed, and no more expensive (``benchmarks/RESULTS.md``, component measurements).
 """
 
 

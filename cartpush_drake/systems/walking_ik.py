@@ -15,14 +15,13 @@ tick ``t_{k+1} = t_k + T``:
    nominal handle-holding pose plus a move of both hands along torso x by
    ``Δ(c_plan,x) − Δ(p_torso,x)`` (the arm angles for that move are tabulated
    once by damped Newton on the hand points and interpolated), so that the
-   hands, and the cart, follow the CoM plan and never move backwards in a swing
-   (walking_experiment.md, second experiment, pitfall 1).
+   hands, and the cart, follow the CoM plan and never move backwards in a swing.
 
 The ``desired_state`` output is a first-order hold between the targets of
 ``t_k`` and ``t_{k+1}``: ``q_d(t) = q_k + (t − t_k)/T·(q_{k+1} − q_k)``,
 ``v_d = (q_{k+1} − q_k)/T``. The plant samples it at every plant step; it is a
-single vector affine combination (holding the targets for the whole tick moved
-the ZMP shift by 2.2 mm: performance_experiment.md).
+single vector affine combination (holding the targets for the whole tick
+instead would move the ZMP by millimetres).
 
 FDC (Kajita et al. 2010, the second experiment's form): with ``w_L`` the plan's
 left-foot weight, ``ΔF_d = (2 w_L − 1)(F_L + F_R)`` and

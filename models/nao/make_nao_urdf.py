@@ -1,8 +1,7 @@
 """Generate ``models/nao/nao.urdf``: the project's NAO H25 V5 model for Drake.
 
-The model is written from the published figures collected in
-``/work/shared/notes/nao_facts.md`` (source tags ``[S1]``..``[S18]`` refer to
-that file's source table; see ``models/nao/README.md``).  Every number the
+The model is written from published figures (source tags ``[S1]``..``[S18]``
+are listed in ``models/nao/README.md``).  Every number the
 URDF contains is in the tables of this script; the XML is produced by code
 only, no third-party model file is read or copied.
 
@@ -11,7 +10,7 @@ Usage::
     python models/nao/make_nao_urdf.py            # (re)writes models/nao/nao.urdf
     python models/nao/make_nao_urdf.py --check    # exit 1 if the file is stale
 
-Conventions (nao_facts.md §1): x forward, y left, z up; every joint frame is
+Conventions ([S1][S6]): x forward, y left, z up; every joint frame is
 parallel to the torso frame in the zero pose (legs straight, arms forward), so
 all joint origins have ``rpy = 0 0 0``.  Lengths in metres, angles in radians,
 masses in kilograms, inertias in kg·m² about the link CoM (link-frame axes),
@@ -31,7 +30,7 @@ URDF_PATH = HERE / "nao.urdf"
 ROBOT_NAME = "NaoH25V50"
 
 # ---------------------------------------------------------------------------
-# Link lengths [m] (Aldebaran names, nao_facts.md §3, [S5][S1]).
+# Link lengths [m] (Aldebaran names, [S5][S1]).
 # ---------------------------------------------------------------------------
 NECK_OFFSET_Z = 0.1265
 SHOULDER_OFFSET_Y = 0.098
@@ -50,7 +49,7 @@ TIBIA_LENGTH = 0.1029
 FOOT_HEIGHT = 0.04511
 
 # ---------------------------------------------------------------------------
-# Joints (nao_facts.md §4, [S1]; degree ranges cross-checked with [S6]).
+# Joints ([S1]; degree ranges cross-checked with [S6]).
 # name: (parent, child, origin xyz, axis, lower, upper, velocity, effort)
 # ---------------------------------------------------------------------------
 _S = 0.707106  # sin(45 deg) as published for the hip yaw-pitch axes [S1]
@@ -101,7 +100,7 @@ JOINTS: dict[str, tuple] = {
                     -1.18944, 0.922581, 6.40239, 3.023),
     "LAnkleRoll": ("LAnklePitch", "l_ankle", (0, 0, 0), (1, 0, 0),
                    -0.397761, 0.768992, 4.16174, 3.348),
-    # right leg (RKneePitch: V5 URDF range = left range, nao_facts.md §4)
+    # right leg (RKneePitch: V5 URDF range = left range [S1])
     "RHipYawPitch": ("torso", "RPelvis", (0, -HIP_OFFSET_Y, -HIP_OFFSET_Z),
                      (0, _S, _S), -1.14529, 0.740718, 4.16174, 3.348),
     "RHipRoll": ("RPelvis", "RHip", (0, 0, 0), (1, 0, 0),
@@ -122,7 +121,7 @@ MIMIC = {"RHipYawPitch": ("LHipYawPitch", 1.0, 0.0)}
 
 # ---------------------------------------------------------------------------
 # Links: mass [kg], CoM [m] in the link frame, inertia about the CoM
-# (ixx, ixy, ixz, iyy, iyz, izz) [kg m^2]  (V5, nao_facts.md §4 `links:`, [S1]).
+# (ixx, ixy, ixz, iyy, iyz, izz) [kg m^2]  (V5, [S1]).
 # The wrist link includes the hand; the finger/thumb links are lumped into a
 # single "fingers" link with the generator's dummy inertial (2e-6 kg, [S4]).
 # ---------------------------------------------------------------------------
@@ -295,7 +294,7 @@ def _leg_visuals(side: int) -> dict[str, list]:
     """Visual shapes of one leg; ``side`` = +1 left, -1 right."""
     p = "L" if side > 0 else "R"
     w = "l" if side > 0 else "r"
-    # sole outline (derived consensus, nao_facts.md §7): x -0.048..0.112,
+    # sole outline (derived consensus of [S12][S14][S18]): x -0.048..0.112,
     # y -0.038..0.050 (left foot; mirrored for the right).
     foot_cx = 0.5 * (-0.048 + 0.112)
     foot_cy = side * 0.5 * (0.050 - 0.038)

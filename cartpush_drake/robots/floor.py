@@ -1,0 +1,119 @@
+"""The floors under robot and cart: flat, carpet (another rolling coefficient) and a slope.
+
+:func:`add_floor` registers a half-space for ``flat`` / ``carpet`` and two boxes
+for ``slope`` (flat for x < ``slope_start_x``, then a ramp), so that robot and
+cart can start on level ground and meet the slope ahead of them.
+"""
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.geometry import Box, HalfSpace, ProximityProperties
+from pydrake.math import RigidTransform, RollPitchYaw
+from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+
+#: Visual colours (RGBA) by floor kind.
+_FLOOR_RGBA = {
+    "flat": np.array([0.75, 0.75, 0.72, 1.0]),
+    "carpet": np.array([0.45, 0.15, 0.15, 1.0]),
+    "slope": np.array([0.6, 0.7, 0.6, 1.0]),
+}
+
+
+@dc.dataclass
+class FloorConfig:
+    """The floor under robot and cart.
+
+    Args:
+        kind: ``"flat"`` (level half-space), ``"carpet"`` (level half-space with
+            ``carpet_rolling_coefficient``) or ``"slope"`` (level for
+            x < ``slope_start_x``, then a ramp of ``slope_deg``).
+        rolling_coefficient: Rolling-resistance coefficient C_rr of the cart's
+            wheels on the flat or slope floor [-] (drag = C_rr·N).
+        carpet_rolling_coefficient: C_rr on the carpet floor [-].
+        friction: Coulomb friction coefficient of the floor surface [-].
+        slope_deg: Ramp angle, positive = uphill along world +x [deg].
+        slope_start_x: World x where the ramp begins [m]; the default leaves robot
+            (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground.
+    """
+
+    kind: str = "flat"
+    rolling_coefficient: float = 0.07  # [-]
+    carpet_rolling_coefficient: float = 0.15  # [-]
+    friction: float = 1.0  # [-]
+    slope_deg: float = 0.0  # [deg]
+    slope_start_x: float = 0.6  # [m]
+
+    def c_rr(self) -> float:
+        """The rolling-resistance coefficient in force on this floor [-]."""
+        if self.kind == "carpet":
+            return self.carpet_rolling_coefficient
+        return self.rolling_coefficient
+
+    def height_at(self, x: float) -> float:
+        """Floor height at world x (y-independent) [m]."""
+        if self.kind != "slope" or x <= self.slope_start_x:
+            return 0.0
+        return (x - self.slope_start_x) * math.tan(math.radians(self.slope_deg))
+
+    def pitch_at(self, x: float) -> float:
+        """Inclination of the floor at world x, positive = uphill along +x [rad]."""
+        if self.kind != "slope" or x <= self.slope_start_x:
+            return 0.0
+        return math.radians(self.slope_deg)
+
+
+def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
+    """Registers the floor's collision and visual geometry on the world body.
+
+    ``flat`` and ``carpet`` are a half-space at z = 0 (they differ only in the
+    rolling coefficient the RollingResistance system uses and in colour).
+    ``slope`` is a 20 m flat box ending at ``slope_start_x`` plus a 40 m ramp box
+    beginning there, inclined by ``slope_deg`` about world y (uphill along +x for a
+    positive angle); both top faces meet at (slope_start_x, ·, 0).
+
+    Args:
+        plant: An unfinalized MultibodyPlant.
+        floor: The floor description; defaults to ``FloorConfig()``.
+    """
+    fl = floor or FloorConfig()
+    if fl.kind not in ("flat", "carpet", "slope"):
+        raise ValueError(f"unknown floor kind {fl.kind!r}")
+    props = ProximityProperties()
+    props.AddProperty("material", "coulomb_friction",
+                      CoulombFriction(fl.friction, fl.friction))
+    world = plant.world_body()
+    rgba = _FLOOR_RGBA[fl.kind]
+    if fl.kind in ("flat", "carpet"):
+        plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(),
+                                        f"floor_{fl.kind}", props)
+        plant.RegisterVisualGeometry(world, RigidTransform([0, 0, -0.005]),
+                                     Box(6.0, 6.0, 0.01), f"floor_{fl.kind}_visual",
+                                     rgba)
+        return
+    length, width, thick = 20.0, 20.0, 1.0
+    x0 = fl.slope_start_x
+    X_Wflat = RigidTransform([x0 - length / 2, 0.0, -thick / 2])
+    plant.RegisterCollisionGeometry(world, X_Wflat, Box(length, width, thick),
+                                    "floor_level", props)
+    plant.RegisterVisualGeometry(world, X_Wflat, Box(length, 6.0, thick),
+                                 "floor_level_visual", _FLOOR_RGBA["flat"])
+    X_WR = RigidTransform(RollPitchYaw(0.0, -math.radians(fl.slope_deg), 0.0),
+                          [x0, 0.0, 0.0])
+    X_Wramp = X_WR @ RigidTransform([length, 0.0, -thick / 2])
+    plant.RegisterCollisionGeometry(world, X_Wramp, Box(2 * length, width, thick),
+                                    "floor_ramp", props)
+    plant.RegisterVisualGeometry(world, X_Wramp, Box(2 * length, 6.0, thick),
+                                 "floor_ramp_visual", rgba)
+
+
+def cart_pose_on_floor(floor: FloorConfig, x: float, y: float = 0.0,
+                       yaw: float = 0.0) -> RigidTransform:
+    """X_WC for the cart standing on the floor with its chassis origin above x.
+
+    On the ramp the chassis is pitched with the floor (uphill = nose up).
+    """
+    pitch = floor.pitch_at(x)
+    return RigidTransform(RollPitchYaw(0.0, -pitch, yaw),
+                          [x, y, floor.height_at(x)])
