@@ -3,7 +3,9 @@
 Runs the same scenario (recording off) alternately with the package of this
 tree and with the package of ``--baseline`` (checked out into a temporary git
 worktree), one run at a time, ``--repeats`` times each, and reports the
-medians and their ratio (this tree / baseline). The default baseline is the
+medians, their ratio (this tree / baseline) and the median of the paired
+ratios (run k of this tree over run k of the baseline, which cancels the
+machine's slow drifts). The default baseline is the
 last commit before the runner moved from a Python tick loop to Drake's
 loggers and events.
 
@@ -44,7 +46,7 @@ def main(argv=None) -> dict:
     p.add_argument("--baseline", default=BASELINE)
     p.add_argument("--scenario", default="fig8_experiment")
     p.add_argument("--duration", type=float, default=10.0)
-    p.add_argument("--repeats", type=int, default=3)
+    p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     with tempfile.TemporaryDirectory() as tmp:
@@ -61,10 +63,12 @@ def main(argv=None) -> dict:
             subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
                             str(wt)], capture_output=True)
     med = {k: statistics.median(v) for k, v in rtf.items()}
+    paired = [a / b for a, b in zip(rtf["this_tree"], rtf["baseline"], strict=True)]
     return emit({"scenario": a.scenario, "duration_s": a.duration,
                  "baseline_commit": a.baseline, "realtime_factors": rtf,
                  "median_baseline": med["baseline"], "median_this_tree": med["this_tree"],
-                 "this_tree_over_baseline": med["this_tree"] / med["baseline"]}, a.out)
+                 "this_tree_over_baseline": med["this_tree"] / med["baseline"],
+                 "paired_ratio_median": statistics.median(paired)}, a.out)
 
 
 if __name__ == "__main__":

@@ -1,0 +1,41 @@
+"""The full 30 s multibody runs behind the README's headline rows (ideal
+sensors; fig8_experiment and fig8_auto compensate with the estimated mass)
+reproduce the committed figures of ``benchmarks/RESULTS.md``: ZMP offsets
+within 0.5 mm, the other figures within 1 %."""
+
+import json
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import pytest
+
+FIGURES = json.loads((Path(__file__).parent / "data" / "multibody_figures.json").read_text())
+
+
+def _run(name: str) -> dict:
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.simulation import simulate
+
+    return simulate(load_scenario(name)).metrics
+
+
+@pytest.fixture(scope="module")
+def metrics():
+    """The three scenarios, two at a time."""
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        return dict(zip(FIGURES, pool.map(_run, FIGURES), strict=True))
+
+
+@pytest.mark.parametrize("name", list(FIGURES))
+def test_multibody_figures_are_reproduced(metrics, name):
+    """Each committed figure of the scenario: offsets [m] within 0.5 mm, the
+    estimate, the trigger and return times, the hand height and the true push
+    within 1 %, the fall flag equal."""
+    m = metrics[name]
+    for key, ref in FIGURES[name].items():
+        if ref is None or isinstance(ref, bool):
+            assert m[key] == ref, key
+        elif key.startswith("zmp_offset"):
+            assert m[key] == pytest.approx(ref, abs=5e-4), key
+        else:
+            assert m[key] == pytest.approx(ref, rel=0.01), key
