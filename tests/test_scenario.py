@@ -1,9 +1,16 @@
-"""Every scenario file in diagrams/ loads into the typed Scenario and validates."""
+"""Every scenario file in diagrams/ loads into the typed Scenario and validates;
+the defaults are the paper's and the study scenario's sensor errors the
+documented ones."""
 
+import math
+
+import numpy as np
 import pytest
+from helpers import STUDY
 
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
+from cartpush_drake.systems.encoders import ENCODER_12BIT
 
 FILES = sorted(DIAGRAMS_DIR.glob("*.yaml"))
 
@@ -38,3 +45,19 @@ def test_validation_messages_are_one_line():
     with pytest.raises(ScenarioError) as e:
         parse_scenario("load: {mass_kg: -1}")
     assert "load.mass_kg" in str(e.value) and "\n" not in str(e.value)
+
+
+def test_study_defaults_are_the_documented_figures():
+    """The study scenario's default sensor errors are those documented in
+    diagrams/study_mass_accuracy.yaml: FSR 0.3 N noise, one +1 N bias, 0.025 N
+    steps; IMU 0.05 m/s² noise and bias, 0.01 rad/s gyro noise, 0.1°
+    orientation noise, 0.25°/0.5° roll/pitch bias; 12-bit encoders; tare on."""
+    f, i, e, t = (STUDY.sensors.fsr, STUDY.sensors.imu, STUDY.sensors.encoders,
+                  STUDY.sensors.tare)
+    assert f.noise_std == 0.3 and f.bias == [1.0] + [0.0] * 7 and f.quantization == 0.025
+    assert i.accel_noise_std == 0.05 and i.accel_bias == [0.05] * 3
+    assert i.gyro_noise_std == 0.01
+    assert math.degrees(i.orientation_noise_std) == pytest.approx(0.1)
+    assert np.allclose(np.degrees(i.orientation_bias), [0.25, 0.5, 0.0])
+    assert e.resolution == pytest.approx(ENCODER_12BIT)
+    assert t.enabled and t.source == "plan"

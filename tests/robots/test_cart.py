@@ -1,4 +1,5 @@
-"""The cart alone: rolling dynamics, rolling resistance, slope, carpet, load step."""
+"""The cart alone: rolling dynamics, rolling resistance, slope, carpet, load
+step; its configs from YAML; and attaching the NAO's hands to its handle."""
 
 from __future__ import annotations
 
@@ -6,94 +7,14 @@ import math
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
+from helpers import CartRun
 from pydrake.common.yaml import yaml_load_typed
 from pydrake.math import RigidTransform
-from pydrake.multibody.math import SpatialForce
-from pydrake.multibody.plant import (
-    AddMultibodyPlant,
-    ExternallyAppliedSpatialForce,
-    MultibodyPlantConfig,
-)
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantValueSource
 
-from cartpush_drake.robots.cart import (
-    CartConfig,
-    FloorConfig,
-    add_cart,
-    add_floor,
-    cart_mass,
-    cart_pose_on_floor,
-    place_cart,
-    set_load_mass,
-)
-from cartpush_drake.systems.rolling_resistance import (
-    RollingResistanceConfig,
-    add_rolling_resistance,
-)
-
-
-class _CartRun:
-    """A cart pushed by a constant force along the floor at its start point."""
-
-    def __init__(self, *, push: float, floor: FloorConfig | None = None,
-                 x0: float = 0.0, mode: str = "per_step", load: float = 0.0):
-        self.floor = floor or FloorConfig()
-        builder = DiagramBuilder()
-        self.plant, _ = AddMultibodyPlant(
-            MultibodyPlantConfig(time_step=1e-3, contact_model="point",
-                                 discrete_contact_approximation="lagged"), builder)
-        add_floor(self.plant, self.floor)
-        self.cart = add_cart(self.plant, CartConfig(load_mass=load))
-        self.plant.Finalize()
-        self.rr, _ = add_rolling_resistance(
-            builder, self.plant, self.cart,
-            RollingResistanceConfig(c_rr=self.floor.c_rr(), mode=mode))
-        X_WC = cart_pose_on_floor(self.floor, x0)
-        self.dir_W = X_WC.rotation().col(0)  # chassis x = rolling direction
-        force = ExternallyAppliedSpatialForce()
-        force.body_index = self.cart.chassis.index()
-        force.p_BoBq_B = np.array([0.0, 0.0, 0.1])
-        force.F_Bq_W = SpatialForce(np.zeros(3), push * self.dir_W)
-        src = builder.AddSystem(ConstantValueSource(AbstractValue.Make([force])))
-        builder.Connect(src.get_output_port(),
-                        self.plant.get_applied_spatial_force_input_port())
-        self.diagram = builder.Build()
-        self.sim = Simulator(self.diagram)
-        self.ctx = self.sim.get_mutable_context()
-        self.pc = self.plant.GetMyMutableContextFromRoot(self.ctx)
-        place_cart(self.plant, self.pc, self.cart, X_WC)
-        self.sim.Initialize()
-        self.t, self.s, self.v, self.N = [], [], [], []
-        self._p0 = X_WC.translation()
-
-    def advance(self, t_end: float, dt: float = 0.01) -> None:
-        """Advances to t_end, logging along-track position/speed and ΣN every dt."""
-        t = self.ctx.get_time()
-        rr_ctx = self.rr.GetMyContextFromRoot(self.ctx)
-        while t < t_end - 1e-9:
-            t = min(t + dt, t_end)
-            self.sim.AdvanceTo(t)
-            X = self.plant.EvalBodyPoseInWorld(self.pc, self.cart.chassis)
-            V = self.plant.EvalBodySpatialVelocityInWorld(self.pc, self.cart.chassis)
-            self.t.append(t)
-            self.s.append(float(self.dir_W @ (X.translation() - self._p0)))
-            self.v.append(float(self.dir_W @ V.translational()))
-            self.N.append(float(np.sum(
-                self.rr.GetOutputPort("wheel_normal_forces").Eval(rr_ctx))))
-
-    def acceleration(self, t0: float, t1: float) -> float:
-        """Least-squares slope of the along-track speed over [t0, t1] [m/s²]."""
-        t, v = np.array(self.t), np.array(self.v)
-        m = (t > t0) & (t <= t1)
-        return float(np.polyfit(t[m], v[m], 1)[0])
-
-    def mean_normal(self, t0: float, t1: float) -> float:
-        """Mean of the summed wheel normal forces over (t0, t1] [N]."""
-        t, N = np.array(self.t), np.array(self.N)
-        return float(np.mean(N[(t > t0) & (t <= t1)]))
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robots.cart import CartConfig, cart_mass, place_cart, set_load_mass
+from cartpush_drake.robots.floor import FloorConfig
+from cartpush_drake.systems.rolling_resistance import RollingResistanceConfig
 
 
 def _predicted(cfg: CartConfig, push, c_rr, load=0.0, slope_deg=0.0, g=9.81):
@@ -106,7 +27,7 @@ def _predicted(cfg: CartConfig, push, c_rr, load=0.0, slope_deg=0.0, g=9.81):
 
 def test_cart_model_masses():
     """The cart weighs 1.415 kg (chassis 1.2, wheels 4×0.05, handle 3×5 g)."""
-    run = _CartRun(push=0.0)
+    run = CartRun(push=0.0)
     assert cart_mass(run.plant, run.pc, run.cart) == pytest.approx(1.415, abs=1e-9)
     assert run.cart.config.effective_mass(0.0) == pytest.approx(1.515, abs=1e-9)
     assert len(run.cart.wheel_joints) == 4
@@ -119,7 +40,7 @@ def test_steady_acceleration_matches_analytic(mode):
 
     Also ΣN = m g within 1 % and no sideways drift (< 0.1 mm).
     """
-    run = _CartRun(push=1.5, mode=mode)
+    run = CartRun(push=1.5, mode=mode)
     run.advance(3.0)
     a = run.acceleration(1.0, 3.0)
     pred = _predicted(run.cart.config, 1.5, 0.07)
@@ -132,7 +53,7 @@ def test_steady_acceleration_matches_analytic(mode):
 
 def test_no_resistance_gives_inertial_acceleration():
     """With C_rr = 0 the push gives F/m_eff (the wheel inertia counts): 0.990 m/s²."""
-    run = _CartRun(push=1.5, floor=FloorConfig(rolling_coefficient=0.0))
+    run = CartRun(push=1.5, floor=FloorConfig(rolling_coefficient=0.0))
     run.advance(2.0)
     a = run.acceleration(0.5, 2.0)
     assert a == pytest.approx(1.5 / 1.515, rel=0.02)
@@ -143,7 +64,7 @@ def test_no_resistance_gives_inertial_acceleration():
 def test_below_threshold_the_cart_stays():
     """Half the breakaway force (0.49 of 0.97 N): creep < 5 mm in 3 s (2.5 mm)."""
     threshold = 0.07 * 1.415 * 9.81
-    run = _CartRun(push=0.5 * threshold)
+    run = CartRun(push=0.5 * threshold)
     run.advance(3.0)
     creep = run.s[-1]
     assert 0.0 <= creep < 5e-3
@@ -160,7 +81,7 @@ def test_slope_gravity_component(slope_deg):
     """
     floor = FloorConfig(kind="slope", slope_deg=slope_deg, slope_start_x=-5.0)
     push = 1.5 if slope_deg < 0 else 2.5
-    run = _CartRun(push=push, floor=floor)
+    run = CartRun(push=push, floor=floor)
     run.advance(3.0)
     pred = _predicted(run.cart.config, push, 0.07, slope_deg=slope_deg)
     a = run.acceleration(1.0, 3.0)
@@ -176,7 +97,7 @@ def test_slope_starts_ahead_on_level_ground():
     floor = FloorConfig(kind="slope", slope_deg=5.0)
     assert floor.height_at(0.3) == 0.0
     assert floor.height_at(1.6) == pytest.approx(math.tan(math.radians(5.0)))
-    run = _CartRun(push=0.0, floor=floor, x0=0.3)
+    run = CartRun(push=0.0, floor=floor, x0=0.3)
     run.advance(0.5)
     X = run.plant.EvalBodyPoseInWorld(run.pc, run.cart.chassis)
     assert abs(X.translation()[2]) < 1e-4  # rests on level ground
@@ -187,7 +108,7 @@ def test_carpet_uses_its_own_coefficient():
     """Carpet C_rr = 0.15: F = 3 N gives (3 − 0.15 m g)/m_eff = 0.6058 m/s² ± 2 %."""
     floor = FloorConfig(kind="carpet")
     assert floor.c_rr() == 0.15
-    run = _CartRun(push=3.0, floor=floor)
+    run = CartRun(push=3.0, floor=floor)
     run.advance(3.0)
     pred = _predicted(run.cart.config, 3.0, 0.15)
     assert run.acceleration(1.0, 3.0) == pytest.approx(pred, rel=0.02)
@@ -198,7 +119,7 @@ def test_carpet_uses_its_own_coefficient():
 
 def test_load_mass_set_mid_run():
     """2 kg put on at t = 1.5 s: ΣN 13.9 → 33.5 N and a 1.994 → 0.4706 m/s² (±2 %)."""
-    run = _CartRun(push=4.0)
+    run = CartRun(push=4.0)
     run.advance(1.5)
     set_load_mass(run.plant, run.pc, run.cart, 2.0)
     assert cart_mass(run.plant, run.pc, run.cart) == pytest.approx(3.415)
@@ -217,7 +138,7 @@ def test_load_mass_set_mid_run():
 
 def test_load_mass_rejects_negative():
     """A negative load mass is refused."""
-    run = _CartRun(push=0.0)
+    run = CartRun(push=0.0)
     with pytest.raises(ValueError):
         set_load_mass(run.plant, run.pc, run.cart, -1.0)
     assert run.cart.load.get_mass(run.pc) == 0.0
@@ -225,7 +146,7 @@ def test_load_mass_rejects_negative():
 
 def test_place_cart_pose():
     """place_cart puts the chassis at X_WC with wheels and handle joints at zero."""
-    run = _CartRun(push=0.0)
+    run = CartRun(push=0.0)
     place_cart(run.plant, run.pc, run.cart, RigidTransform([0.5, 0.2, 0.0]))
     X = run.plant.EvalBodyPoseInWorld(run.pc, run.cart.handle)
     np.testing.assert_allclose(X.translation(), [0.5 - 0.20, 0.2, 0.247], atol=1e-12)
@@ -244,27 +165,26 @@ def test_configs_load_from_yaml():
     assert rr.mode == "held" and rr.period == 0.01
 
 
-def test_rolling_resistance_ports_and_law():
-    """Ports are named and sized; the per-step torque is −C_rr·N·r·tanh(ω/ω_ε).
+def test_attach_hands_call_forms():
+    """Both attach_hands forms add 2 ball constraints tying the same points."""
+    from pydrake.math import RigidTransform
+    from pydrake.multibody.plant import MultibodyPlant
 
-    After 1 s at 1.5 N the wheels turn at ≈ 11.6 rad/s, so each torque is
-    −0.07·N_k·0.03 to 1e-9 N·m, evaluated from the current ω (not the held one).
-    """
-    run = _CartRun(push=1.5)
-    rr = run.rr
-    assert rr.GetOutputPort("wheel_normal_forces").size() == 4
-    assert rr.GetOutputPort("torque_amplitude").size() == 4
-    nv = run.plant.num_velocities()
-    assert rr.GetOutputPort("generalized_force").size() == nv
-    run.advance(1.0)
-    rr_ctx = rr.GetMyContextFromRoot(run.ctx)
-    N = rr.GetOutputPort("wheel_normal_forces").Eval(rr_ctx)
-    np.testing.assert_allclose(N, 1.415 * 9.81 / 4, rtol=0.05)
-    a = rr.GetOutputPort("torque_amplitude").Eval(rr_ctx)
-    np.testing.assert_allclose(a, 0.07 * 0.03 * N, rtol=1e-12)
-    tau = run.plant.get_applied_generalized_force_input_port().Eval(run.pc)
-    v = run.plant.GetVelocities(run.pc)
-    vi = rr.wheel_velocity_indices
-    np.testing.assert_allclose(tau[vi], -a * np.tanh(v[vi] / 0.05), atol=1e-12)
-    np.testing.assert_allclose(v[vi], 0.3484 / 0.03, rtol=0.02)
-    assert np.count_nonzero(tau) == 4
+    from cartpush_drake.robots.cart import CartConfig, add_cart, attach_hands
+
+    p_W = [np.array([0.145, 0.109, 0.247]), np.array([0.145, -0.109, 0.247])]
+    X_WC = RigidTransform([0.345, 0.0, 0.0])
+    counts = []
+    for legacy in (False, True):
+        plant = MultibodyPlant(1e-3)
+        nao = nao_model.add_nao(plant)
+        cart = add_cart(plant, CartConfig())
+        n0 = plant.num_constraints()
+        if legacy:
+            hands = [plant.GetBodyByName(n, nao)
+                     for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)]
+            attach_hands(plant, cart, hands, [np.zeros(3)] * 2, p_W, X_WC)
+        else:
+            attach_hands(plant, nao, cart, p_W, X_WC)
+        counts.append(plant.num_constraints() - n0)
+    assert counts == [2, 2]

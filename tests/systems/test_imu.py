@@ -1,4 +1,6 @@
-"""Tests of the FsrSensors and Imu systems."""
+"""Imu: ports, the accelerometer, gyro and orientation of the standing robot
+and with fixed inputs, the seeded noise (also the study scenario's) and the
+orientation bias."""
 
 from __future__ import annotations
 
@@ -6,128 +8,12 @@ import math
 
 import numpy as np
 import pytest
-from helpers import nao_on_flat_ground
+from helpers import TILT, plant_and_builder, study_out
 from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
-from pydrake.multibody.plant import (
-    ContactResults,
-)
-from pydrake.systems.analysis import Simulator
-from pydrake.systems.framework import DiagramBuilder
-from pydrake.systems.primitives import ConstantVectorSource
 
 from cartpush_drake.robots import nao as N
-from cartpush_drake.systems.fsr_sensors import FSR_NAMES, FsrSensors, FsrSensorsConfig
 from cartpush_drake.systems.imu import Imu, ImuConfig
-
-NOISY = FsrSensorsConfig(noise_std=0.3, bias=(0.1,) * 8,
-                         gain_error=(0.02, -0.02, 0, 0, 0, 0, 0, 0.05),
-                         quantization=0.01)
-IMU_NOISY = ImuConfig(gyro_noise_std=0.01, accel_noise_std=0.05,
-                      gyro_bias=(0.001, 0, 0), orientation_noise_std=0.002)
-
-
-def _plant_and_builder():
-    builder = DiagramBuilder()
-    plant, scene_graph, nao = nao_on_flat_ground(builder)
-    return builder, plant, scene_graph, nao
-
-
-def _connect_imu(builder, plant, imu):
-    builder.Connect(plant.get_body_poses_output_port(),
-                    imu.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(),
-                    imu.GetInputPort("body_spatial_velocities"))
-    builder.Connect(plant.get_body_spatial_accelerations_output_port(),
-                    imu.GetInputPort("body_spatial_accelerations"))
-
-
-@pytest.fixture(scope="module")
-def standing():
-    """NAO standing 1 s with: ideal FSRs, two noisy FSRs with the same seed,
-    one with another seed, and an ideal and two same-seed noisy IMUs."""
-    builder, plant, scene_graph, nao = _plant_and_builder()
-    q0 = N.standing_positions(plant, nao)
-    plant.SetDefaultPositions(nao, q0)
-    src = builder.AddSystem(ConstantVectorSource(N.desired_state_for(plant, nao, q0)))
-    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(nao))
-    fsrs = {}
-    for key, cfg, seed in (("ideal", None, 0), ("a", NOISY, 7), ("b", NOISY, 7),
-                           ("c", NOISY, 8)):
-        fsrs[key] = builder.AddSystem(FsrSensors(plant, scene_graph, nao, cfg,
-                                                 seed=seed))
-        builder.Connect(plant.get_contact_results_output_port(),
-                        fsrs[key].GetInputPort("contact_results"))
-    imus = {}
-    for key, cfg, seed in (("ideal", None, 0), ("a", IMU_NOISY, 3),
-                           ("b", IMU_NOISY, 3)):
-        imus[key] = builder.AddSystem(Imu(plant, nao, cfg, seed=seed))
-        _connect_imu(builder, plant, imus[key])
-    diagram = builder.Build()
-    sim = Simulator(diagram)
-    sim.AdvanceTo(1.0)
-    root = sim.get_context()
-
-    def out(system, port):
-        return system.GetOutputPort(port).Eval(system.GetMyContextFromRoot(root))
-
-    return dict(plant=plant, nao=nao, fsrs=fsrs, imus=imus, out=out,
-                ctx=plant.GetMyContextFromRoot(root))
-
-
-def test_fsr_port_names_and_sizes(standing):
-    """FsrSensors has inputs contact_results, body_poses and outputs
-    fsr_forces (8), cop_left/cop_right/zmp (2) and foot_forces (2)."""
-    fsr = standing["fsrs"]["ideal"]
-    assert [fsr.get_input_port(i).get_name() for i in range(fsr.num_input_ports())
-            ] == ["contact_results", "body_poses"]
-    sizes = {fsr.get_output_port(i).get_name(): fsr.get_output_port(i).size()
-             for i in range(fsr.num_output_ports())}
-    assert sizes == {"fsr_forces": 8, "cop_left": 2, "cop_right": 2, "zmp": 2,
-                     "foot_forces": 2}
-    assert len(FSR_NAMES) == 8 and FSR_NAMES[0] == "l_fsr_front_left"
-
-
-def test_fsr_noise_is_seeded(standing):
-    """Same seed, same readings; another seed, other readings; the noisy
-    readings stay within 5 sigma of the sensor model applied to the ideal ones
-    and are quantised to 0.01 N."""
-    out, f = standing["out"], standing["fsrs"]
-    ideal = out(f["ideal"], "fsr_forces")
-    a, b, c = (out(f[k], "fsr_forces") for k in "abc")
-    assert np.array_equal(a, b)
-    assert not np.allclose(a, c)
-    expected = ideal * (1 + np.array(NOISY.gain_error)) + 0.1
-    assert np.abs(a - expected).max() < 5 * 0.3 + 0.01
-    assert np.allclose(np.round(a / 0.01) * 0.01, a, atol=1e-9)
-    assert np.all(np.isfinite(out(f["a"], "zmp")))
-
-
-def test_fsr_foot_forces_and_cops(standing):
-    """foot_forces are the sums of each foot's 4 readings; each CoP lies
-    inside its foot's FSR rectangle and the ZMP between the feet."""
-    out, f = standing["out"], standing["fsrs"]["ideal"]
-    forces = out(f, "fsr_forces")
-    assert out(f, "foot_forces") == pytest.approx([forces[:4].sum(),
-                                                   forces[4:].sum()], abs=1e-12)
-    cop_l, cop_r, zmp = (out(f, p) for p in ("cop_left", "cop_right", "zmp"))
-    for cop, y0 in ((cop_l, N.HIP_OFFSET_Y), (cop_r, -N.HIP_OFFSET_Y)):
-        assert -0.03 < cop[0] < 0.07 and abs(cop[1] - y0) < 0.03
-    assert zmp[1] == pytest.approx(0.0, abs=1e-4)
-
-
-def test_fsr_empty_contacts_give_zeros_not_nan():
-    """With no contact at all (unloaded feet) every output is finite: forces
-    0 N and the CoPs/ZMP hold their last value (initially 0, 0)."""
-    _, plant, scene_graph, nao = _plant_and_builder()
-    fsr = FsrSensors(plant, scene_graph, nao)
-    ctx = fsr.CreateDefaultContext()
-    fsr.GetInputPort("contact_results").FixValue(ctx, ContactResults())
-    values = fsr.EvalUniquePeriodicDiscreteUpdate(ctx)
-    for i in range(values.num_groups()):
-        v = values.get_vector(i).value()
-        assert np.all(np.isfinite(v))
-    assert np.all(values.get_vector(0).value() == 0.0)
 
 
 def test_imu_port_names_and_sizes(standing):
@@ -177,7 +63,7 @@ def test_imu_kinematics_with_fixed_inputs():
     """Torso pitched 0.3 rad spinning at 2 rad/s about world z with no
     angular acceleration: the accelerometer reads R_TW (ω×(ω×r) + g↑), the
     gyro R_TW ω, and the quaternion is the torso's."""
-    _, plant, _, nao = _plant_and_builder()
+    _, plant, _, nao = plant_and_builder()
     imu = Imu(plant, nao)
     ctx = imu.CreateDefaultContext()
     nb = plant.num_bodies()
@@ -203,3 +89,32 @@ def test_imu_kinematics_with_fixed_inputs():
         R_WT.ToQuaternion().wxyz(), abs=1e-12)
     assert values.get_vector(3).value()[1] == pytest.approx(0.3, abs=1e-12)
     assert math.isclose(np.linalg.norm(values.get_vector(2).value()), 1.0)
+
+
+def test_imu_orientation_bias(study_standing):
+    """An orientation bias (0.25° roll, 0.5° pitch) rotates the orientation
+    output by exactly that rotation in the torso frame (R_idealᵀ R_biased =
+    R_bias), while the accelerometer and gyro readings are unchanged."""
+    qi = study_out(study_standing, "imu_ideal", "orientation")
+    qb = study_out(study_standing, "imu_tilt", "orientation")
+    from pydrake.common.eigen_geometry import Quaternion
+
+    Ri = RotationMatrix(Quaternion(qi / np.linalg.norm(qi)))
+    Rb = RotationMatrix(Quaternion(qb / np.linalg.norm(qb)))
+    R_bias = RotationMatrix(RollPitchYaw(TILT))
+    assert np.allclose((Ri.inverse() @ Rb).matrix(), R_bias.matrix(), atol=1e-9)
+    for port in ("linear_acceleration", "angular_velocity"):
+        assert np.array_equal(study_out(study_standing, "imu_ideal", port),
+                              study_out(study_standing, "imu_tilt", port))
+    plant, nao, _, _ = study_standing
+    with pytest.raises(ValueError):
+        Imu(plant, nao, ImuConfig(orientation_bias=[0.1]))
+
+
+def test_imu_study_noise_is_seeded(study_standing):
+    """The study's IMU model: same seed → identical outputs."""
+    for port in ("linear_acceleration", "angular_velocity", "orientation"):
+        assert np.array_equal(study_out(study_standing, "imu_a", port),
+                              study_out(study_standing, "imu_b", port))
+    assert not np.array_equal(study_out(study_standing, "imu_a", "linear_acceleration"),
+                              study_out(study_standing, "imu_ideal", "linear_acceleration"))

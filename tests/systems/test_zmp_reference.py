@@ -1,0 +1,30 @@
+"""ZmpReference: the preview window of the footstep plan's ZMP reference and
+its offset, checked against the plan."""
+
+import numpy as np
+import pytest
+from helpers import ports
+
+from cartpush_drake.gait import FootstepPlan, WalkConfig
+from cartpush_drake.systems.zmp_reference import ZmpReference
+
+
+def test_zmp_reference_window_and_offset():
+    """The window holds the plan at ticks k..k+N plus the offset; zmp_ref has no offset."""
+    plan = FootstepPlan(WalkConfig(), 5.0)
+    dut = ZmpReference(plan, 0.01, 150, 5.0)
+    ins, outs = ports(dut)
+    assert ins == {"zmp_offset": 2}
+    assert outs == {"zmp_ref_window": 302, "zmp_ref": 2}
+    ctx = dut.CreateDefaultContext()
+    ctx.SetTime(1.0)
+    dut.zmp_offset_input.FixValue(ctx, [0.01, -0.002])
+    w = dut.zmp_ref_window_output.Eval(ctx)
+    k = np.arange(100, 251) * 0.01
+    expected = plan.zmp_reference(k)
+    np.testing.assert_allclose(w[:151], expected[:, 0] + 0.01)
+    np.testing.assert_allclose(w[151:], expected[:, 1] - 0.002)
+    np.testing.assert_allclose(dut.zmp_ref_output.Eval(ctx), plan.zmp_reference(1.0))
+    # 1.6 s: during the first ZMP ramp onto the right foot (y from 0 to −0.05)
+    ctx.SetTime(1.6)
+    assert dut.zmp_ref_output.Eval(ctx)[1] == pytest.approx(-0.05 * 0.1 / 0.15)
