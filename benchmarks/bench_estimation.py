@@ -1,4 +1,4 @@
-"""Load estimation (issue 5), long runs: the three full studies, seed scatter, ideal sensors.
+"""Load estimation, long runs: the three full studies, seed scatter, ideal sensors.
 
 Not run by pytest. Prints one JSON object:
 

@@ -111,6 +111,22 @@ def _cmd_demo(args) -> int:
     return _cmd_simulate(args)
 
 
+def _cmd_calibrate(args) -> int:
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.studies.calibrate import calibrate, write_calibration
+
+    scenario = load_scenario(args.scenario)
+    if args.duration is not None and not args.duration > 0:
+        raise CliError("--duration must be > 0 s")
+    cal = calibrate(scenario, duration=args.duration)
+    path = write_calibration(cal, args.out)
+    print(f"calibrate {scenario.name}: baseline push {cal.baseline_force_N:.3f} N, "
+          f"acceleration {cal.baseline_acc_mps2:+.4f} m/s², no-load ZMP offset "
+          f"{1000 * cal.zmp_offset_x_m:+.2f} mm over {cal.steps} steps")
+    print(f"  {path}")
+    return 0
+
+
 def _cmd_study(args) -> int:
     from cartpush_drake import studies
 
@@ -145,6 +161,14 @@ def build_parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help=f"run diagrams/{DEMO_SCENARIO}")
     d.add_argument("--out", default="outputs/demo", help="output folder")
     d.set_defaults(func=_cmd_demo)
+
+    c = sub.add_parser("calibrate", help="walk with the empty cart, write the estimator's "
+                       "calibration file")
+    c.add_argument("scenario", help="scenario YAML file or bundled name (its loads are removed)")
+    c.add_argument("--out", required=True, help="calibration file to write (JSON)")
+    c.add_argument("--duration", type=float, default=None,
+                   help="walk duration [s] (default: the scenario's)")
+    c.set_defaults(func=_cmd_calibrate)
 
     st = sub.add_parser("study", help="the estimation studies (mass-accuracy, identify-mu, slope)")
     st.add_argument("name", help="mass-accuracy | identify-mu | slope")

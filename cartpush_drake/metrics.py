@@ -217,7 +217,8 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
     and :mod:`cartpush_drake.simulation` for the series)."""
     t = series["t"]
     d = series["deviation"]
-    windows = run_windows(plan.step_boundaries(), load_time=scenario.load.time,
+    first = scenario.load.first()
+    windows = run_windows(plan.step_boundaries(), load_time=first.time,
                           trigger_time=trigger_time, t_end=float(t[-1]),
                           n_steps=scenario.estimator.window_steps)
     sim_time = float(t[-1])  # a multibody run that falls ends at the fall
@@ -229,9 +230,9 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
         "realtime_factor": sim_time / wall_time if wall_time > 0 else None,
         "fell": fall_time is not None,
         "fall_time_s": fall_time,
-        "load_time_s": scenario.load.time,
+        "load_time_s": first.time,
         "trigger_time_s": trigger_time,
-        "mass_true_kg": scenario.load.mass_kg,
+        "mass_true_kg": first.mass_kg,
         "mass_estimate_kg": float(series["mass_estimate"][-1]),
         "force_true_x_N": window_mean(t, series["force_true"][0], windows.final),
         "force_estimate_x_N": window_mean(t, series["force_estimate"][0], windows.final),
@@ -240,7 +241,7 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
     m["zmp_return_time_s"] = zmp_return_time(
         t, d[0], plan.step_boundaries(), trigger_time=trigger_time,
         baseline=m["zmp_offset_x_before_m"])
-    m_o = scenario.load.mass_kg
+    m_o = first.mass_kg
     if scenario.model == "reduced":
         r = scenario.reduced
         m["predicted_zmp_offset_x_m"] = -zmp_offset(
@@ -253,7 +254,115 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
         m["hand_height_m"] = z_hand
         m["predicted_zmp_offset_x_hand_m"] = -zmp_offset(
             m_o, mu, p.robot_mass, p.com_height, z_hand)
+    m.update(event_metrics(scenario, plan, series))
     return m
+
+
+#: The local ZMP is "back" when every whole step's mean is within this of the
+#: no-load offset [m].
+RETURN_TOLERANCE = 3e-3
+
+
+def _change_times(t, x) -> np.ndarray:
+    """Sample times at which the series ``x`` changed value."""
+    if x is None or len(x) < 2:
+        return np.array([])
+    idx = np.nonzero(np.abs(np.diff(x)) > 1e-9)[0]
+    return t[idx + 1]
+
+
+def _step_means(t, d, steps, t_from, t_to):
+    """``[(start, end, mean)]`` of the whole steps inside ``[t_from, t_to)``."""
+    out = []
+    for a, b in zip(steps[:-1], steps[1:], strict=True):
+        if a < t_from - 1e-9 or b > t_to + 1e-9 or b > t[-1] + 1e-9:
+            continue
+        sel = (t >= a - 1e-9) & (t < b - 1e-9)
+        if np.any(sel):
+            out.append((float(a), float(b), float(np.mean(d[sel]))))
+    return out
+
+
+def event_return_time(t, d_x, steps, t_event, t_next, baseline,
+                      tol: float = RETURN_TOLERANCE) -> float | None:
+    """Time from ``t_event`` until the local ZMP is back [s] (None: never).
+
+    Back: the end of the first whole step after the event from which the mean
+    of ``d_x`` over every whole step up to ``t_next`` (the next event, or the
+    end) is within ``tol`` of ``baseline`` (the no-load offset).
+    """
+    if baseline is None:
+        return None
+    means = _step_means(t, d_x, steps, t_event, t_next)
+    for k in range(len(means)):
+        if all(abs(m - baseline) < tol for _, _, m in means[k:]):
+            return means[k][1] - t_event
+    return None
+
+
+def baseline_end(scenario, plan: FootstepPlan) -> float:
+    """When the estimator's empty-cart baseline is complete without a
+    calibration [s]: the end of its first window (``windows``) or of its first
+    whole step (``changes``)."""
+    e = scenario.estimator
+    b = plan.step_boundaries()
+    n = e.window_steps if e.mode == "windows" else 1
+    k = min(e.skip_steps + n, len(b) - 1)
+    return float(b[k])
+
+
+def event_metrics(scenario, plan: FootstepPlan, series: dict) -> dict:
+    """``events`` (one entry per load event), ``false_triggers``,
+    ``estimate_valid`` and ``warnings`` of a run (see the README)."""
+    events = scenario.load.schedule()
+    t, d = series["t"], series["deviation"][0]
+    steps = plan.step_boundaries()
+    n = scenario.estimator.window_steps
+    changes = _change_times(t, series.get("change_count"))
+    retargets = _change_times(t, series.get("target_mass"))
+    calibrated = bool(scenario.estimator.calibration_file)
+    warnings = []
+    valid = True
+    if events and not calibrated and events[0].time < baseline_end(scenario, plan) - 1e-9:
+        valid = False
+        warnings.append(
+            f"the load at {events[0].time:g} s arrives before the estimator's empty-cart "
+            f"baseline is complete ({baseline_end(scenario, plan):g} s) and there is no "
+            "calibration file: its mass estimate is not valid")
+    no_load = None
+    if events:
+        w = step_window(steps, events[0].time, n)
+        no_load = _finite_or_none(window_mean(t, d, w))
+    if no_load is None and calibrated:
+        from cartpush_drake.calibration import read_calibration
+
+        no_load = read_calibration(scenario.estimator.calibration_file).zmp_offset_x_m
+    out, attributed = [], set()
+    t_end = float(t[-1])
+    for i, e in enumerate(events):
+        t_next = events[i + 1].time if i + 1 < len(events) else t_end + 1e-6
+        settled = e.time + e.ramp
+        prev_end = events[i - 1].time + events[i - 1].ramp if i else 0.0
+        before = step_window(steps, e.time, n, t_min=prev_end)
+        after = step_window(steps, min(t_next, t_end), n, t_min=settled)
+        k_est = int(np.searchsorted(t, t_next - 1e-9)) - 1
+        det = [c for c in changes if e.time < c <= min(t_next, settled + 4.0) + 1e-9]
+        if det:
+            attributed.add(float(det[0]))
+        trig = [c for c in retargets if e.time < c <= t_next + 1e-9]
+        out.append({
+            "time_s": e.time, "mass_kg": e.mass_kg,
+            "estimate_kg": float(series["mass_estimate"][k_est]) if k_est >= 0 else None,
+            "detection_time_s": float(det[0]) if det else None,
+            "trigger_time_s": float(trig[0]) if trig else None,
+            "zmp_offset_x_before_m": _finite_or_none(window_mean(t, d, before)),
+            "zmp_offset_x_after_m": _finite_or_none(window_mean(t, d, after)),
+            "return_time_s": event_return_time(t, d, steps, e.time, t_next, no_load),
+        })
+    false = [float(c) for c in changes if float(c) not in attributed]
+    return {"events": out, "false_triggers": len(false),
+            "false_trigger_times_s": false, "no_load_zmp_offset_x_m": no_load,
+            "estimate_valid": valid, "warnings": warnings}
 
 
 def foot_slip_per_stance(t: np.ndarray, feet: np.ndarray, plan: FootstepPlan,

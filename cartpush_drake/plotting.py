@@ -89,14 +89,62 @@ def plot_estimates(result, path: Path) -> Path:
     return _save(fig, path)
 
 
+def plot_events(result, path: Path) -> Path:
+    """The load events: true, estimated and scheduled mass with the detection
+    and trigger instants (top), and the local ZMP x deviation in mm with the
+    mean of each whole step and the no-load band of ±3 mm (bottom)."""
+    s, m = result.series, result.metrics
+    t = s["t"]
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(9, 6), sharex=True)
+    ax1.plot(t, s["mass_true"], color="k", lw=1.2, label="true load")
+    ax1.plot(t, s["mass_estimate"], color="tab:orange", lw=1.0, label="estimate")
+    ax1.plot(t, s["scheduled_mass"], color="tab:green", ls="--", label="controller's mass")
+    for i, e in enumerate(m.get("events", [])):
+        ax1.axvline(e["time_s"], color="k", ls=":", lw=0.8)
+        for key, style, label in (("detection_time_s", "v", "detected"),
+                                  ("trigger_time_s", "^", "triggered")):
+            if e[key] is not None:
+                ax1.plot(e[key], e["mass_kg"], style, color="tab:red" if style == "v"
+                         else "tab:green", ms=7, label=label if i == 0 else None)
+    ax1.set_ylabel("load [kg]")
+    ax1.legend(loc="upper left", fontsize=8)
+    ax1.grid(alpha=0.3)
+    d = 1000.0 * s["deviation"][0]
+    ax2.plot(t, d, color="tab:red", lw=0.5, alpha=0.5, label="local ZMP x deviation")
+    b = result.plan.step_boundaries()
+    tm, xm = [], []
+    for t0, t1 in zip(b[:-1], b[1:], strict=True):
+        sel = (t >= t0) & (t < t1)
+        if np.any(sel) and t1 <= t[-1] + 1e-9:
+            tm += [t0, t1]
+            xm += [float(np.mean(d[sel]))] * 2
+    ax2.plot(tm, xm, color="k", lw=1.6, label="mean of each whole step")
+    base = m.get("no_load_zmp_offset_x_m")
+    if base is not None:
+        ax2.axhspan(1000 * base - 3, 1000 * base + 3, color="tab:green", alpha=0.15,
+                    label="no-load offset ± 3 mm")
+    for e in m.get("events", []):
+        ax2.axvline(e["time_s"], color="k", ls=":", lw=0.8)
+    ax2.set_ylim(np.percentile(d, 1) - 5, np.percentile(d, 99) + 5)
+    ax2.set_ylabel("ZMP deviation x [mm]")
+    ax2.set_xlabel("time [s]")
+    ax2.legend(loc="lower left", fontsize=8)
+    ax2.grid(alpha=0.3)
+    ax1.set_title(f"{m['scenario']}: load events (dotted: the true events)")
+    return _save(fig, path)
+
+
 def plot_run(result, out_dir: Path) -> list[Path]:
-    """All the figures of a run into ``out_dir``."""
+    """All the figures of a run into ``out_dir`` (``events.png`` when the run
+    has load events)."""
     out_dir = Path(out_dir)
     paths = [
         plot_zmp_global(result, out_dir / "zmp_global.png"),
         plot_local_zmp(result, out_dir / "zmp_local_x.png"),
         plot_estimates(result, out_dir / "estimates.png"),
     ]
+    if result.metrics.get("events"):
+        paths.append(plot_events(result, out_dir / "events.png"))
     return paths
 
 

@@ -18,7 +18,9 @@ from pathlib import Path
 from pydrake.common.yaml import yaml_load_typed
 
 from cartpush_drake import DIAGRAMS_DIR
+from cartpush_drake.calibration import read_calibration
 from cartpush_drake.gait import WalkConfig
+from cartpush_drake.loads import LoadEvent, validate_schedule
 from cartpush_drake.preview import PreviewConfig
 from cartpush_drake.robots.cart import CartConfig
 from cartpush_drake.robots.floor import FloorConfig
@@ -97,15 +99,31 @@ class MultibodyConfig(WalkingIKConfig):
 
 @dc.dataclass
 class LoadConfig:
-    """The unknown load put on the cart.
+    """The unknown load on the cart: one load (``mass_kg`` at ``time``) or a
+    schedule of ``events``.
 
     Args:
-        mass_kg: the load [kg] (0: the cart stays empty).
-        time: when it is put on the cart [s].
+        mass_kg: the load [kg] (0: the cart stays empty); ignored with ``events``.
+        time: when it is put on the cart [s]; ignored with ``events``.
+        events: the schedule (:class:`~cartpush_drake.loads.LoadEvent`: each
+            gives the total mass on the cart from its time on, at once, ramped
+            or dropped); empty: the single load above.
     """
 
     mass_kg: float = 0.0  # [kg]
     time: float = 4.0  # [s]
+    events: list[LoadEvent] = dc.field(default_factory=list)
+
+    def schedule(self) -> list[LoadEvent]:
+        """The load events of the run, in time order."""
+        if self.events:
+            return list(self.events)
+        return [LoadEvent(self.time, self.mass_kg)] if self.mass_kg > 0 else []
+
+    def first(self) -> LoadEvent:
+        """The first event (the single load; ``mass_kg`` 0 when there is none)."""
+        events = self.schedule()
+        return events[0] if events else LoadEvent(self.time, 0.0)
 
 
 @dc.dataclass
@@ -176,6 +194,9 @@ class Scenario:
             _check(self.duration > 0, f"duration must be > 0 s, got {self.duration}")
             _check(self.load.mass_kg >= 0, f"load.mass_kg must be >= 0, got {self.load.mass_kg}")
             _check(self.load.time >= 0, f"load.time must be >= 0 s, got {self.load.time}")
+            validate_schedule(self.load.events)
+            _check(not any(e.drop for e in self.load.events) or self.model == "multibody",
+                   "load.events: a drop needs model: multibody")
             w = self.walk
             _check(0 < w.double_support < w.step_period,
                    "walk: need 0 < double_support < step_period")
@@ -225,6 +246,8 @@ class Scenario:
             self.scheduler.validate()
             self.observer.validate()
             self.estimator.validate()
+            if self.estimator.calibration_file:
+                read_calibration(self.estimator.calibration_file)
             self.sensors.tare.validate()
             for name, value in _floats(self):
                 _check(not math.isnan(value), f"{name} must be a number, got {value}")
@@ -242,13 +265,18 @@ def _floats(obj, prefix=""):
         v = getattr(obj, f.name)
         if dc.is_dataclass(v):
             yield from _floats(v, prefix + f.name + ".")
+        elif isinstance(v, list):
+            for i, item in enumerate(v):
+                if dc.is_dataclass(item):
+                    yield from _floats(item, f"{prefix}{f.name}[{i}].")
         elif isinstance(v, float):
             yield prefix + f.name, v
 
 
 def scenario_path(name_or_path: str | Path) -> Path:
     """The file of a scenario given by path, or by the name of a bundled one
-    (``fig8_experiment`` or ``fig8_experiment.yaml`` in ``diagrams/``).
+    (``fig8_experiment``, ``fig8_experiment.yaml`` or ``events/two_loads`` in
+    ``diagrams/``).
 
     Raises:
         ScenarioError: neither a file nor a bundled scenario's name.
@@ -256,8 +284,8 @@ def scenario_path(name_or_path: str | Path) -> Path:
     path = Path(name_or_path)
     if path.is_file():
         return path
-    bundled = DIAGRAMS_DIR / (path.name if path.suffix == ".yaml" else f"{path.name}.yaml")
-    if path.parent == Path(".") and bundled.is_file():
+    bundled = DIAGRAMS_DIR / (path if path.suffix == ".yaml" else path.with_suffix(".yaml"))
+    if not path.is_absolute() and bundled.is_file():
         return bundled
     raise ScenarioError(f"scenario file not found: {path} (nor a bundled scenario of that "
                         "name; `ls diagrams/`)")
@@ -275,7 +303,7 @@ def load_scenario(path: str | Path) -> Scenario:
         text = path.read_text()
     except OSError as e:
         raise ScenarioError(f"cannot read {path}: {e.strerror}") from None
-    scenario = parse_scenario(text, source=str(path))
+    scenario = parse_scenario(text, source=str(path), base_dir=path.parent)
     if not scenario.name:
         scenario.name = path.stem
     return scenario
@@ -291,12 +319,16 @@ def _resolve_annotations(cls, seen=None) -> None:
     hints = typing.get_type_hints(cls)
     for f in dc.fields(cls):
         f.type = hints[f.name]
-        if dc.is_dataclass(f.type):
-            _resolve_annotations(f.type, seen)
+        for t in (f.type, *typing.get_args(f.type)):  # list[LoadEvent] too
+            if dc.is_dataclass(t):
+                _resolve_annotations(t, seen)
 
 
-def parse_scenario(text: str, source: str = "<string>") -> Scenario:
-    """Parse scenario YAML text (see :func:`load_scenario`)."""
+def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = None
+                   ) -> Scenario:
+    """Parse scenario YAML text (see :func:`load_scenario`); relative file
+    names in it (``estimator.calibration_file``) are relative to ``base_dir``
+    (default: the working directory)."""
     _resolve_annotations(Scenario)
     if not text.strip():
         text = "{}"
@@ -305,5 +337,8 @@ def parse_scenario(text: str, source: str = "<string>") -> Scenario:
     except Exception as e:  # yaml_load_typed raises RuntimeError/ValueError/YAMLError
         msg = " ".join(str(e).split()) or type(e).__name__
         raise ScenarioError(f"{source}: {msg}") from None
+    cal = scenario.estimator.calibration_file
+    if cal and base_dir is not None and not Path(cal).is_absolute():
+        scenario.estimator.calibration_file = str((base_dir / cal).resolve())
     scenario.validate()
     return scenario

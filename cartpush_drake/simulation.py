@@ -50,6 +50,7 @@ from cartpush_drake.metrics import (
 )
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import place_cart, set_load_mass
+from cartpush_drake.robots.dropped_load import drop_load_onto_deck, park_drop_load
 from cartpush_drake.scenario import Scenario
 
 
@@ -84,17 +85,48 @@ def initialize_multibody(built: BuiltDiagram, context) -> None:
     if cart is not None:
         place_cart(plant, pc, cart, parts["X_WC0"])
         set_load_mass(plant, pc, cart, cart.config.load_mass)
+    if parts.get("drop_box") is not None:
+        park_drop_load(plant, pc, cart, parts["drop_box"])
 
 
-def _events(built: BuiltDiagram, context) -> list[tuple[float, object]]:
-    """The multibody run's events ``(time, apply)``, in time order: the load
-    put on the cart and the shove on the torso (on, then off)."""
+@dc.dataclass
+class _Event:
+    """Something done to the plant between two ``AdvanceTo`` (time order)."""
+
+    time: float
+    apply: object
+    load_kg: float | None = None  # the load on the cart from then on (None: no change)
+
+
+def _events(built: BuiltDiagram, context) -> list[_Event]:
+    """The multibody run's events, in time order: the load schedule (a mass
+    change of the deck's load body, once or at every control tick of a ramp,
+    or the drop of the free box) and the shove on the torso (on, then off)."""
     s, plant, parts = built.scenario, built.plant, built.parts
     pc = plant.GetMyMutableContextFromRoot(context)
-    events = []
+    events: list[_Event] = []
     cart = parts["cart"]
-    if cart is not None and s.load.mass_kg > 0:
-        events.append((s.load.time, lambda: set_load_mass(plant, pc, cart, s.load.mass_kg)))
+    T = s.preview.period
+    if cart is not None:
+        base = cart.config.load_mass  # the deck body's own initial mass
+
+        def set_deck(m):
+            return lambda: set_load_mass(plant, pc, cart, base + m)
+
+        previous = 0.0  # the scheduled load before the event [kg]
+        for e in s.load.schedule():
+            if e.drop:  # the last event (validated): the box carries the added mass
+                box, h = parts["drop_box"], e.drop_height
+                events.append(_Event(e.time, lambda box=box, h=h: drop_load_onto_deck(
+                    plant, pc, cart, box, h), e.mass_kg))
+            elif e.ramp > 0:  # the ramp's value at the end of each control tick
+                n = int(math.ceil(e.ramp / T - 1e-9))
+                for j in range(n):
+                    m = previous + (e.mass_kg - previous) * min((j + 1) * T / e.ramp, 1.0)
+                    events.append(_Event(e.time + j * T, set_deck(m), m))
+            else:
+                events.append(_Event(e.time, set_deck(e.mass_kg), e.mass_kg))
+            previous = e.mass_kg
     mb = s.multibody
     if mb.shove_time >= 0:
         torso = plant.GetBodyByName(nao_model.TORSO_BODY, parts["nao"])
@@ -106,36 +138,34 @@ def _events(built: BuiltDiagram, context) -> list[tuple[float, object]]:
             f.F_Bq_W = SpatialForce(np.zeros(3), np.array([fx, fy, 0.0]))
             plant.get_applied_spatial_force_input_port().FixValue(pc, [f])
 
-        events.append((mb.shove_time, lambda: shove(*mb.shove_force)))
-        events.append((mb.shove_time + mb.shove_duration, lambda: shove(0.0, 0.0)))
-    return sorted(events, key=lambda e: e[0])
+        events.append(_Event(mb.shove_time, lambda: shove(*mb.shove_force)))
+        events.append(_Event(mb.shove_time + mb.shove_duration, lambda: shove(0.0, 0.0)))
+    return sorted(events, key=lambda e: e.time)
 
 
-def _advance(simulator: Simulator, events, duration: float) -> bool:
+def _advance(simulator: Simulator, events: list[_Event], duration: float) -> bool:
     """Runs the events' segments to ``duration``; True when a fall ended it."""
-    for t_event, apply in events:
-        if t_event >= duration:
+    for e in events:
+        if e.time >= duration:
             break
-        if t_event > simulator.get_context().get_time():
-            status = simulator.AdvanceTo(t_event)
+        if e.time > simulator.get_context().get_time():
+            status = simulator.AdvanceTo(e.time)
             if status.reason() == status.ReturnReason.kReachedTerminationCondition:
                 return True
-        apply()
+        e.apply()
     status = simulator.AdvanceTo(duration)
     return status.reason() == status.ReturnReason.kReachedTerminationCondition
 
 
 def _read_logs(built: BuiltDiagram, context) -> dict:
-    """The loggers' samples at the control ticks k = 1..K: ``t`` and (n, K) or
+    """The logged samples at the control ticks k = 1..K: ``t`` and (n, K) or
     (K,) arrays by name."""
-    logs = {k: v.FindLog(context) for k, v in built.loggers.items()}
-    first = next(iter(logs.values()))
-    t = first.sample_times()
+    t, data = built.log.read(context)
     keep = t > 1e-12  # the t = 0 initialization sample is not a tick
-    out = {"t": t[keep].copy()}
-    for name, log in logs.items():
-        data = log.data()[:, keep].copy()
-        out[name] = data[0] if data.shape[0] == 1 else data
+    out = {"t": t[keep]}
+    for name, x in data.items():
+        x = x[:, keep]
+        out[name] = x[0] if x.shape[0] == 1 else x
     return out
 
 
@@ -167,10 +197,13 @@ def _multibody_series(s: dict, plan: FootstepPlan) -> dict:
     return s
 
 
-def _mass_true(scenario: Scenario, t: np.ndarray) -> np.ndarray:
-    """The true load on the cart at each sample [kg] (the schedule applied)."""
-    m = scenario.load.mass_kg
-    return np.where(t > scenario.load.time + 1e-9, m, 0.0) if m > 0 else np.zeros_like(t)
+def _mass_true(events: list[_Event], t: np.ndarray) -> np.ndarray:
+    """The true load on the cart at each sample [kg]: the load the events had
+    set before the sample (a sample at an event's time is taken before it)."""
+    times = [e.time for e in events if e.load_kg is not None]
+    loads = [e.load_kg for e in events if e.load_kg is not None]
+    idx = np.searchsorted(np.asarray(times), t - 1e-9, side="left") - 1
+    return np.where(idx >= 0, np.asarray([0.0, *loads])[idx + 1], 0.0)
 
 
 def simulate(scenario: Scenario, *, record: bool = False, observer=None,
@@ -213,7 +246,7 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         fall = reduced_fall_time(s["t"], s["zmp_true"], plan)
     else:
         s = _multibody_series(s, plan)
-        s["mass_true"] = _mass_true(scenario, s["t"])
+        s["mass_true"] = _mass_true(events, s["t"])
         fall = float(context.get_time()) if fell else None
     metrics = run_metrics(scenario, plan, s, trigger_time=trigger_time, fall_time=fall,
                           wall_time=wall)

@@ -1,11 +1,11 @@
-# Issue 5, `cartpush-drake study identify-mu` (the paper's Fig. 3): three runs
+# `cartpush-drake study identify-mu` (the paper's Fig. 3): three runs
 # with known loads per floor (flat: 3, 5, 7 kg; carpet: 1, 2, 3 kg — the
 # carpet's drag, mu = 0.15, makes heavier loads fall without compensation),
 # from which the rolling coefficient is fitted by least squares (the paper
 # chose it by eye). The study overrides load.mass_kg, floor.kind and
 # random_seed per run. Walk, windows and the default sensor errors are those
 # of study_mass_accuracy.yaml (see there).
-description: "Issue 5 identify-mu study (Fig. 3): mu by least squares from three known loads"
+description: "identify-mu study (Fig. 3): mu by least squares from three known loads"
 model: multibody
 duration: 10.7
 random_seed: 10

@@ -1,4 +1,4 @@
-# Issue 5, `cartpush-drake study slope` (the paper's Fig. 2): the push on flat
+# `cartpush-drake study slope` (the paper's Fig. 2): the push on flat
 # ground and on a 5° ramp, measured in the multibody simulation and predicted
 # by F = m (ẍ + mu g cos θ + g sin θ) with the cart's own mass.
 #
@@ -11,7 +11,7 @@
 # up to 4 whole steps with all wheels on the ramp (the same times on flat
 # ground, where the study sets floor.kind: flat). Walk settings and sensor
 # errors as study_mass_accuracy.yaml.
-description: "Issue 5 slope study (Fig. 2): push on flat ground and on a 5° ramp, measured and predicted"
+description: "slope study (Fig. 2): push on flat ground and on a 5° ramp, measured and predicted"
 model: multibody
 duration: 18.0
 random_seed: 10

@@ -1,6 +1,6 @@
 # The NAO walks 30 s pushing the empty cart in full physics (the multibody
-# model): the baseline of the paper's experiment. Settings that walked in
-# shared/notes/walking_experiment.md: 3 cm steps of 0.75 s, the ZMP reference
+# model): the baseline of the paper's experiment. The walking settings:
+# 3 cm steps of 0.75 s, the ZMP reference
 # 15 mm ahead of the ankle, stiff in-plant PD, hands following the CoM plan.
 description: "Multibody: 30 s walk pushing the empty cart"
 model: multibody

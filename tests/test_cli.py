@@ -168,3 +168,28 @@ def test_shove_scenario_reports_a_clean_fall(tmp_path):
     assert 4.0 < m["fall_time_s"] < 6.0
     assert m["sim_time_s"] == pytest.approx(m["fall_time_s"])
     assert (out / "zmp_local_x.png").exists() and not (out / "recording.html").exists()
+
+
+def test_calibrate_writes_a_calibration_the_estimator_reads(tmp_path):
+    """`calibrate events/empty_60s --duration 6` writes a version-1 file whose
+    empty-cart push is about the cart's friction (1.415 kg · mu g ≈ 0.97 N,
+    less the observer's bias) and whose no-load offset is a few mm; a scenario
+    naming the file loads, and a missing file is a one-line error, exit 2."""
+    out = tmp_path / "calib.json"
+    assert main(["calibrate", "events/empty_60s", "--duration", "6", "--out", str(out)]) == 0
+    cal = json.loads(out.read_text())
+    assert cal["version"] == 1 and cal["steps"] >= 5
+    assert 0.4 < cal["baseline_force_N"] < 1.2
+    assert abs(cal["zmp_offset_x_m"]) < 0.01 and len(cal["fsr_tare_offsets_N"]) == 8
+    from cartpush_drake.scenario import parse_scenario
+
+    s = parse_scenario(f"estimator: {{calibration_file: {out}}}")
+    assert s.estimator.calibration_file == str(out)
+    r = _cli("calibrate", "events/empty_60s", "--out", str(tmp_path / "c2.json"),
+             "--duration", "-1")
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("estimator: {calibration_file: nowhere.json}\n")
+    r = _cli("simulate", str(bad), "--out", str(tmp_path / "o"))
+    assert r.returncode == 2 and "nowhere.json" in r.stderr
+    assert len(r.stderr.strip().splitlines()) == 1

@@ -12,7 +12,7 @@ from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
 from cartpush_drake.systems.encoders import ENCODER_12BIT
 
-FILES = sorted(DIAGRAMS_DIR.glob("*.yaml"))
+FILES = sorted(DIAGRAMS_DIR.rglob("*.yaml"))
 
 
 def test_there_are_scenarios():

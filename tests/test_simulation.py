@@ -17,18 +17,23 @@ REFERENCES = Path(__file__).parent / "data" / "reference_metrics"
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: Metrics that measure the machine, not the run.
 WALL_TIME_KEYS = ("wall_time_s", "realtime_factor")
-SCENARIOS = sorted(p.stem for p in DIAGRAMS_DIR.glob("*.yaml"))
+SCENARIOS = sorted(str(p.relative_to(DIAGRAMS_DIR).with_suffix(""))
+                   for p in DIAGRAMS_DIR.rglob("*.yaml"))
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in REFERENCES.glob("*.json")))
 def test_reduced_metrics_equal_the_reference(name):
-    """The reduced scenario's metrics.json text, without the wall-time fields,
-    equals the committed reference byte for byte (references written by the
-    runner before the layout change)."""
+    """The reduced scenario's metrics.json text, restricted to the reference's
+    keys (later versions add keys, never rename them) and without the
+    wall-time fields, equals the committed reference byte for byte (references
+    written by the runner before the layout change)."""
+    reference = (REFERENCES / f"{name}.json").read_text()
     metrics = simulate(load_scenario(name)).metrics
-    for k in WALL_TIME_KEYS:
-        metrics.pop(k)
-    assert dumps(metrics) == (REFERENCES / f"{name}.json").read_text()
+    assert list(metrics)[:len(json.loads(reference)) + 2] == [
+        k for k in metrics if k in json.loads(reference) or k in WALL_TIME_KEYS]
+    kept = {k: v for k, v in metrics.items()
+            if k in json.loads(reference) and k not in WALL_TIME_KEYS}
+    assert dumps(kept) == reference
 
 
 @pytest.mark.parametrize("name", SCENARIOS)

@@ -5,8 +5,9 @@ from __future__ import annotations
 import dataclasses as dc
 from collections.abc import Callable
 
+import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
-from pydrake.systems.primitives import LogVectorOutput, VectorLogSink
+from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSink
 
 from cartpush_drake.diagrams.control_stack import ControlStack, Measured
 from cartpush_drake.gait import FootstepPlan
@@ -29,8 +30,8 @@ class BuiltDiagram:
         stack: the control stack's systems.
         measured: the sensor-side ports the stack reads.
         plant: the CartLipmPlant or the MultibodyPlant.
-        loggers: one ``VectorLogSink`` per logged signal (control period), by
-            series name (see :mod:`cartpush_drake.simulation`).
+        log: the logged signals (control period), by series name (see
+            :mod:`cartpush_drake.simulation`).
         parts: plant-specific handles (multibody: ``scene_graph``, ``nao``,
             ``cart``, ``monitor``, ``q0_nao``, ``X_WC0``, ``hand_height``, the
             sensor systems by role).
@@ -43,12 +44,42 @@ class BuiltDiagram:
     stack: ControlStack
     measured: Measured
     plant: object
-    loggers: dict[str, VectorLogSink]
+    log: SignalLog
     parts: dict = dc.field(default_factory=dict)
 
 
+@dc.dataclass
+class SignalLog:
+    """Named signals logged together: one ``Multiplexer`` into one
+    ``VectorLogSink`` (one periodic event in the diagram, however many
+    signals), and where each signal sits in the logged vector.
+
+    Attributes:
+        sink: the logger.
+        rows: each signal's rows of the logged vector, by name.
+    """
+
+    sink: VectorLogSink
+    rows: dict[str, slice]
+
+    def read(self, context) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """``(t, {name: (n, K) array})``: the samples logged in the root
+        ``context``."""
+        log = self.sink.FindLog(context)
+        data = log.data()
+        return log.sample_times().copy(), {k: data[r].copy() for k, r in self.rows.items()}
+
+
 def add_loggers(builder: DiagramBuilder, signals: dict[str, OutputPort],
-                period: float) -> dict[str, VectorLogSink]:
-    """A ``LogVectorOutput`` at ``period`` [s] for each named port."""
-    return {name: LogVectorOutput(port, builder, publish_period=period)
-            for name, port in signals.items()}
+                period: float) -> SignalLog:
+    """Logs the named vector ports every ``period`` [s] (a :class:`SignalLog`)."""
+    sizes = [port.size() for port in signals.values()]
+    mux = builder.AddNamedSystem("logged_signals", Multiplexer(sizes))
+    rows, start = {}, 0
+    for k, (name, port) in enumerate(signals.items()):
+        builder.Connect(port, mux.get_input_port(k))
+        rows[name] = slice(start, start + sizes[k])
+        start += sizes[k]
+    sink = LogVectorOutput(mux.get_output_port(), builder, publish_period=period)
+    sink.set_name("signal_log")
+    return SignalLog(sink, rows)

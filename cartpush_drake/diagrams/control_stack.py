@@ -23,11 +23,13 @@ from collections.abc import Callable
 
 from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
 
+from cartpush_drake.calibration import read_calibration
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.scenario import Scenario
 from cartpush_drake.systems.force_observer import ForceObserver
 from cartpush_drake.systems.gain_scheduler import GainScheduler
+from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
 from cartpush_drake.systems.mass_estimator import MassEstimator
 from cartpush_drake.systems.preview_controller import PreviewController
 from cartpush_drake.systems.zmp_reference import ZmpReference
@@ -49,7 +51,8 @@ class Measured:
         extra: further sensor ports a plant offers (multibody: ``fsr_forces``
             (tared when the tare is on), ``fsr_forces_raw``, ``foot_forces``,
             ``joint_positions``, ``imu_orientation``,
-            ``imu_linear_acceleration``), for observers that need them.
+            ``imu_linear_acceleration``, with the tare ``fsr_tare_offsets``),
+            for observers that need them.
         robot: multibody: ``(plant, nao_instance)``, for systems that need the
             robot model (e.g. a second ``KinematicCom``); None for the reduced
             model.
@@ -78,7 +81,7 @@ class ControlStack:
     controller: PreviewController
     scheduler: GainScheduler
     observer: LeafSystem
-    estimator: MassEstimator
+    estimator: MassEstimator | LoadChangeEstimator
 
 
 def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Measured, *,
@@ -117,14 +120,16 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     if not obs.get_name():
         obs.set_name("force_observer")
     obs = builder.AddSystem(obs)
-    estimator = builder.AddNamedSystem(
-        "mass_estimator", MassEstimator(scenario.estimator, plan.step_boundaries(), T))
+    estimator = builder.AddNamedSystem("mass_estimator", make_estimator(scenario, plan, T))
     # sensors -> observer and estimator (measured signals only)
     for port_name, field in OBSERVER_INPUTS.items():
         if obs.HasInputPort(port_name):
             builder.Connect(getattr(measured, field), obs.GetInputPort(port_name))
     builder.Connect(obs.GetOutputPort("force_raw"), estimator.force_estimate_input)
-    builder.Connect(measured.com_acc, estimator.com_acc_measured_input)
+    if estimator.HasInputPort("com_acc_measured"):
+        builder.Connect(measured.com_acc, estimator.GetInputPort("com_acc_measured"))
+    if estimator.HasInputPort("compensating"):  # the controller's own transient
+        builder.Connect(scheduler.ramping_output, estimator.GetInputPort("compensating"))
     # estimator -> scheduler -> reference and controller
     builder.Connect(estimator.mass_estimate_output, scheduler.mass_estimate_input)
     builder.Connect(estimator.estimate_count_output, scheduler.estimate_count_input)
@@ -132,6 +137,18 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     builder.Connect(reference.zmp_ref_window_output, controller.zmp_ref_window_input)
     builder.Connect(scheduler.gains_output, controller.gains_input)
     return ControlStack(plan, table, reference, controller, scheduler, obs, estimator)
+
+
+def make_estimator(scenario: Scenario, plan: FootstepPlan, period: float):
+    """The mass estimator of ``scenario.estimator.mode``, with the baseline of
+    its calibration file when it names one."""
+    config = scenario.estimator
+    baseline = None
+    if config.calibration_file:
+        cal = read_calibration(config.calibration_file)
+        baseline = (cal.baseline_force_N, cal.baseline_acc_mps2)
+    cls = LoadChangeEstimator if config.mode == "changes" else MassEstimator
+    return cls(config, plan.step_boundaries(), period, baseline=baseline)
 
 
 def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
@@ -143,7 +160,11 @@ def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
         "mass_estimate": stack.estimator.mass_estimate_output,
         "scheduled_mass": stack.scheduler.scheduled_mass_output,
         "trigger_time": stack.scheduler.trigger_time_output,
+        "target_mass": stack.scheduler.target_mass_output,
     }
+    if isinstance(stack.estimator, LoadChangeEstimator):
+        signals["change_count"] = stack.estimator.change_count_output
+        signals["baseline_known"] = stack.estimator.baseline_known_output
     obs = stack.observer
     name = "force_estimate" if obs.HasOutputPort("force_estimate") else "force_raw"
     signals["force_estimate"] = obs.GetOutputPort(name)

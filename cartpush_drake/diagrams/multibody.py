@@ -44,6 +44,7 @@ from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import add_cart, attach_hands
+from cartpush_drake.robots.dropped_load import add_drop_load, exclude_robot_collisions
 from cartpush_drake.robots.floor import add_floor
 from cartpush_drake.scenario import Scenario
 from cartpush_drake.systems.encoders import JointEncoders
@@ -123,9 +124,17 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         X_WC_nominal = RigidTransform([x_mid - cart_cfg.handle_offset_x, 0.0, 0.0])
         attach_hands(plant, nao, cart, [p_WL, p_WR], X_WC_nominal,
                      hand_frame_names=(nao_model.LEFT_HAND, nao_model.RIGHT_HAND))
+    drop_box = None
+    drops = [(i, e) for i, e in enumerate(scenario.load.schedule()) if e.drop]
+    if cart is not None and drops:
+        i, e = drops[0]
+        before = scenario.load.schedule()[i - 1].mass_kg if i > 0 else 0.0
+        drop_box = add_drop_load(plant, cart, e.mass_kg - before)
     plant.Finalize()
+    if drop_box is not None:
+        exclude_robot_collisions(plant, scene_graph, nao, cart, drop_box)
     parts: dict = {"scene_graph": scene_graph, "nao": nao, "cart": cart,
-                   "hand_height": hand_height}
+                   "hand_height": hand_height, "drop_box": drop_box}
 
     # 2. The NAO's sensors: FSRs (ZMP, foot forces), IMU, joint encoders.
     seed = scenario.random_seed
@@ -150,10 +159,12 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(joint_port, quant.joint_positions_true_input)
         joint_port = quant.joint_positions_output
     fsr_port = fsr.fsr_forces_port
+    extra = {}
     if sensors.tare.enabled:
         tare = builder.AddNamedSystem("fsr_tare", FsrTare(sensors.tare, plan))
         builder.Connect(fsr.fsr_forces_port, tare.fsr_forces_input)
         fsr_port = tare.fsr_forces_tared_output
+        extra["fsr_tare_offsets"] = tare.offsets_output
 
     # 3. The measured CoM, its acceleration and the hand height.
     kcom = builder.AddNamedSystem("kinematic_com", KinematicCom(plant, nao, period=T))
@@ -168,7 +179,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         extra={"fsr_forces": fsr_port, "fsr_forces_raw": fsr.fsr_forces_port,
                "foot_forces": fsr.foot_forces_port, "joint_positions": joint_port,
                "imu_orientation": imu.orientation_port,
-               "imu_linear_acceleration": imu.linear_acceleration_port},
+               "imu_linear_acceleration": imu.linear_acceleration_port, **extra},
         robot=(plant, nao))
 
     # 4. The cart's rolling resistance (C++ systems at the plant rate).
@@ -190,10 +201,13 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
 
     # 6. Evaluation only: the true state, the fall test, the true push.
     monitor = builder.AddNamedSystem("walk_monitor", WalkMonitor(
-        plant, nao, chassis_body_index=None if cart is None else cart.chassis.index(),
+        plant, nao, cart=None if cart is None else cart.model_instance,
+        chassis=None if cart is None else cart.chassis,
         fall_height=mb.fall_height, fall_tilt_deg=mb.fall_tilt_deg, period=T))
-    builder.Connect(plant.get_body_poses_output_port(), monitor.body_poses_input)
     builder.Connect(plant.get_state_output_port(nao), monitor.nao_state_input)
+    if cart is not None:
+        builder.Connect(plant.get_state_output_port(cart.model_instance),
+                        monitor.cart_state_input)
     signals = {
         "zmp_measured": fsr.zmp_port, "foot_forces": fsr.foot_forces_port,
         "com_measured": kcom.com_measured_output, "hand_height": kcom.hand_height_output,
@@ -210,7 +224,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         signals["hand_forces_true"] = hands.F_Hands_W_port
     if probes is not None:
         signals.update(probes(builder, measured, stack))
-    loggers = add_loggers(builder, signals, T)
+    log = add_loggers(builder, signals, T)
 
     # 7. Visualisation (recording) and the initial state.
     if meshcat is not None:
@@ -224,4 +238,4 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     parts.update(q0_nao=q0, monitor=monitor, fsr=fsr, imu=imu, kinematic_com=kcom,
                  walking_ik=wik)
     return BuiltDiagram(diagram, scenario, "multibody", plan, stack, measured, plant,
-                        loggers, parts)
+                        log, parts)

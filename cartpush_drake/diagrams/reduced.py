@@ -38,8 +38,8 @@ def make_reduced_diagram(scenario: Scenario, *, table: GainTable | None = None,
     # 1. The plant: CoM follows the plan, ZMP from eq. (4) with the true load.
     plant = builder.AddNamedSystem(
         "cart_lipm_plant",
-        CartLipmPlant(scenario.reduced, load_mass=scenario.load.mass_kg,
-                      load_time=scenario.load.time, period=T, seed=scenario.random_seed))
+        CartLipmPlant(scenario.reduced, load_events=scenario.load.schedule(), period=T,
+                      seed=scenario.random_seed))
     # 2. The control stack on the plant's "measured" outputs.
     measured = Measured(zmp=plant.zmp_measured_output, com=plant.com_measured_output,
                         com_acc=plant.com_acc_measured_output,
@@ -56,8 +56,8 @@ def make_reduced_diagram(scenario: Scenario, *, table: GainTable | None = None,
     }
     if probes is not None:
         signals.update(probes(builder, measured, stack))
-    loggers = add_loggers(builder, signals, T)
+    log = add_loggers(builder, signals, T)
     diagram = builder.Build()
     diagram.set_name("cartpush_reduced")
     return BuiltDiagram(diagram, scenario, "reduced", stack.plan, stack, measured, plant,
-                        loggers)
+                        log)

@@ -171,10 +171,10 @@ def build_standing_scene(
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
     builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
     monitor = builder.AddNamedSystem("walk_monitor", WalkMonitor(
-        plant, nao, chassis_body_index=cart.chassis.index(), fall_height=fall_height,
+        plant, nao, cart=cart.model_instance, chassis=cart.chassis, fall_height=fall_height,
         fall_tilt_deg=fall_tilt_deg, period=0.01))
-    builder.Connect(plant.get_body_poses_output_port(), monitor.body_poses_input)
     builder.Connect(plant.get_state_output_port(nao), monitor.nao_state_input)
+    builder.Connect(plant.get_state_output_port(cart.model_instance), monitor.cart_state_input)
     logs = {}
     if loggers:
         for name, port in (("torso", monitor.torso_output),

@@ -54,7 +54,7 @@ GRAVITY = 9.81
 _CHASSIS_RGBA = np.array([0.55, 0.35, 0.2, 1.0])
 _WHEEL_RGBA = np.array([0.1, 0.1, 0.1, 1.0])
 _HANDLE_RGBA = np.array([0.8, 0.1, 0.1, 1.0])
-_LOAD_RGBA = np.array([0.2, 0.4, 0.8, 0.8])
+LOAD_RGBA = np.array([0.2, 0.4, 0.8, 0.8])
 
 #: Wheel names, in the order used by :class:`CartModel` lists.
 WHEEL_NAMES = ("wheel_front_left", "wheel_front_right", "wheel_rear_left",
@@ -171,7 +171,7 @@ def _box_inertia_about(mass: float, size, p_BoBcm) -> SpatialInertia:
         mass, np.asarray(p_BoBcm, dtype=float), G * mass)
 
 
-def _load_inertia(mass: float, size) -> SpatialInertia:
+def load_box_inertia(mass: float, size) -> SpatialInertia:
     """Solid-box spatial inertia of the load about its centre (zero for mass 0)."""
     if mass <= 0.0:
         return SpatialInertia.Zero()
@@ -260,11 +260,11 @@ def add_cart(plant: MultibodyPlant, config: CartConfig | None = None) -> CartMod
 
     # Load: welded on the table top; mass and inertia live in the context.
     lx, ly, lz = cfg.load_size
-    load = plant.AddRigidBody("load", inst, _load_inertia(cfg.load_mass,
+    load = plant.AddRigidBody("load", inst, load_box_inertia(cfg.load_mass,
                                                           cfg.load_size))
     plant.AddJoint(WeldJoint("load_weld", chassis.body_frame(), load.body_frame(),
                              RigidTransform([0.0, 0.0, cfg.table_height + lz / 2])))
-    _vis(load, RigidTransform(), Box(lx, ly, lz), "load", _LOAD_RGBA)
+    _vis(load, RigidTransform(), Box(lx, ly, lz), "load", LOAD_RGBA)
 
     # Handle: chassis -> prismatic z -> prismatic y -> revolute x -> handle.
     handle_base = plant.AddFrame(FixedOffsetFrame(
@@ -332,7 +332,7 @@ def set_load_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel
     if mass_kg < 0.0:
         raise ValueError(f"load mass must be >= 0, got {mass_kg}")
     cart.load.SetSpatialInertiaInBodyFrame(
-        plant_context, _load_inertia(mass_kg, cart.config.load_size))
+        plant_context, load_box_inertia(mass_kg, cart.config.load_size))
 
 
 def cart_mass(plant: MultibodyPlant, plant_context: Context, cart: CartModel) -> float:
@@ -401,3 +401,4 @@ def _add_hand_constraints(plant, cart, points, X_WC) -> list:
         p_HQ = X_WH.inverse() @ np.asarray(p_WP, dtype=float)
         ids.append(plant.AddBallConstraint(body, p_BP, cart.handle, p_HQ))
     return ids
+

@@ -9,6 +9,7 @@ from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import LeafSystem, ValueProducer
 
 from cartpush_drake.dynamics import GRAVITY, LeverArmConfig, push_force, zmp_x, zmp_y
+from cartpush_drake.loads import LoadEvent, load_mass_at
 
 
 @dc.dataclass
@@ -43,7 +44,8 @@ class CartLipmConfig:
 
 class CartLipmPlant(LeafSystem):
     """The robot follows the planned CoM exactly; its ZMP comes from eq. (4)
-    with the *true* load, which changes from 0 to ``load_mass`` at ``load_time``.
+    with the *true* load: the schedule ``load_events`` (or, without one, 0 kg
+    before ``load_time`` and ``load_mass`` from then on).
 
     Memoryless: every output is a function of the ``com_plan`` input and the
     time (the plan is itself a zero-order hold at the control period). The
@@ -81,15 +83,17 @@ class CartLipmPlant(LeafSystem):
         self,
         config: CartLipmConfig,
         *,
-        load_mass: float,
-        load_time: float,
+        load_mass: float = 0.0,
+        load_time: float = 0.0,
+        load_events: list[LoadEvent] | None = None,
         period: float = 0.01,
         seed: int = 0,
     ):
         super().__init__()
         self._c = config
-        self._load_mass = float(load_mass)
-        self._load_time = float(load_time)
+        if load_events is None:
+            load_events = [LoadEvent(load_time, load_mass)] if load_mass > 0 else []
+        self._events = list(load_events)
         self._period = period
         self._seed = int(seed)
         lever = config.lever_arm.height()
@@ -117,8 +121,8 @@ class CartLipmPlant(LeafSystem):
         )
 
     def load_mass_at(self, t: float) -> float:
-        """The true load at time ``t`` [kg]."""
-        return self._load_mass if t >= self._load_time - 1e-9 else 0.0
+        """The true load at time ``t`` [kg] (:func:`cartpush_drake.loads.load_mass_at`)."""
+        return load_mass_at(self._events, t)
 
     def truth(self, t: float, X) -> dict[str, np.ndarray]:
         """All outputs at time ``t`` for the CoM state ``X`` (see class doc)."""

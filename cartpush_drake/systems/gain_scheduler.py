@@ -19,7 +19,10 @@ class SchedulerConfig:
     Args:
         mode: gain look-up: "nearest" (the paper), "interpolate" or "recompute".
         trigger: "none" (never compensate), "time" (at ``trigger_time``, as the
-            paper's manual trigger) or "auto" (when the estimate is stable).
+            paper's manual trigger), "auto" (when the estimate is stable) or
+            "change" (every new estimate that differs from the target by more
+            than ``retarget_tolerance_kg``: the estimator's detected changes,
+            up or down, and their refinements).
         trigger_time: time of the "time" trigger [s].
         mass_source: "estimate" (the MassEstimator's output) or "given"
             (``given_mass_kg``, e.g. the true mass, as the paper's Fig. 7).
@@ -28,9 +31,14 @@ class SchedulerConfig:
         compensate_inertia: use the gains (output matrix) for the load.
         ramp_duration: the new mass is blended in over this time [s]
             (an abrupt switch of the gains makes a large ZMP transient).
+        ramp_reference_kg: 0: every change takes ``ramp_duration``; > 0: a
+            change of this size takes ``ramp_duration`` and a smaller one
+            proportionally less (at least a quarter of it) [kg].
         stable_count: "auto": this many consecutive estimates must agree...
         stable_tolerance_kg: ...within this spread [kg]...
         min_change_kg: ...and differ from the scheduled mass by at least this [kg].
+        retarget_tolerance_kg: "change": smallest difference between a new
+            estimate and the target that moves the target [kg].
         initial_mass_kg: the mass the controller assumes at the start [kg].
     """
 
@@ -42,23 +50,30 @@ class SchedulerConfig:
     compensate_friction: bool = True
     compensate_inertia: bool = True
     ramp_duration: float = 1.5  # [s]
+    ramp_reference_kg: float = 0.0  # [kg]
     stable_count: int = 3
     stable_tolerance_kg: float = 0.3  # [kg]
     min_change_kg: float = 0.5  # [kg]
+    retarget_tolerance_kg: float = 0.15  # [kg]
     initial_mass_kg: float = 0.0  # [kg]
 
     def validate(self) -> None:
         """Raise ValueError on a setting that cannot work."""
         if self.mode not in GainTable.MODES:
             raise ValueError(f"scheduler.mode must be one of {GainTable.MODES}, got {self.mode!r}")
-        if self.trigger not in ("none", "time", "auto"):
-            raise ValueError(f"scheduler.trigger must be none|time|auto, got {self.trigger!r}")
+        if self.trigger not in ("none", "time", "auto", "change"):
+            raise ValueError(
+                f"scheduler.trigger must be none|time|auto|change, got {self.trigger!r}")
+        if not self.retarget_tolerance_kg >= 0:
+            raise ValueError("scheduler.retarget_tolerance_kg must be >= 0 kg")
         if self.mass_source not in ("estimate", "given"):
             raise ValueError(
                 f"scheduler.mass_source must be estimate|given, got {self.mass_source!r}"
             )
         if self.given_mass_kg < 0 or self.initial_mass_kg < 0:
             raise ValueError("scheduler masses must be >= 0 kg")
+        if not self.ramp_reference_kg >= 0:
+            raise ValueError("scheduler.ramp_reference_kg must be >= 0 kg")
         if self.ramp_duration < 0 or self.stable_count < 1:
             raise ValueError("scheduler.ramp_duration >= 0 and stable_count >= 1 needed")
 
@@ -87,6 +102,8 @@ class GainScheduler(LeafSystem):
         - scheduled_mass
         - zmp_offset
         - trigger_time
+        - target_mass
+        - ramping
 
     Ports:
         mass_estimate: the load estimate [kg].
@@ -96,6 +113,8 @@ class GainScheduler(LeafSystem):
         scheduled_mass: the ramped mass the controller accounts for [kg].
         zmp_offset: the friction offset (x, y) for :class:`ZmpReference` [m].
         trigger_time: time of the first trigger [s] (NaN before).
+        target_mass: the mass the ramp moves to [kg] (changes at each trigger).
+        ramping: 1 while the scheduled mass moves towards the target, else 0.
     """
 
     def __init__(self, table: GainTable, config: SchedulerConfig, period: float = 0.01):
@@ -108,8 +127,9 @@ class GainScheduler(LeafSystem):
         self.mass_estimate_input = self.DeclareVectorInputPort("mass_estimate", 1)
         self.estimate_count_input = self.DeclareVectorInputPort("estimate_count", 1)
         m0 = table.clamp(config.initial_mass_kg)
-        # [m_from, m_to, t_ramp, m_now, t_trigger, last_count, hist...]
-        s0 = np.concatenate([[m0, m0, -1e9, m0, np.nan, 0.0], np.full(n_hist, np.nan)])
+        # [m_from, m_to, t_ramp, m_now, t_trigger, last_count, ramp duration, hist...]
+        s0 = np.concatenate([[m0, m0, -1e9, m0, np.nan, 0.0, config.ramp_duration],
+                             np.full(n_hist, np.nan)])
         self._state_index = self.DeclareDiscreteState(s0)
         self.gains_output = self.DeclareAbstractOutputPort(
             "gains",
@@ -128,6 +148,16 @@ class GainScheduler(LeafSystem):
         self.trigger_time_output = self.DeclareVectorOutputPort(
             "trigger_time", 1, self._CalcTrigger,
             prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.target_mass_output = self.DeclareVectorOutputPort(
+            "target_mass", 1,
+            lambda context, out: out.SetFromVector([self._state(context)[1]]),
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index)},
+        )
+        self.ramping_output = self.DeclareVectorOutputPort(
+            "ramping", 1, self._CalcRamping,
+            prerequisites_of_calc={self.discrete_state_ticket(self._state_index),
+                                   self.time_ticket()},
         )
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=period, offset_sec=0.0, update=self._Update
@@ -150,6 +180,17 @@ class GainScheduler(LeafSystem):
             self._memo[key] = g
         return g
 
+    def ramp_time(self, change_kg: float) -> float:
+        """How long a change of ``change_kg`` [kg] is blended in over [s]:
+        ``ramp_duration``, or with ``ramp_reference_kg`` that time for a
+        change of that size and proportionally less (at least a quarter) for
+        a smaller one, so the compensation never changes faster than
+        ``ramp_reference_kg / ramp_duration``."""
+        c = self._config
+        if c.ramp_reference_kg <= 0:
+            return c.ramp_duration
+        return c.ramp_duration * min(max(change_kg / c.ramp_reference_kg, 0.25), 1.0)
+
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).get_value()
 
@@ -162,6 +203,11 @@ class GainScheduler(LeafSystem):
     def _CalcOffset(self, context, output):
         output.SetFromVector([self._gains_for(float(self._state(context)[3])).offset_x, 0.0])
 
+    def _CalcRamping(self, context, output):
+        s = self._state(context)
+        moving = abs(s[1] - s[3]) > 1e-9 or context.get_time() < s[2] + s[6]
+        output.SetFromVector([1.0 if moving else 0.0])
+
     def _CalcTrigger(self, context, output):
         output.SetFromVector([self._state(context)[4]])
 
@@ -171,7 +217,7 @@ class GainScheduler(LeafSystem):
         t = context.get_time()
         s = self._state(context).copy()
         m_from, m_to, t_ramp, _, t_trig, last_count = s[:6]
-        hist = s[6:]
+        hist = s[7:]
         target = None
         count = float(self.estimate_count_input.Eval(context)[0])
         estimate = float(self.mass_estimate_input.Eval(context)[0])
@@ -181,6 +227,10 @@ class GainScheduler(LeafSystem):
             hist[-1] = estimate
         if c.trigger == "time" and math.isnan(t_trig) and t >= c.trigger_time - 1e-9:
             target = c.given_mass_kg if c.mass_source == "given" else estimate
+        elif c.trigger == "change" and count != last_count:
+            new = c.given_mass_kg if c.mass_source == "given" else estimate
+            if abs(self._table.clamp(new) - m_to) > c.retarget_tolerance_kg:
+                target = new
         elif c.trigger == "auto" and count != last_count and not np.any(np.isnan(hist)):
             spread = float(hist.max() - hist.min())
             mean = float(hist.mean())
@@ -191,11 +241,12 @@ class GainScheduler(LeafSystem):
             m_from, m_to, t_ramp = m_now, self._table.clamp(target), t
             if math.isnan(t_trig):
                 s[4] = t
-        if c.ramp_duration > 0:
-            blend = _smooth((t - t_ramp) / c.ramp_duration)
+            s[6] = self.ramp_time(abs(m_to - m_from))
+        if s[6] > 0:
+            blend = _smooth((t - t_ramp) / s[6])
         else:
             blend = 1.0
         m_now = m_from + (m_to - m_from) * blend
         s[0], s[1], s[2], s[3] = m_from, m_to, t_ramp, m_now
-        s[6:] = hist
+        s[7:] = hist
         discrete_state.set_value(self._state_index, s)

@@ -31,8 +31,9 @@ the control rate.
 from __future__ import annotations
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
-from pydrake.systems.framework import Context, LeafSystem
+from pydrake.systems.framework import Context, LeafSystem, ValueProducer
 
 from cartpush_drake.robots import nao as nao_model
 
@@ -120,14 +121,23 @@ class HandForceSensor(LeafSystem):
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", plant.get_body_poses_output_port().Allocate())
+        inputs = {self._reaction_port.ticket(), self._poses_port.ticket()}
+        # one read of the inputs per evaluation time, shared by both outputs
+        self._forces = self.DeclareCacheEntry(
+            description="forces", prerequisites_of_calc=inputs,
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros(3 * len(self._readings))),
+                calc=self._CalcForces))
         self.F_Hands_W_port = self.DeclareVectorOutputPort(
             "F_Hands_W", 3 * self._n_hands,
-            lambda context, out: out.SetFromVector(self._forces(context)[:-3]))
+            lambda context, out: out.SetFromVector(self._forces.Eval(context)[:-3]),
+            prerequisites_of_calc=inputs)
         self.F_Handle_W_port = self.DeclareVectorOutputPort(
             "F_Handle_W", 3,
-            lambda context, out: out.SetFromVector(self._forces(context)[-3:]))
+            lambda context, out: out.SetFromVector(self._forces.Eval(context)[-3:]),
+            prerequisites_of_calc=inputs)
 
-    def _forces(self, context) -> np.ndarray:
+    def _CalcForces(self, context, value):
         """[hands…, handle] forces in world, stacked (3 per reading) [N]."""
         reactions = self._reaction_port.Eval(context)
         poses = self._poses_port.Eval(context)
@@ -135,4 +145,4 @@ class HandForceSensor(LeafSystem):
         for joint_index, body_index, R_BJc, sign in self._readings:
             R_WJc = poses[body_index].rotation() @ R_BJc
             forces.append(sign * (R_WJc @ reactions[joint_index].translational()))
-        return np.concatenate(forces)
+        value.set_value(np.concatenate(forces))

@@ -15,24 +15,45 @@ class MassEstimatorConfig:
     """Parameters of the mass estimator.
 
     Args:
-        window_steps: steps per averaging window (the paper: 4 steps ≈ 3 s).
+        mode: ``"windows"`` (:class:`MassEstimator`: the paper's whole-step
+            windows against the empty-cart baseline, the first window) or
+            ``"changes"`` (``LoadChangeEstimator``:
+            loads that come and go at any time, detected step by step).
+        window_steps: steps per averaging window (the paper: 4 steps ≈ 3 s);
+            ``changes``: the steps after a change whose estimates are published.
         skip_steps: steps after the walk starts that are not used (start-up).
         friction_coefficient: mu of eq. 3 [-].
         slope_deg: floor slope, uphill in the walking direction [deg].
         min_mass_kg, max_mass_kg: the estimate is clamped to this range
             (the gain table's) [kg].
+        change_threshold_kg: ``changes``: a whole step whose mean push differs
+            from the current level by more than this load's friction
+            (``change_threshold_kg · mu g``) is a change [kg].
+        calibration_file: a file of ``cartpush-drake calibrate`` (the
+            empty-cart push and acceleration): the estimator knows the baseline
+            from the start and estimates the absolute load from its first steps
+            (a cart that starts loaded). Empty: the first window (``windows``)
+            or the level before the first change (``changes``) is the empty cart.
+            A relative path is relative to the scenario file.
         gravity: g [m/s²].
     """
 
+    mode: str = "windows"
     window_steps: int = 4
     skip_steps: int = 1
     friction_coefficient: float = 0.07  # [-]
     slope_deg: float = 0.0  # [deg]
     min_mass_kg: float = 0.0  # [kg]
     max_mass_kg: float = 8.0  # [kg]
+    change_threshold_kg: float = 0.4  # [kg]
+    calibration_file: str = ""
     gravity: float = GRAVITY  # [m/s²]
 
     def validate(self) -> None:
+        if self.mode not in ("windows", "changes"):
+            raise ValueError(f"estimator.mode must be windows|changes, got {self.mode!r}")
+        if not self.change_threshold_kg > 0:
+            raise ValueError("estimator.change_threshold_kg must be > 0 kg")
         if self.window_steps < 1 or self.skip_steps < 0:
             raise ValueError("estimator.window_steps >= 1 and skip_steps >= 0 needed")
         if self.friction_coefficient <= 0:
@@ -81,9 +102,12 @@ class MassEstimator(LeafSystem):
         step_times: start time of every step, and the end of the last [s]
             (:meth:`cartpush_drake.gait.FootstepPlan.step_boundaries`).
         period: update period [s].
+        baseline: the empty-cart ``(F̄₀ [N], ā₀ [m/s²])`` of a calibration; then
+            the first window already gives an estimate.
     """
 
-    def __init__(self, config: MassEstimatorConfig, step_times, period: float = 0.01):
+    def __init__(self, config: MassEstimatorConfig, step_times, period: float = 0.01,
+                 baseline: tuple[float, float] | None = None):
         super().__init__()
         config.validate()
         self._c = config
@@ -96,7 +120,8 @@ class MassEstimator(LeafSystem):
         # ring of the last n step means: F (n), a (n), then number filled
         self._ring_index = self.DeclareDiscreteState(np.zeros(2 * n + 1))
         # [baseline F, baseline a, latest window F, estimate, count]
-        self._est_index = self.DeclareDiscreteState(np.array([np.nan, np.nan, np.nan, 0.0, 0.0]))
+        f0, a0 = baseline if baseline is not None else (np.nan, np.nan)
+        self._est_index = self.DeclareDiscreteState(np.array([f0, a0, np.nan, 0.0, 0.0]))
         self.mass_estimate_output = self.DeclareVectorOutputPort(
             "mass_estimate", 1,
             lambda ctx, out: out.SetFromVector([self._est(ctx)[3]]),

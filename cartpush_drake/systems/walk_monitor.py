@@ -5,11 +5,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import EventStatus, LeafSystem
+from pydrake.systems.framework import EventStatus, LeafSystem, ValueProducer
 
 from cartpush_drake.robots import nao as nao_model
+
+# Layout of the kinematics cache: torso [x, y, z, tilt], soles [p_L; p_R], CoM.
+_TORSO, _FEET, _COM = slice(0, 4), slice(4, 10), slice(10, 13)
 
 
 def torso_tilt(R: np.ndarray) -> float:
@@ -23,14 +27,16 @@ class WalkMonitor(LeafSystem):
     Never wired into control or estimation: its outputs are logged, and its
     periodic check ends the simulation (``EventStatus.ReachedTermination``)
     when the robot falls: the torso origin lower than ``fall_height`` above
-    the floor or tilted more than ``fall_tilt_deg``.
+    the floor or tilted more than ``fall_tilt_deg``. The NAO's kinematics are
+    evaluated once per time from its state (on a scratch plant context, a
+    cache of the input), for all outputs and the check.
 
     .. pydrake_system::
 
         name: WalkMonitor
         input_ports:
-        - body_poses
         - nao_state
+        - cart_state
         output_ports:
         - torso
         - feet
@@ -38,8 +44,8 @@ class WalkMonitor(LeafSystem):
         - cart_x
 
     Ports (world frame):
-        body_poses: ``plant.get_body_poses_output_port()``.
         nao_state: ``plant.get_state_output_port(nao)``.
+        cart_state: ``plant.get_state_output_port(cart)`` (when there is a cart).
         torso: [x, y, z, tilt] of the torso origin [m, m, m, deg].
         feet: the sole frames' origins [p_L; p_R] (6) [m].
         com_true: the NAO's whole-body CoM (3) [m] (ground truth).
@@ -48,69 +54,72 @@ class WalkMonitor(LeafSystem):
     Args:
         plant: the finalized plant.
         nao: the NAO's model instance.
-        chassis_body_index: the cart chassis body (None: no cart).
+        cart: the cart's model instance (None: no cart).
+        chassis: the cart's free chassis body (with ``cart``).
         fall_height: [m]; fall_tilt_deg: [deg].
         period: how often the fall is checked [s] (the control period).
     """
 
     def __init__(self, plant: MultibodyPlant, nao: ModelInstanceIndex, *,
-                 chassis_body_index=None, fall_height: float, fall_tilt_deg: float,
-                 period: float):
+                 cart: ModelInstanceIndex | None = None, chassis=None, fall_height: float,
+                 fall_tilt_deg: float, period: float):
         super().__init__()
         self._plant = plant
         self._nao = nao
-        # scratch context for the CoM (a cache of the input, not state)
         self._scratch = plant.CreateDefaultContext()
-        self._torso = int(plant.GetBodyByName(nao_model.TORSO_BODY, nao).index())
-        self._soles = [
-            (int(f.body().index()), f.GetFixedPoseInBodyFrame())
-            for f in (plant.GetFrameByName(n, nao)
-                      for n in (nao_model.LEFT_SOLE, nao_model.RIGHT_SOLE))]
-        self._chassis = None if chassis_body_index is None else int(chassis_body_index)
+        self._torso = plant.GetBodyByName(nao_model.TORSO_BODY, nao)
+        self._soles = [plant.GetFrameByName(n, nao)
+                       for n in (nao_model.LEFT_SOLE, nao_model.RIGHT_SOLE)]
         self._fall_height = fall_height
         self._fall_tilt = fall_tilt_deg
-        self.body_poses_input = self.DeclareAbstractInputPort(
-            "body_poses", plant.get_body_poses_output_port().Allocate())
-        nq, nv = plant.num_positions(nao), plant.num_velocities(nao)
-        self.nao_state_input = self.DeclareVectorInputPort("nao_state", nq + nv)
-        self._nq = nq
-        self.torso_output = self.DeclareVectorOutputPort("torso", 4, self._CalcTorso)
-        self.feet_output = self.DeclareVectorOutputPort("feet", 6, self._CalcFeet)
-        self.com_true_output = self.DeclareVectorOutputPort("com_true", 3, self._CalcCom)
+        self._nq = plant.num_positions(nao)
+        self.nao_state_input = self.DeclareVectorInputPort(
+            "nao_state", self._nq + plant.num_velocities(nao))
+        self.cart_state_input = None
+        if cart is not None:
+            # where the chassis' x sits in the cart's position vector
+            order = plant.GetPositionsFromArray(cart, np.arange(plant.num_positions(),
+                                                                dtype=float))
+            self._cart_x = int(np.nonzero(order == chassis.floating_positions_start() + 4)[0][0])
+            self.cart_state_input = self.DeclareVectorInputPort(
+                "cart_state", plant.num_positions(cart) + plant.num_velocities(cart))
+        state = {self.nao_state_input.ticket()}
+        self._kinematics = self.DeclareCacheEntry(
+            description="nao kinematics",
+            value_producer=ValueProducer(allocate=lambda: AbstractValue.Make(np.zeros(13)),
+                                         calc=self._CalcKinematics),
+            prerequisites_of_calc=state)
+        for name, part in (("torso", _TORSO), ("feet", _FEET), ("com_true", _COM)):
+            port = self.DeclareVectorOutputPort(
+                name, part.stop - part.start,
+                lambda ctx, out, part=part: out.SetFromVector(self._kinematics.Eval(ctx)[part]),
+                prerequisites_of_calc=state)
+            setattr(self, f"{name}_output", port)
         self.cart_x_output = self.DeclareVectorOutputPort("cart_x", 1, self._CalcCartX)
         self.DeclarePeriodicPublishEvent(period_sec=period, offset_sec=0.0,
                                          publish=self._CheckFall)
 
-    def _torso_state(self, context) -> np.ndarray:
-        X = self.body_poses_input.Eval(context)[self._torso]
-        p = X.translation()
-        tilt = math.degrees(torso_tilt(X.rotation().matrix()))
-        return np.array([p[0], p[1], p[2], tilt])
-
-    def _CalcTorso(self, context, output):
-        output.SetFromVector(self._torso_state(context))
-
-    def _CalcFeet(self, context, output):
-        poses = self.body_poses_input.Eval(context)
-        output.SetFromVector(np.concatenate(
-            [(poses[b] @ X_BF).translation() for b, X_BF in self._soles]))
-
-    def _CalcCom(self, context, output):
-        x = self.nao_state_input.Eval(context)
-        self._plant.SetPositions(self._scratch, self._nao, x[:self._nq])
-        output.SetFromVector(
-            self._plant.CalcCenterOfMassPositionInWorld(self._scratch, [self._nao]))
+    def _CalcKinematics(self, context, value):
+        self._plant.SetPositions(self._scratch, self._nao,
+                                 self.nao_state_input.Eval(context)[:self._nq])
+        X = self._plant.EvalBodyPoseInWorld(self._scratch, self._torso)
+        out = np.empty(13)
+        out[0:3] = X.translation()
+        out[3] = math.degrees(torso_tilt(X.rotation().matrix()))
+        for k, frame in enumerate(self._soles):
+            out[4 + 3 * k:7 + 3 * k] = frame.CalcPoseInWorld(self._scratch).translation()
+        out[_COM] = self._plant.CalcCenterOfMassPositionInWorld(self._scratch, [self._nao])
+        value.set_value(out)
 
     def _CalcCartX(self, context, output):
-        if self._chassis is None:
+        if self.cart_state_input is None:
             output.SetFromVector([0.0])
-            return
-        output.SetFromVector([self.body_poses_input.Eval(context)[self._chassis]
-                              .translation()[0]])
+        else:
+            output.SetFromVector([self.cart_state_input.Eval(context)[self._cart_x]])
 
     def fell(self, context) -> bool:
         """Whether the robot has fallen in ``context``."""
-        _, _, z, tilt = self._torso_state(context)
+        _, _, z, tilt = self._kinematics.Eval(context)[_TORSO]
         return bool(z < self._fall_height or tilt > self._fall_tilt)
 
     def _CheckFall(self, context):

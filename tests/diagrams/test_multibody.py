@@ -164,3 +164,42 @@ multibody: {shove_time: 2.0, shove_duration: 0.1, shove_force: [0.0, 40.0]}
     assert r.series["t"][-1] == pytest.approx(m["fall_time_s"])
     assert r.series["torso_tilt_deg"][-1] > s.multibody.fall_tilt_deg
     assert r.series["torso_tilt_deg"][r.series["t"] < 2.0].max() < 1.0
+
+
+def test_a_dropped_box_lands_on_the_deck_and_rides_with_the_cart():
+    """events/dropped cut to 9.5 s: the 5 kg box waits on the floor at its
+    parking place, is dropped from 3 cm at 7.65 s, and 1.5 s later rests on
+    the table top (its centre 5 cm above it) above the deck's centre, moving
+    with the chassis; the true load in the series steps from 0 to 5 kg."""
+    from pydrake.systems.framework import LeafSystem
+
+    from cartpush_drake.robots.dropped_load import DROP_PARKING
+
+    class BoxPosition(LeafSystem):
+        def __init__(self, plant, body_index):
+            super().__init__()
+            self._i = int(body_index)
+            self._poses = self.DeclareAbstractInputPort(
+                "body_poses", plant.get_body_poses_output_port().Allocate())
+            self.DeclareVectorOutputPort("p", 3, lambda ctx, out: out.SetFromVector(
+                self._poses.Eval(ctx)[self._i].translation()))
+
+    def probe(builder, measured, stack):
+        plant, _ = measured.robot
+        box = builder.AddSystem(BoxPosition(plant, plant.GetBodyByName("dropped_load").index()))
+        builder.Connect(plant.get_body_poses_output_port(), box.get_input_port())
+        return {"box": box.get_output_port()}
+
+    s = load_scenario("events/dropped")
+    s.duration = 9.5
+    r = simulate(s, probes=probe)
+    t, box = r.series["t"], r.series["box"]
+    before = t < 7.6
+    assert np.allclose(box[:2, before].T, DROP_PARKING, atol=1e-3)
+    cfg = s.cart
+    chassis_x = r.series["cart_x"][-1]
+    assert box[2, -1] == pytest.approx(cfg.table_height + cfg.load_size[2] / 2, abs=2e-3)
+    assert box[0, -1] == pytest.approx(chassis_x, abs=0.01)
+    assert r.series["mass_true"][t < 7.65].max() == 0.0
+    assert r.series["mass_true"][-1] == 5.0
+    assert not r.metrics["fell"]

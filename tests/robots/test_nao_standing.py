@@ -1,4 +1,4 @@
-"""NAO standing 5 s on flat ground under in-plant PD (issue 3 acceptance).
+"""NAO standing 5 s on flat ground under in-plant PD.
 
 Plant: MultibodyPlantConfig(time_step=1e-3, discrete_contact_approximation=
 "lagged", contact_model="point"), flat ground (mu = 1), NAO from add_nao with

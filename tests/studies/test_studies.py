@@ -1,4 +1,4 @@
-"""The estimation studies (issue 5), short versions: mass accuracy with the
+"""The estimation studies, short versions: mass accuracy with the
 observer designs side by side, the least-squares mu of Fig. 3, the slope of
 Fig. 2; plus their building blocks (the mu fit, the response time) and the
 CLI. The full studies' figures are in the report and in the studies' JSON

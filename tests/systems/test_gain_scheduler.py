@@ -38,7 +38,8 @@ def test_gain_scheduler_time_trigger_ramp():
     dut, ctx, sim, _ = _run_scheduler(cfg, [])
     ins, outs = ports(dut)
     assert ins == {"mass_estimate": 1, "estimate_count": 1}
-    assert outs == {"gains": 0, "scheduled_mass": 1, "zmp_offset": 2, "trigger_time": 1}
+    assert outs == {"gains": 0, "scheduled_mass": 1, "zmp_offset": 2, "trigger_time": 1,
+                    "target_mass": 1, "ramping": 1}
     sim.AdvanceTo(0.99)
     assert dut.scheduled_mass_output.Eval(ctx)[0] == 0.0
     assert math.isnan(dut.trigger_time_output.Eval(ctx)[0])

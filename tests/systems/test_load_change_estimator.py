@@ -1,0 +1,132 @@
+"""LoadChangeEstimator: the step classification (change, continuation, same
+level, disturbed step) checked by hand on synthetic step means, its ports,
+and one run of the system on a piecewise-constant push."""
+
+import math
+
+import numpy as np
+import pytest
+from helpers import ports
+from pydrake.systems.analysis import Simulator
+from pydrake.systems.framework import DiagramBuilder
+from pydrake.systems.primitives import ConstantVectorSource, Sine
+
+from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
+from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
+
+MU_G = 0.07 * 9.81
+STEPS = np.arange(0.0, 30.0, 0.75)
+
+
+def _states(dut):
+    return np.zeros(6), np.array([math.nan, 0.0, math.nan]), np.array([0.0, 0.0, 0.0, math.nan])
+
+
+def _classify(dut, means, disturbed=()):
+    seg, ref, out = _states(dut)
+    history = []
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.75 * (k + 1), seg, ref, out, disturbed=k in disturbed)
+        history.append(out.copy())
+    return seg, ref, out, history
+
+
+def test_ports_and_config():
+    """Named ports of the documented sizes; the mode and threshold are validated."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS)
+    ins, outs = ports(dut)
+    assert ins == {"force_estimate": 2, "compensating": 1}
+    assert outs == {"mass_estimate": 1, "estimate_count": 1, "change_count": 1,
+                    "change_time": 1, "baseline_known": 1}
+    with pytest.raises(ValueError):
+        MassEstimatorConfig(mode="cusum").validate()
+    with pytest.raises(ValueError):
+        MassEstimatorConfig(change_threshold_kg=0.0).validate()
+
+
+def test_a_step_change_by_hand():
+    """Empty-cart level 1.0 N for 3 steps, then +5 kg (1 + 5 mu g N): one
+    change at the 4th step, the estimate (F̄ − F̄₀)/(mu g) = 5 kg exactly, and
+    later steps of the same level refine it without another change."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS)
+    f5 = 1.0 + 5 * MU_G
+    seg, ref, out, hist = _classify(dut, [1.0, 1.02, 0.98, f5, f5 + 0.02, f5 - 0.02])
+    assert [h[2] for h in hist] == [0, 0, 0, 1, 1, 1]  # change_count
+    assert ref[0] == pytest.approx(1.0)  # the empty cart: the level before the change
+    assert hist[3][0] == pytest.approx(5.0)
+    assert out[0] == pytest.approx(5.0)
+    assert out[3] == pytest.approx(4 * 0.75)  # the change time: the end of the 4th step
+
+
+def test_a_partial_first_step_is_a_continuation():
+    """A load put on in the last 20 % of a step: that step reads 20 % of the
+    change (a change, estimate 1 kg), the next one all of it: a continuation,
+    not a second change, and the estimate becomes the full 5 kg."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS)
+    f5 = 1.0 + 5 * MU_G
+    _, _, out, hist = _classify(dut, [1.0, 1.0, 1.0 + 0.2 * 5 * MU_G, f5, f5])
+    assert [h[2] for h in hist] == [0, 0, 1, 1, 1]
+    assert hist[2][0] == pytest.approx(1.0)
+    assert out[0] == pytest.approx(5.0)
+
+
+def test_removal_and_small_deviations():
+    """Deviations below the threshold (0.4 kg × mu g) are the same level; a
+    removal (back to the empty level) is a change with estimate 0."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS)
+    h = 0.4 * MU_G
+    f3 = 1.0 + 3 * MU_G
+    _, _, out, hist = _classify(dut, [1.0, 1.0 + 0.9 * h, f3, f3, 1.0, 1.0])
+    assert [h_[2] for h_ in hist] == [0, 0, 1, 1, 2, 2]
+    assert out[0] == pytest.approx(0.0, abs=1e-9)
+
+
+def test_disturbed_steps_are_left_out():
+    """Steps during the controller's own compensation are neither changes nor
+    part of the level: a 2 N dip then a 1 N rise while compensating leave the
+    level and the change count as they were (a rise right after the change
+    would still be a continuation)."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS)
+    f5 = 1.0 + 5 * MU_G
+    _, _, out, hist = _classify(dut, [1.0, 1.0, f5, f5 - 2.0, f5 + 1.0, f5],
+                                disturbed=(3, 4))
+    assert [h[2] for h in hist] == [0, 0, 1, 1, 1, 1]
+    assert out[0] == pytest.approx(5.0)
+
+
+def test_calibration_gives_the_absolute_load_from_the_first_step():
+    """With a calibration (F̄₀ known) the very first step of a loaded cart is a
+    change and gives its absolute load."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS, baseline=(1.0, 0.1))
+    seg, ref, out = np.zeros(6), np.array([1.0, 1.0, math.nan]), np.zeros(4)
+    dut.close_step(1.0 + 4 * MU_G, 0.75, seg, ref, out)
+    assert out[2] == 1 and out[0] == pytest.approx(4.0) and out[1] == 1
+
+
+def test_the_system_on_a_piecewise_constant_push():
+    """In a diagram at 10 ms: a push of 1 N plus a 2 N step at 6.0 s (a step
+    boundary) with a sinusoidal ripple of one step period: one change, found
+    at the end of the first step after it, estimate 2/(mu g) kg."""
+    builder = DiagramBuilder()
+    cfg = MassEstimatorConfig(mode="changes", skip_steps=0)
+    dut = builder.AddSystem(LoadChangeEstimator(cfg, STEPS))
+    ripple = builder.AddSystem(Sine([0.5, 0.0], [2 * math.pi / 0.75] * 2, [0.0, 0.0], 2))
+    from pydrake.systems.primitives import Adder
+
+    level = builder.AddSystem(ConstantVectorSource([1.0, 0.0]))
+    total = builder.AddSystem(Adder(2, 2))
+    builder.Connect(ripple.get_output_port(0), total.get_input_port(0))
+    builder.Connect(level.get_output_port(), total.get_input_port(1))
+    builder.Connect(total.get_output_port(), dut.force_estimate_input)
+    comp = builder.AddSystem(ConstantVectorSource([0.0]))
+    builder.Connect(comp.get_output_port(), dut.compensating_input)
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    ctx = diagram.GetMutableSubsystemContext(level, sim.get_mutable_context())
+    sim.AdvanceTo(6.0)
+    level.get_mutable_source_value(ctx).SetFromVector([3.0, 0.0])
+    sim.AdvanceTo(9.0)
+    dctx = dut.GetMyContextFromRoot(sim.get_context())
+    assert dut.change_count_output.Eval(dctx)[0] == 1
+    assert dut.change_time_output.Eval(dctx)[0] == pytest.approx(6.75, abs=0.011)
+    assert dut.mass_estimate_output.Eval(dctx)[0] == pytest.approx(2.0 / MU_G, rel=0.01)

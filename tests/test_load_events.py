@@ -1,0 +1,95 @@
+"""Loads that come and go, on the reduced model (fast): the load schedule, the
+change detector and the scheduler re-triggered on every change. Each event
+kind is detected within 1.6 s (two steps), estimated within 5 %, triggers
+once, and no trigger fires without an event."""
+
+import pytest
+
+from cartpush_drake.scenario import ScenarioError, parse_scenario
+from cartpush_drake.simulation import simulate
+
+REDUCED = """
+model: reduced
+duration: {duration}
+reduced: {{zmp_noise: 0.002, com_noise: 0.001, acc_noise: 0.05}}
+scheduler: {{mode: interpolate, trigger: change, mass_source: estimate,
+            ramp_duration: 2.0, ramp_reference_kg: 4.0}}
+estimator: {{mode: changes, skip_steps: 0}}
+load:
+  events: {events}
+"""
+
+CASES = {
+    "step_boundary": (16.0, "[{time: 7.65, mass_kg: 5.0}]"),
+    "mid_step": (16.0, "[{time: 8.0, mass_kg: 5.0}]"),
+    "early": (12.0, "[{time: 3.0, mass_kg: 5.0}]"),
+    "two_loads": (24.0, "[{time: 7.65, mass_kg: 3.0}, {time: 15.3, mass_kg: 6.0}]"),
+    "removed": (24.0, "[{time: 7.65, mass_kg: 5.0}, {time: 15.3, mass_kg: 0.0}]"),
+    "gradual": (18.0, "[{time: 7.65, mass_kg: 5.0, ramp: 2.0}]"),
+}
+
+
+def _run(duration, events):
+    return simulate(parse_scenario(REDUCED.format(duration=duration, events=events)))
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def case(request):
+    """One reduced run per event kind."""
+    duration, events = CASES[request.param]
+    return request.param, _run(duration, events)
+
+
+def test_each_event_is_detected_estimated_and_triggered_once(case):
+    """Every event is detected within 1.6 s of its end (a ramp's end) and
+    triggers the scheduler; its estimate is within 5 % of the new load (0.25 kg
+    for a removal); no detection is left without an event."""
+    name, r = case
+    m = r.metrics
+    assert m["fell"] is False and m["false_triggers"] == 0, name
+    for e, ev in zip(m["events"], r.scenario.load.schedule(), strict=True):
+        assert e["detection_time_s"] is not None, (name, e)
+        assert 0 < e["detection_time_s"] - ev.time <= ev.ramp + 1.6, (name, e)
+        assert e["trigger_time_s"] == pytest.approx(e["detection_time_s"] + 0.01), name
+        assert e["estimate_kg"] == pytest.approx(e["mass_kg"], rel=0.05, abs=0.25), name
+
+
+def test_the_zmp_returns_after_every_event(case):
+    """The local ZMP deviation of every whole step is back within 3 mm of its
+    no-load value ≤ 5 s after each event."""
+    name, r = case
+    for e in r.metrics["events"]:
+        assert e["return_time_s"] is not None and e["return_time_s"] <= 5.0, (name, e)
+
+
+def test_no_event_no_trigger():
+    """A 30 s reduced walk with sensor noise and no load: nothing is detected,
+    the controller's mass stays 0."""
+    r = _run(30.0, "[]")
+    assert r.metrics["events"] == [] and r.metrics["false_triggers"] == 0
+    assert r.series["scheduled_mass"].max() == 0.0
+
+
+def test_the_old_single_load_is_a_one_event_schedule():
+    """`load: {mass_kg, time}` stays valid: the same run as the one-event
+    schedule, and its first event is reported under the old keys."""
+    a = simulate(parse_scenario(REDUCED.format(duration=16.0, events="[]").replace(
+        "load:\n  events: []", "load: {mass_kg: 5.0, time: 7.65}")))
+    b = _run(16.0, "[{time: 7.65, mass_kg: 5.0}]")
+    assert a.metrics["events"] == b.metrics["events"]
+    assert a.metrics["load_time_s"] == 7.65 and a.metrics["mass_true_kg"] == 5.0
+
+
+@pytest.mark.parametrize("events, message", [
+    ("[{time: -1, mass_kg: 5.0}]", "load.events[0].time"),
+    ("[{time: 9, mass_kg: 5.0}, {time: 8, mass_kg: 1.0}]", "time order"),
+    ("[{time: 8, mass_kg: 5.0, ramp: 2.0}, {time: 9, mass_kg: 1.0}]", "time order"),
+    ("[{time: 8, mass_kg: -5.0}]", "load.events[0].mass_kg"),
+    ("[{time: 8, mass_kg: 5.0, drop: true}]", "drop needs model: multibody"),
+    ("[{time: 8, mass_kg: 5.0, colour: red}]", "colour"),
+])
+def test_bad_schedules_are_one_line_errors(events, message):
+    """Each invalid schedule is a ScenarioError of one line naming the problem."""
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario(REDUCED.format(duration=10.0, events=events))
+    assert message in str(e.value) and "\n" not in str(e.value)
