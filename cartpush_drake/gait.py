@@ -186,3 +186,10 @@ class FootstepPlan:
         feet = self.feet_positions(t)
         _, wl = self.support_phase(t)
         return wl * feet["L"][:2] + (1.0 - wl) * feet["R"][:2]
+
+
+def step_index(step_times, t: float) -> int:
+    """Index of the step running at ``t`` [s] among the boundaries
+    ``step_times`` (:meth:`FootstepPlan.step_boundaries`): −1 before the walk,
+    ``len(step_times) - 1`` after it."""
+    return int(np.searchsorted(step_times, t + 1e-9, side="right")) - 1

@@ -37,7 +37,7 @@ from pathlib import Path
 import numpy as np
 
 from cartpush_drake.dynamics import GRAVITY, LeverArmConfig
-from cartpush_drake.metrics import window_mean
+from cartpush_drake.metrics import step_window, whole_steps_from, window_mean
 from cartpush_drake.outputs import atomic_output_dir, dumps
 from cartpush_drake.robots.nao import SOLE_TOE_X
 from cartpush_drake.scenario import Scenario, load_scenario
@@ -129,12 +129,9 @@ def windows_for(s: Scenario, plan) -> dict:
     """The before / after windows [t_a, t_b) of a scenario [s]."""
     b = plan.step_boundaries()
     n = s.estimator.window_steps
-    t_load = s.load.time
-    i = int(np.searchsorted(b, t_load - 1e-9))
-    before = (float(b[i - n]), float(b[i]))
-    j = int(np.searchsorted(b, t_load + _settle(s) - 1e-9))
-    after = (float(b[j]), float(b[j + n]))
-    return {"before": before, "after": after}
+    return {"before": step_window(b, s.load.time, n),
+            "after": whole_steps_from(b, s.load.time + _settle(s), n)}
+
 
 # ---------------------------------------------------------------------------
 # One simulation with several observer designs

@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
+from cartpush_drake.gait import step_index
+
 if TYPE_CHECKING:  # the config is the mass estimator's; no import at run time
     from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
@@ -127,10 +129,6 @@ class LoadChangeEstimator(LeafSystem):
     def _out(self, context) -> np.ndarray:
         return context.get_discrete_state(self._out_index).get_value()
 
-    def _step_index(self, t: float) -> int:
-        """Index of the step running at ``t`` (−1 before the walk, n after)."""
-        return int(np.searchsorted(self._steps, t + 1e-9, side="right")) - 1
-
     def _estimate(self, seg, ref) -> float:
         m = (seg[_SUM_F] / seg[_N] - ref[_F0]) / self._mu_g
         return min(max(m, self._c.min_mass_kg), self._c.max_mass_kg)
@@ -185,7 +183,7 @@ class LoadChangeEstimator(LeafSystem):
         seg = context.get_discrete_state(self._seg_index).get_value().copy()
         ref = context.get_discrete_state(self._ref_index).get_value().copy()
         out = self._out(context).copy()
-        k = self._step_index(t)
+        k = step_index(self._steps, t)
         if k != int(acc[0]):
             done = int(acc[0])
             if (0 <= done < len(self._steps) - 1 and acc[2] > 0

@@ -8,6 +8,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from cartpush_drake.dynamics import GRAVITY
+from cartpush_drake.gait import step_index
 
 
 @dc.dataclass
@@ -144,10 +145,6 @@ class MassEstimator(LeafSystem):
     def _est(self, context) -> np.ndarray:
         return context.get_discrete_state(self._est_index).get_value()
 
-    def _step_index(self, t: float) -> int:
-        """Index of the step running at ``t`` (−1 before the walk, n after)."""
-        return int(np.searchsorted(self._steps, t + 1e-9, side="right")) - 1
-
     def _Update(self, context, discrete_state):
         c = self._c
         n = c.window_steps
@@ -155,7 +152,7 @@ class MassEstimator(LeafSystem):
         acc = context.get_discrete_state(self._acc_index).get_value().copy()
         ring = context.get_discrete_state(self._ring_index).get_value().copy()
         est = self._est(context).copy()
-        k = self._step_index(t)
+        k = step_index(self._steps, t)
         if k != int(acc[0]):
             done = int(acc[0])
             # close the finished step if it was a whole step of the walk
