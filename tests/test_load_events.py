@@ -93,3 +93,16 @@ def test_bad_schedules_are_one_line_errors(events, message):
     with pytest.raises(ScenarioError) as e:
         parse_scenario(REDUCED.format(duration=10.0, events=events))
     assert message in str(e.value) and "\n" not in str(e.value)
+
+
+def test_events_plot_is_written(tmp_path):
+    """A run with load events writes events.png (true, estimated and
+    scheduled mass with the detection and trigger instants, the local ZMP x in
+    mm) beside the other plots; a run without events does not."""
+    from cartpush_drake.outputs import write_run
+
+    written = write_run(_run(16.0, "[{time: 7.65, mass_kg: 5.0}]"), tmp_path / "a")
+    assert (tmp_path / "a" / "events.png").stat().st_size > 20_000
+    assert tmp_path / "a" / "events.png" in written
+    write_run(_run(6.0, "[]"), tmp_path / "b")
+    assert not (tmp_path / "b" / "events.png").exists()
