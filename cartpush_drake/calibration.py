@@ -29,7 +29,8 @@ class Calibration:
             steps (accelerometer and tilt bias) [m/s²].
         zmp_offset_x_m: the mean local ZMP deviation x with the empty cart [m]
             (the no-load offset the metrics compare against).
-        friction_coefficient: the mu the estimator is to use [-].
+        friction_coefficient: the mu the estimator uses with this file [-]
+            (replaces the scenario's ``estimator.friction_coefficient``).
         fsr_tare_offsets_N: the in-air FSR tare's offsets at the end [N] (8,
             empty without a tare).
         steps: whole steps averaged [-].

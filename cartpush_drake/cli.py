@@ -23,6 +23,12 @@ class CliError(Exception):
 
 
 class _Parser(argparse.ArgumentParser):
+    """One-line errors (exit 2) and the defaults shown in ``--help``."""
+
+    def __init__(self, *args, **kwargs):
+        kwargs.setdefault("formatter_class", argparse.ArgumentDefaultsHelpFormatter)
+        super().__init__(*args, **kwargs)
+
     def error(self, message):  # one line, exit 2 (argparse prints usage too)
         raise CliError(message)
 
@@ -113,16 +119,18 @@ def _cmd_demo(args) -> int:
 
 def _cmd_calibrate(args) -> int:
     from cartpush_drake.scenario import load_scenario
-    from cartpush_drake.studies.calibrate import calibrate, write_calibration
+    from cartpush_drake.studies.calibrate import calibrate, fitted_mu, write_calibration
 
     scenario = load_scenario(args.scenario)
     if args.duration is not None and not args.duration > 0:
         raise CliError("--duration must be > 0 s")
-    cal = calibrate(scenario, duration=args.duration)
+    mu = None if args.mu_from is None else fitted_mu(args.mu_from, scenario.floor.kind)
+    cal = calibrate(scenario, duration=args.duration, friction_coefficient=mu)
     path = write_calibration(cal, args.out)
     print(f"calibrate {scenario.name}: baseline push {cal.baseline_force_N:.3f} N, "
           f"acceleration {cal.baseline_acc_mps2:+.4f} m/s², no-load ZMP offset "
-          f"{1000 * cal.zmp_offset_x_m:+.2f} mm over {cal.steps} steps")
+          f"{1000 * cal.zmp_offset_x_m:+.2f} mm over {cal.steps} steps, mu "
+          f"{cal.friction_coefficient:g}")
     print(f"  {path}")
     return 0
 
@@ -133,9 +141,27 @@ def _cmd_study(args) -> int:
     return studies.run_study(args.name, Path(args.out), quick=args.quick)
 
 
+def _cmd_scenarios(args) -> int:
+    from cartpush_drake import DIAGRAMS_DIR
+    from cartpush_drake.scenario import load_scenario
+
+    for path in sorted(DIAGRAMS_DIR.rglob("*.yaml")):
+        name = str(path.relative_to(DIAGRAMS_DIR).with_suffix(""))
+        s = load_scenario(path)
+        print(f"{name:32s} {s.model:9s} {s.duration:5.1f} s  {s.description}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
+    from cartpush_drake import __version__
+
     p = _Parser(prog="cartpush-drake", description=__doc__.splitlines()[0])
-    sub = p.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    sub.required = False
+
+    sc = sub.add_parser("scenarios", help="list the bundled scenarios with their descriptions")
+    sc.set_defaults(func=_cmd_scenarios)
 
     s = sub.add_parser("simulate", help="run a scenario file, write metrics and plots")
     s.add_argument("scenario", help="scenario YAML file, or the name of a bundled one "
@@ -168,6 +194,8 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", required=True, help="calibration file to write (JSON)")
     c.add_argument("--duration", type=float, default=None,
                    help="walk duration [s] (default: the scenario's)")
+    c.add_argument("--mu-from", default=None, metavar="IDENTIFY_MU_JSON",
+                   help="take mu from `study identify-mu` output (the scenario's floor)")
     c.set_defaults(func=_cmd_calibrate)
 
     st = sub.add_parser("study", help="the estimation studies (mass-accuracy, identify-mu, slope)")
@@ -183,7 +211,11 @@ def main(argv=None) -> int:
     from cartpush_drake.scenario import ScenarioError
 
     try:
-        args = build_parser().parse_args(argv)
+        parser = build_parser()
+        args = parser.parse_args(argv)
+        if getattr(args, "func", None) is None:  # a bare call: what can I do?
+            parser.print_help()
+            return EXIT_USAGE
         return args.func(args)
     except (CliError, ScenarioError) as e:
         print(f"cartpush-drake: error: {e}", file=sys.stderr)

@@ -332,13 +332,76 @@ def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = 
     _resolve_annotations(Scenario)
     if not text.strip():
         text = "{}"
+    data = _yaml_tree(text, source)
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except Exception as e:  # yaml_load_typed raises RuntimeError/ValueError/YAMLError
-        msg = " ".join(str(e).split()) or type(e).__name__
+        msg = _type_error(data, Scenario) or " ".join(str(e).split()) or type(e).__name__
         raise ScenarioError(f"{source}: {msg}") from None
     cal = scenario.estimator.calibration_file
     if cal and base_dir is not None and not Path(cal).is_absolute():
         scenario.estimator.calibration_file = str((base_dir / cal).resolve())
     scenario.validate()
     return scenario
+
+
+def _yaml_tree(text: str, source: str):
+    """The YAML document as plain Python data; a key given twice in one mapping
+    is an error (YAML would keep the last silently)."""
+    import yaml
+
+    class _Loader(yaml.SafeLoader):
+        pass
+
+    def mapping(loader, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = loader.construct_object(key_node, deep=deep)
+            if key in seen:
+                raise ScenarioError(f"{source}: duplicate key {key!r} "
+                                    f"(line {key_node.start_mark.line + 1})")
+            seen.add(key)
+        return loader.construct_mapping(node, deep=deep)
+
+    _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
+    try:
+        return yaml.load(text, Loader=_Loader)
+    except yaml.YAMLError as e:
+        raise ScenarioError(f"{source}: {' '.join(str(e).split())}") from None
+
+
+_TYPE_NAMES = {float: "a number", int: "a whole number", bool: "true or false",
+               str: "a string"}
+
+
+def _type_error(data, cls, prefix: str = "") -> str | None:
+    """``key: expected <type>, got <value>`` for the first scalar of ``data``
+    whose type does not fit the dataclass ``cls`` (None if none is found)."""
+    if not isinstance(data, dict) or not dc.is_dataclass(cls):
+        return None
+    fields = {f.name: f.type for f in dc.fields(cls)}
+    for key, value in data.items():
+        if key not in fields:
+            continue
+        t, name = fields[key], f"{prefix}{key}"
+        args = typing.get_args(t)
+        if dc.is_dataclass(t):
+            found = _type_error(value, t, name + ".")
+        elif typing.get_origin(t) is list and args and isinstance(value, list):
+            found = next((msg for i, v in enumerate(value)
+                          if (msg := _item_error(v, args[0], f"{name}[{i}]"))), None)
+        else:
+            found = _item_error(value, t, name)
+        if found:
+            return found
+    return None
+
+
+def _item_error(value, t, name: str) -> str | None:
+    if dc.is_dataclass(t):
+        return _type_error(value, t, name + ".")
+    if t not in _TYPE_NAMES:
+        return None
+    ok = (isinstance(value, (int, float)) and not isinstance(value, bool) if t is float
+          else isinstance(value, t) and not (t is int and isinstance(value, bool)))
+    return None if ok else f"{name}: expected {_TYPE_NAMES[t]}, got {value!r}"

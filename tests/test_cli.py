@@ -62,7 +62,9 @@ def test_gains_table_and_fig6(tmp_path):
     [
         (None, "not found"),
         ("load: {mass_kg: 5}\nbogus_key: 1\n", "bogus_key"),
-        ("duration: fast\n", "float"),
+        ("duration: fast\n", "duration: expected a number, got 'fast'"),
+        ("duration: 5\nduration: 6\n", "duplicate key 'duration'"),
+        ("load: {events: [{time: soon, mass_kg: 1}]}\n", "load.events[0].time"),
         ("load: {mass_kg: -2}\n", "mass_kg"),
         ("walk: {step_period: 0.1, double_support: 0.2}\n", "double_support"),
         ("model: quantum\n", "model"),
@@ -193,3 +195,22 @@ def test_calibrate_writes_a_calibration_the_estimator_reads(tmp_path):
     r = _cli("simulate", str(bad), "--out", str(tmp_path / "o"))
     assert r.returncode == 2 and "nowhere.json" in r.stderr
     assert len(r.stderr.strip().splitlines()) == 1
+
+
+def test_bare_call_version_and_scenario_list():
+    """A bare `cartpush-drake` prints the usage with every subcommand (exit 2);
+    `--version` prints the package version; `scenarios` lists every bundled
+    scenario (the events set too) with its model and description."""
+    import cartpush_drake
+
+    r = _cli()
+    assert r.returncode == 2
+    for cmd in ("scenarios", "simulate", "gains", "show-models", "demo", "calibrate", "study"):
+        assert cmd in r.stdout, cmd
+    r = _cli("--version")
+    assert r.returncode == 0 and cartpush_drake.__version__ in r.stdout
+    r = _cli("scenarios")
+    assert r.returncode == 0
+    names = [line.split()[0] for line in r.stdout.splitlines()]
+    assert {"fig4_model_validation", "fig8_experiment", "events/two_loads"} <= set(names)
+    assert "Events: 3 kg, then 6 kg in all" in r.stdout

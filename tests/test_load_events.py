@@ -106,3 +106,50 @@ def test_events_plot_is_written(tmp_path):
     assert tmp_path / "a" / "events.png" in written
     write_run(_run(6.0, "[]"), tmp_path / "b")
     assert not (tmp_path / "b" / "events.png").exists()
+
+
+def test_a_cart_that_starts_loaded_needs_the_calibration(tmp_path):
+    """Reduced model, 5 kg from t = 0: without a calibration the estimator
+    cannot know the empty cart (`estimate_valid` false, with a warning); with
+    the file of `calibrate` (the same robot walked empty) the
+    first whole step gives the absolute load within 5 %, counted as the
+    event's detection, and the ZMP is back ≤ 5 s after t = 0."""
+    from cartpush_drake.studies.calibrate import calibrate, write_calibration
+
+    text = REDUCED.format(duration=14.0, events="[{time: 0.0, mass_kg: 5.0}]")
+    plain = simulate(parse_scenario(text)).metrics
+    assert plain["estimate_valid"] is False and "calibration" in plain["warnings"][0]
+    cal = calibrate(parse_scenario(text), duration=10.0)
+    assert cal.baseline_force_N == pytest.approx(0.0, abs=0.05)  # no cart in the paper's model
+    path = write_calibration(cal, tmp_path / "calib.json")
+    m = simulate(parse_scenario(text.replace(
+        "estimator: {mode: changes, skip_steps: 0}",
+        f"estimator: {{mode: changes, skip_steps: 0, calibration_file: {path}}}"))).metrics
+    e = m["events"][0]
+    assert m["estimate_valid"] is True and m["false_triggers"] == 0
+    assert e["detection_time_s"] == pytest.approx(2.41)  # the end of the first step
+    assert e["estimate_kg"] == pytest.approx(5.0, rel=0.05)
+    assert e["return_time_s"] is not None and e["return_time_s"] <= 5.0
+
+
+def test_calibration_takes_a_fitted_mu(tmp_path):
+    """`calibrate(..., friction_coefficient=...)` records the mu that
+    `study identify-mu` fitted (`fitted_mu` reads it for the scenario's
+    floor), and the estimator then divides by that mu: the same push reads
+    0.07/0.0735 of the load."""
+    import json
+
+    from cartpush_drake.studies.calibrate import calibrate, fitted_mu, write_calibration
+
+    fit = tmp_path / "identify_mu.json"
+    fit.write_text(json.dumps({"floors": {"flat": {"mu_fit": 0.0735}}}))
+    assert fitted_mu(fit, "flat") == 0.0735
+    with pytest.raises(ValueError, match="carpet"):
+        fitted_mu(fit, "carpet")
+    text = REDUCED.format(duration=16.0, events="[{time: 7.65, mass_kg: 5.0}]")
+    path = write_calibration(calibrate(parse_scenario(text), 8.0, fitted_mu(fit, "flat")),
+                             tmp_path / "c.json")
+    m = simulate(parse_scenario(text.replace(
+        "estimator: {mode: changes, skip_steps: 0}",
+        f"estimator: {{mode: changes, skip_steps: 0, calibration_file: {path}}}"))).metrics
+    assert m["events"][0]["estimate_kg"] == pytest.approx(5.0 * 0.07 / 0.0735, rel=0.03)

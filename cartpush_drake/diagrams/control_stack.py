@@ -130,6 +130,7 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
         builder.Connect(measured.com_acc, estimator.GetInputPort("com_acc_measured"))
     if estimator.HasInputPort("compensating"):  # the controller's own transient
         builder.Connect(scheduler.ramping_output, estimator.GetInputPort("compensating"))
+        builder.Connect(controller.com_plan_output, estimator.GetInputPort("com_plan"))
     # estimator -> scheduler -> reference and controller
     builder.Connect(estimator.mass_estimate_output, scheduler.mass_estimate_input)
     builder.Connect(estimator.estimate_count_output, scheduler.estimate_count_input)
@@ -140,15 +141,22 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
 
 
 def make_estimator(scenario: Scenario, plan: FootstepPlan, period: float):
-    """The mass estimator of ``scenario.estimator.mode``, with the baseline of
-    its calibration file when it names one."""
+    """The mass estimator of ``scenario.estimator.mode``, with the baseline and
+    the mu of its calibration file when it names one."""
     config = scenario.estimator
     baseline = None
     if config.calibration_file:
         cal = read_calibration(config.calibration_file)
         baseline = (cal.baseline_force_N, cal.baseline_acc_mps2)
-    cls = LoadChangeEstimator if config.mode == "changes" else MassEstimator
-    return cls(config, plan.step_boundaries(), period, baseline=baseline)
+        config = dc.replace(config, friction_coefficient=cal.friction_coefficient)
+    if config.mode == "changes":
+        # the cart's own rolling mass is known (multibody: the cart model's;
+        # reduced: the plant's, 0 in the paper's form)
+        m_c = scenario.cart.own_mass if scenario.model == "multibody" \
+            else scenario.reduced.cart_mass
+        return LoadChangeEstimator(config, plan.step_boundaries(), period,
+                                   baseline=baseline, cart_mass=m_c)
+    return MassEstimator(config, plan.step_boundaries(), period, baseline=baseline)
 
 
 def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:

@@ -24,9 +24,12 @@ from cartpush_drake.scenario import Scenario
 from cartpush_drake.simulation import simulate
 
 
-def calibrate(scenario: Scenario, duration: float | None = None) -> Calibration:
+def calibrate(scenario: Scenario, duration: float | None = None,
+              friction_coefficient: float | None = None) -> Calibration:
     """Walks ``scenario`` with the empty cart for ``duration`` [s] (default:
-    the scenario's) and returns its calibration.
+    the scenario's) and returns its calibration, with ``friction_coefficient``
+    (e.g. fitted by ``study identify-mu``; default: the scenario estimator's)
+    as the mu the estimator is to use.
 
     Raises:
         ValueError: the robot fell, or fewer than 4 whole steps were walked.
@@ -59,7 +62,8 @@ def calibrate(scenario: Scenario, duration: float | None = None) -> Calibration:
         baseline_force_N=window_mean(t, series["force_raw"][0], window),
         baseline_acc_mps2=window_mean(t, series["acc"][0], window),
         zmp_offset_x_m=window_mean(t, series["deviation"][0], window),
-        friction_coefficient=s.estimator.friction_coefficient,
+        friction_coefficient=(s.estimator.friction_coefficient
+                              if friction_coefficient is None else friction_coefficient),
         fsr_tare_offsets_N=[] if tare is None else [float(v) for v in tare[:, -1]],
         steps=len(b) - 1, scenario=s.name)
 
@@ -81,3 +85,22 @@ def write_calibration(cal: Calibration, path: str | Path) -> Path:
 
 
 __all__ = ["calibrate", "write_calibration"]
+
+
+def fitted_mu(identify_mu_json: str | Path, floor: str) -> float:
+    """The mu that ``cartpush-drake study identify-mu`` fitted for ``floor``.
+
+    Raises:
+        ValueError: the file is not an identify-mu result or has no fit for
+            that floor (one line).
+    """
+    import json
+
+    path = Path(identify_mu_json)
+    try:
+        data = json.loads(path.read_text())
+        return float(data["floors"][floor]["mu_fit"])
+    except OSError as e:
+        raise ValueError(f"{path}: {e.strerror}") from None
+    except (ValueError, KeyError, TypeError):
+        raise ValueError(f"{path}: no identify-mu fit for the floor {floor!r}") from None

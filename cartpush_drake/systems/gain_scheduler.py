@@ -33,7 +33,9 @@ class SchedulerConfig:
             (an abrupt switch of the gains makes a large ZMP transient).
         ramp_reference_kg: 0: every change takes ``ramp_duration``; > 0: a
             change of this size takes ``ramp_duration`` and a smaller one
-            proportionally less (at least a quarter of it) [kg].
+            proportionally less (at least a quarter of it), and a new target in
+            the same direction while a ramp runs extends that ramp instead of
+            starting a new one [kg].
         stable_count: "auto": this many consecutive estimates must agree...
         stable_tolerance_kg: ...within this spread [kg]...
         min_change_kg: ...and differ from the scheduled mass by at least this [kg].
@@ -238,7 +240,13 @@ class GainScheduler(LeafSystem):
                 target = c.given_mass_kg if c.mass_source == "given" else mean
         m_now = s[3]
         if target is not None:
-            m_from, m_to, t_ramp = m_now, self._table.clamp(target), t
+            new_to = self._table.clamp(target)
+            ramping = t < t_ramp + s[6] and abs(m_to - m_from) > 1e-9
+            if (c.ramp_reference_kg > 0 and ramping
+                    and (new_to - m_from) * (m_to - m_from) > 0):
+                m_to = new_to  # a refinement in the same direction: the ramp goes on
+            else:
+                m_from, m_to, t_ramp = m_now, new_to, t
             if math.isnan(t_trig):
                 s[4] = t
             s[6] = self.ramp_time(abs(m_to - m_from))

@@ -19,14 +19,15 @@ STEPS = np.arange(0.0, 30.0, 0.75)
 
 
 def _states(dut):
-    return np.zeros(6), np.array([math.nan, 0.0, math.nan]), np.array([0.0, 0.0, 0.0, math.nan])
+    return np.zeros(6), np.array([math.nan, 0.0]), np.array([0.0, 0.0, 0.0, math.nan])
 
 
-def _classify(dut, means, disturbed=()):
+def _classify(dut, means, disturbed=(), acc=None):
     seg, ref, out = _states(dut)
     history = []
     for k, f in enumerate(means):
-        dut.close_step(f, 0.75 * (k + 1), seg, ref, out, disturbed=k in disturbed)
+        a = 0.0 if acc is None else acc[k]
+        dut.close_step(f, a, 0.75 * (k + 1), seg, ref, out, disturbed=k in disturbed)
         history.append(out.copy())
     return seg, ref, out, history
 
@@ -35,7 +36,7 @@ def test_ports_and_config():
     """Named ports of the documented sizes; the mode and threshold are validated."""
     dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS)
     ins, outs = ports(dut)
-    assert ins == {"force_estimate": 2, "compensating": 1}
+    assert ins == {"force_estimate": 2, "com_plan": 6, "compensating": 1}
     assert outs == {"mass_estimate": 1, "estimate_count": 1, "change_count": 1,
                     "change_time": 1, "baseline_known": 1}
     with pytest.raises(ValueError):
@@ -98,9 +99,23 @@ def test_calibration_gives_the_absolute_load_from_the_first_step():
     """With a calibration (F̄₀ known) the very first step of a loaded cart is a
     change and gives its absolute load."""
     dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS, baseline=(1.0, 0.1))
-    seg, ref, out = np.zeros(6), np.array([1.0, 1.0, math.nan]), np.zeros(4)
-    dut.close_step(1.0 + 4 * MU_G, 0.75, seg, ref, out)
+    seg, ref, out = np.zeros(6), np.array([1.0, 1.0]), np.zeros(4)
+    dut.close_step(1.0 + 4 * MU_G, 0.0, 0.75, seg, ref, out)
     assert out[2] == 1 and out[0] == pytest.approx(4.0) and out[1] == 1
+
+
+def test_the_planned_acceleration_enters_eq3():
+    """A start-up step in which the CoM plan accelerates by 0.07 m/s² pushes
+    (m_c + m)(mu g + 0.07) + bias: with the cart's own mass 1.4 kg and a
+    calibrated bias the 5 kg load reads 5 kg in that step and in the steady
+    steps after it (no change between them), as eq. (3) with ẍ says."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS,
+                              baseline=(1.4 * MU_G + 0.2, 0.0), cart_mass=1.4)
+    seg, ref, out = np.zeros(6), np.array([1.4 * MU_G + 0.2, 1.0]), np.zeros(4)
+    for a in (0.07, 0.0, 0.0):
+        dut.close_step(6.4 * (MU_G + a) + 0.2, a, 0.75, seg, ref, out)
+        assert out[0] == pytest.approx(5.0)
+    assert out[2] == 1  # the loaded start only
 
 
 def test_the_system_on_a_piecewise_constant_push():
@@ -120,6 +135,8 @@ def test_the_system_on_a_piecewise_constant_push():
     builder.Connect(total.get_output_port(), dut.force_estimate_input)
     comp = builder.AddSystem(ConstantVectorSource([0.0]))
     builder.Connect(comp.get_output_port(), dut.compensating_input)
+    plan = builder.AddSystem(ConstantVectorSource(np.zeros(6)))
+    builder.Connect(plan.get_output_port(), dut.com_plan_input)
     diagram = builder.Build()
     sim = Simulator(diagram)
     ctx = diagram.GetMutableSubsystemContext(level, sim.get_mutable_context())
