@@ -52,7 +52,7 @@ def _parse_masses(text: str):
 
 
 def _cmd_simulate(args) -> int:
-    from cartpush_drake.outputs import write_run
+    from cartpush_drake.outputs import check_output_dir, write_run
     from cartpush_drake.scenario import load_scenario
     from cartpush_drake.simulation import simulate
 
@@ -62,6 +62,7 @@ def _cmd_simulate(args) -> int:
             raise CliError("--duration must be > 0 s")
         scenario.duration = args.duration
         scenario.validate()
+    check_output_dir(args.out, force=args.force)
     result = simulate(scenario, record=not args.no_recording)
     written = write_run(result, args.out)
     m = result.metrics
@@ -99,11 +100,12 @@ def _cmd_gains(args) -> int:
 
 
 def _cmd_show_models(args) -> int:
+    from cartpush_drake.outputs import check_output_dir
     from cartpush_drake.studies.show_models import show_models
 
     if not args.duration > 0:
         raise CliError(f"--duration must be > 0 s, got {args.duration}")
-    out = Path(args.out)
+    out = check_output_dir(args.out, force=args.force)
     metrics = show_models(out, duration=args.duration)
     print(f"show-models: fell: {metrics.get('fell')}")
     print(f"  {out / 'recording.html'}\n  {out / 'metrics.json'}")
@@ -114,6 +116,7 @@ def _cmd_demo(args) -> int:
     args.scenario = DEMO_SCENARIO
     args.duration = None
     args.no_recording = False
+    args.force = False
     return _cmd_simulate(args)
 
 
@@ -137,8 +140,12 @@ def _cmd_calibrate(args) -> int:
 
 def _cmd_study(args) -> int:
     from cartpush_drake import studies
+    from cartpush_drake.outputs import check_output_dir
 
-    return studies.run_study(args.name, Path(args.out), quick=args.quick)
+    if args.name not in studies.STUDY_NAMES:
+        raise CliError(f"unknown study {args.name!r}; one of {', '.join(studies.STUDY_NAMES)}")
+    return studies.run_study(args.name, check_output_dir(args.out, force=args.force),
+                             quick=args.quick)
 
 
 def _cmd_scenarios(args) -> int:
@@ -167,6 +174,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("scenario", help="scenario YAML file, or the name of a bundled one "
                    "(e.g. fig8_experiment; see diagrams/)")
     s.add_argument("--out", required=True, help="output folder")
+    s.add_argument("--force", action="store_true",
+                   help="replace --out even if it is not an output folder of cartpush-drake")
     s.add_argument("--duration", type=float, default=None, help="override the duration [s]")
     s.add_argument("--no-recording", action="store_true",
                    help="multibody: skip the Meshcat recording")
@@ -181,6 +190,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     m = sub.add_parser("show-models", help="NAO standing holding the cart, as a recording")
     m.add_argument("--out", required=True, help="output folder")
+    m.add_argument("--force", action="store_true",
+                   help="replace --out even if it is not an output folder of cartpush-drake")
     m.add_argument("--duration", type=float, default=2.0, help="simulated time [s]")
     m.set_defaults(func=_cmd_show_models)
 
@@ -201,6 +212,8 @@ def build_parser() -> argparse.ArgumentParser:
     st = sub.add_parser("study", help="the estimation studies (mass-accuracy, identify-mu, slope)")
     st.add_argument("name", help="mass-accuracy | identify-mu | slope")
     st.add_argument("--out", required=True, help="output folder")
+    st.add_argument("--force", action="store_true",
+                   help="replace --out even if it is not an output folder of cartpush-drake")
     st.add_argument("--quick", action="store_true", help="a short version (for tests)")
     st.set_defaults(func=_cmd_study)
     return p

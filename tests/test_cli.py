@@ -214,3 +214,45 @@ def test_bare_call_version_and_scenario_list():
     names = [line.split()[0] for line in r.stdout.splitlines()]
     assert {"fig4_model_validation", "fig8_experiment", "events/two_loads"} <= set(names)
     assert "Events: 3 kg, then 6 kg in all" in r.stdout
+
+
+def test_out_is_checked_before_the_run_and_replaced_as_a_whole(tmp_path):
+    """`--out` naming a file, or a non-empty folder that is not an output folder
+    of cartpush-drake, is refused before the run (exit 2, one line naming
+    --out, nothing touched); `--force` replaces it; a second run into an
+    output folder replaces it as a whole (no stale file of the first stays)."""
+    a_file = tmp_path / "f"
+    a_file.write_text("x")
+    r = _cli("simulate", "fig4_model_validation", "--out", str(a_file))
+    assert r.returncode == 2 and "--out" in r.stderr and a_file.read_text() == "x"
+    mine = tmp_path / "mine"
+    mine.mkdir()
+    (mine / "notes.txt").write_text("keep")
+    r = _cli("simulate", "fig4_model_validation", "--out", str(mine))
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert "--force" in r.stderr and (mine / "notes.txt").exists()
+    assert main(["simulate", "fig4_model_validation", "--out", str(mine), "--force"]) == 0
+    assert not (mine / "notes.txt").exists() and (mine / "metrics.json").exists()
+    (mine / "stale.png").write_text("old")
+    assert main(["simulate", "fig4_model_validation", "--out", str(mine)]) == 0
+    assert not (mine / "stale.png").exists()
+    assert not [p for p in tmp_path.iterdir() if p.name.startswith(".")]
+
+
+def test_resolved_scenario_and_versions_are_written(tmp_path):
+    """Beside metrics.json a run writes scenario.yaml (every default filled in;
+    loading it gives the same scenario) and versions.json (package, drake,
+    numpy, Python)."""
+    from cartpush_drake.scenario import load_scenario
+
+    out = tmp_path / "o"
+    assert main(["simulate", "events/two_loads", "--out", str(out), "--duration", "0.3",
+                 "--no-recording"]) == 0
+    again = load_scenario(out / "scenario.yaml")
+    original = load_scenario("events/two_loads")
+    original.duration = 0.3
+    again.name = original.name
+    assert again == original
+    v = json.loads((out / "versions.json").read_text())
+    assert set(v) == {"cartpush_drake", "drake", "numpy", "python"}
+    assert v["drake"].split(".")[0] == "1"

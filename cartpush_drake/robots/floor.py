@@ -6,12 +6,26 @@ cart can start on level ground and meet the slope ahead of them.
 """
 
 import dataclasses as dc
+import logging
 import math
 
 import numpy as np
 from pydrake.geometry import Box, HalfSpace, ProximityProperties
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
+
+
+class _NoDeformableHalfSpaceWarning(logging.Filter):
+    """Drops Drake's warning that a rigid half-space gets no *deformable*
+    contact data: the floor is a half-space, and the project has no deformable
+    bodies, so the warning says nothing about its runs."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "half spaces are not currently supported for deformable" not in \
+            record.getMessage()
+
+
+_FILTER = _NoDeformableHalfSpaceWarning()
 
 #: Visual colours (RGBA) by floor kind.
 _FLOOR_RGBA = {
@@ -68,7 +82,9 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
     """Registers the floor's collision and visual geometry on the world body.
 
     ``flat`` and ``carpet`` are a half-space at z = 0 (they differ only in the
-    rolling coefficient the RollingResistance system uses and in colour).
+    rolling coefficient the RollingResistance system uses and in colour);
+    Drake's warning that a rigid half-space gets no deformable contact data is
+    filtered from the ``drake`` logger (there are no deformable bodies).
     ``slope`` is a 20 m flat box ending at ``slope_start_x`` plus a 40 m ramp box
     beginning there, inclined by ``slope_deg`` about world y (uphill along +x for a
     positive angle); both top faces meet at (slope_start_x, ·, 0).
@@ -78,6 +94,9 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
         floor: The floor description; defaults to ``FloorConfig()``.
     """
     fl = floor or FloorConfig()
+    logger = logging.getLogger("drake")
+    if _FILTER not in logger.filters:
+        logger.addFilter(_FILTER)
     if fl.kind not in ("flat", "carpet", "slope"):
         raise ValueError(f"unknown floor kind {fl.kind!r}")
     props = ProximityProperties()
