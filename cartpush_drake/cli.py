@@ -9,6 +9,7 @@ that fails inside the simulation gives one line and exit status 1
 import argparse
 import json
 import os
+import signal
 import sys
 from pathlib import Path
 
@@ -56,12 +57,12 @@ def _cmd_simulate(args) -> int:
     from cartpush_drake.scenario import load_scenario
     from cartpush_drake.simulation import simulate
 
-    scenario = load_scenario(args.scenario)
+    scenario = load_scenario(args.scenario, allow_long=args.long_run)
     if args.duration is not None:
         if args.duration <= 0:
             raise CliError("--duration must be > 0 s")
         scenario.duration = args.duration
-        scenario.validate()
+        scenario.validate(allow_long=args.long_run)
     check_output_dir(args.out, force=args.force)
     result = simulate(scenario, record=not args.no_recording)
     written = write_run(result, args.out)
@@ -117,6 +118,7 @@ def _cmd_demo(args) -> int:
     args.duration = None
     args.no_recording = False
     args.force = False
+    args.long_run = False
     return _cmd_simulate(args)
 
 
@@ -177,6 +179,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--force", action="store_true",
                    help="replace --out even if it is not an output folder of cartpush-drake")
     s.add_argument("--duration", type=float, default=None, help="override the duration [s]")
+    s.add_argument("--long-run", action="store_true",
+                   help="allow a duration over 600 s or more than 100 load events")
     s.add_argument("--no-recording", action="store_true",
                    help="multibody: skip the Meshcat recording")
     s.set_defaults(func=_cmd_simulate)
@@ -223,6 +227,13 @@ def main(argv=None) -> int:
     """Entry point of the ``cartpush-drake`` console script."""
     from cartpush_drake.scenario import ScenarioError
 
+    stopped_by = {"signal": signal.SIGINT}
+
+    def terminate(signum, frame):  # SIGTERM: the same clean stop as Ctrl-C
+        stopped_by["signal"] = signum
+        raise KeyboardInterrupt
+
+    signal.signal(signal.SIGTERM, terminate)
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
@@ -238,8 +249,10 @@ def main(argv=None) -> int:
         print(f"cartpush-drake: error: {msg}", file=sys.stderr)
         return EXIT_USAGE
     except KeyboardInterrupt:
-        print("cartpush-drake: interrupted; no outputs were written", file=sys.stderr)
-        return 130
+        sig = signal.Signals(stopped_by["signal"])
+        print(f"cartpush-drake: interrupted ({sig.name}); nothing was written, the "
+              "earlier outputs are unchanged", file=sys.stderr)
+        return 128 + int(sig)
     except Exception as e:  # a failure inside a run (e.g. the contact solver)
         if os.environ.get("CARTPUSH_DEBUG"):
             raise

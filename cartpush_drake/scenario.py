@@ -12,7 +12,6 @@ the runner. :meth:`Scenario.validate` is the one validation entry point.
 
 import dataclasses as dc
 import math
-import typing
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
@@ -33,10 +32,18 @@ from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 from cartpush_drake.systems.walking_ik import WalkingIKConfig
+from cartpush_drake.yaml_schema import resolve_annotations, type_error, unknown_key, yaml_tree
 
 
 class ScenarioError(ValueError):
     """A scenario that cannot be loaded or run; its message is one line."""
+
+
+#: Longest simulated time [s] and most load events a scenario may ask for
+#: without ``allow_long`` (the CLI's ``--long-run``): a typo must not start a
+#: run of days.
+MAX_DURATION_S = 600.0
+MAX_LOAD_EVENTS = 100
 
 
 @dc.dataclass
@@ -186,9 +193,17 @@ class Scenario:
     floor: FloorConfig = dc.field(default_factory=FloorConfig)
     sensors: SensorsConfig = dc.field(default_factory=SensorsConfig)
 
-    def validate(self) -> None:
-        """Raise :class:`ScenarioError` on values that cannot be simulated."""
+    def validate(self, allow_long: bool = False) -> None:
+        """Raise :class:`ScenarioError` on values that cannot be simulated (or,
+        without ``allow_long``, beyond :data:`MAX_DURATION_S` and
+        :data:`MAX_LOAD_EVENTS`)."""
         try:
+            _check(allow_long or self.duration <= MAX_DURATION_S,
+                   f"duration {self.duration:g} s is over {MAX_DURATION_S:g} s; pass "
+                   "--long-run (allow_long=True) if you mean it")
+            _check(allow_long or len(self.load.events) <= MAX_LOAD_EVENTS,
+                   f"load.events: {len(self.load.events)} events is over "
+                   f"{MAX_LOAD_EVENTS}; pass --long-run (allow_long=True) if you mean it")
             _check(self.model in ("reduced", "multibody"),
                    f"model must be 'reduced' or 'multibody', got {self.model!r}")
             _check(self.duration > 0, f"duration must be > 0 s, got {self.duration}")
@@ -291,7 +306,7 @@ def scenario_path(name_or_path: str | Path) -> Path:
                         "name; `ls diagrams/`)")
 
 
-def load_scenario(path: str | Path) -> Scenario:
+def load_scenario(path: str | Path, allow_long: bool = False) -> Scenario:
     """Load and validate a scenario file (a path, or a bundled scenario's name).
 
     Raises:
@@ -300,108 +315,36 @@ def load_scenario(path: str | Path) -> Scenario:
     """
     path = scenario_path(path)
     try:
-        text = path.read_text()
+        text = path.read_text(encoding="utf-8")
     except OSError as e:
         raise ScenarioError(f"cannot read {path}: {e.strerror}") from None
-    scenario = parse_scenario(text, source=str(path), base_dir=path.parent)
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {e.start})") from None
+    scenario = parse_scenario(text, source=str(path), base_dir=path.parent,
+                              allow_long=allow_long)
     if not scenario.name:
         scenario.name = path.stem
     return scenario
 
 
-def _resolve_annotations(cls, seen=None) -> None:
-    """Turn string annotations (``from __future__ import annotations``) of a
-    dataclass tree into types, as ``yaml_load_typed`` reads ``field.type``."""
-    seen = set() if seen is None else seen
-    if cls in seen:
-        return
-    seen.add(cls)
-    hints = typing.get_type_hints(cls)
-    for f in dc.fields(cls):
-        f.type = hints[f.name]
-        for t in (f.type, *typing.get_args(f.type)):  # list[LoadEvent] too
-            if dc.is_dataclass(t):
-                _resolve_annotations(t, seen)
-
-
-def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = None
-                   ) -> Scenario:
+def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = None,
+                   allow_long: bool = False) -> Scenario:
     """Parse scenario YAML text (see :func:`load_scenario`); relative file
     names in it (``estimator.calibration_file``) are relative to ``base_dir``
     (default: the working directory)."""
-    _resolve_annotations(Scenario)
+    resolve_annotations(Scenario)
     if not text.strip():
         text = "{}"
-    data = _yaml_tree(text, source)
+    data = yaml_tree(text, source, ScenarioError)
     try:
         scenario = yaml_load_typed(schema=Scenario, data=text)
     except Exception as e:  # yaml_load_typed raises RuntimeError/ValueError/YAMLError
-        msg = _type_error(data, Scenario) or " ".join(str(e).split()) or type(e).__name__
+        msg = (unknown_key(data, Scenario) or type_error(data, Scenario)
+               or " ".join(str(e).split()) or type(e).__name__)
         raise ScenarioError(f"{source}: {msg}") from None
     cal = scenario.estimator.calibration_file
     if cal and base_dir is not None and not Path(cal).is_absolute():
         scenario.estimator.calibration_file = str((base_dir / cal).resolve())
-    scenario.validate()
+    scenario.validate(allow_long)
     return scenario
 
-
-def _yaml_tree(text: str, source: str):
-    """The YAML document as plain Python data; a key given twice in one mapping
-    is an error (YAML would keep the last silently)."""
-    import yaml
-
-    class _Loader(yaml.SafeLoader):
-        pass
-
-    def mapping(loader, node, deep=False):
-        seen = set()
-        for key_node, _ in node.value:
-            key = loader.construct_object(key_node, deep=deep)
-            if key in seen:
-                raise ScenarioError(f"{source}: duplicate key {key!r} "
-                                    f"(line {key_node.start_mark.line + 1})")
-            seen.add(key)
-        return loader.construct_mapping(node, deep=deep)
-
-    _Loader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG, mapping)
-    try:
-        return yaml.load(text, Loader=_Loader)
-    except yaml.YAMLError as e:
-        raise ScenarioError(f"{source}: {' '.join(str(e).split())}") from None
-
-
-_TYPE_NAMES = {float: "a number", int: "a whole number", bool: "true or false",
-               str: "a string"}
-
-
-def _type_error(data, cls, prefix: str = "") -> str | None:
-    """``key: expected <type>, got <value>`` for the first scalar of ``data``
-    whose type does not fit the dataclass ``cls`` (None if none is found)."""
-    if not isinstance(data, dict) or not dc.is_dataclass(cls):
-        return None
-    fields = {f.name: f.type for f in dc.fields(cls)}
-    for key, value in data.items():
-        if key not in fields:
-            continue
-        t, name = fields[key], f"{prefix}{key}"
-        args = typing.get_args(t)
-        if dc.is_dataclass(t):
-            found = _type_error(value, t, name + ".")
-        elif typing.get_origin(t) is list and args and isinstance(value, list):
-            found = next((msg for i, v in enumerate(value)
-                          if (msg := _item_error(v, args[0], f"{name}[{i}]"))), None)
-        else:
-            found = _item_error(value, t, name)
-        if found:
-            return found
-    return None
-
-
-def _item_error(value, t, name: str) -> str | None:
-    if dc.is_dataclass(t):
-        return _type_error(value, t, name + ".")
-    if t not in _TYPE_NAMES:
-        return None
-    ok = (isinstance(value, (int, float)) and not isinstance(value, bool) if t is float
-          else isinstance(value, t) and not (t is int and isinstance(value, bool)))
-    return None if ok else f"{name}: expected {_TYPE_NAMES[t]}, got {value!r}"

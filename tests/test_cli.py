@@ -256,3 +256,27 @@ def test_resolved_scenario_and_versions_are_written(tmp_path):
     v = json.loads((out / "versions.json").read_text())
     assert set(v) == {"cartpush_drake", "drake", "numpy", "python"}
     assert v["drake"].split(".")[0] == "1"
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_an_interrupted_run_leaves_the_earlier_outputs(tmp_path, sig):
+    """A multibody run sent SIGINT or SIGTERM mid-simulation stops with one
+    line and exit 128 + the signal number; the output folder still holds the
+    earlier run's files, unchanged, and no temporary folder is left."""
+    import signal
+    import time
+
+    out = tmp_path / "out"
+    assert main(["simulate", "fig4_model_validation", "--out", str(out)]) == 0
+    before = {p.name: p.read_bytes() for p in out.iterdir()}
+    proc = subprocess.Popen([sys.executable, "-m", "cartpush_drake", "simulate",
+                             "fig8_experiment", "--out", str(out), "--no-recording"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(6.0)  # imports and the diagram build take about 3 s
+    assert proc.poll() is None, "the run ended before the signal"
+    proc.send_signal(getattr(signal, sig))
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 128 + getattr(signal, sig)
+    assert err.strip().splitlines() == [err.strip()] and "interrupted" in err
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == before
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
