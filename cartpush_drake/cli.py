@@ -69,6 +69,8 @@ def _cmd_simulate(args) -> int:
     m = result.metrics
     print(f"{m['scenario']} ({m['model']}): {m['sim_time_s']:.2f} s simulated, "
           f"RTF {m['realtime_factor']:.2f}, fell: {m['fell']}")
+    for w in m.get("warnings", []):
+        print(f"cartpush-drake: warning: {w}", file=sys.stderr)
     for p in written:
         print(f"  {p}")
     return 0
@@ -166,6 +168,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = _Parser(prog="cartpush-drake", description=__doc__.splitlines()[0])
     p.add_argument("--version", action="version", version=f"%(prog)s {__version__}")
+    p.add_argument("--quiet", action="store_true", help="no messages on stderr but errors")
     sub = p.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     sub.required = False
 
@@ -223,6 +226,20 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _configure_logging(quiet: bool) -> None:
+    """The package's messages on stderr, one line each (none with --quiet)."""
+    import logging
+
+    log = logging.getLogger("cartpush_drake")
+    log.setLevel(logging.WARNING if quiet else logging.INFO)
+    if not any(getattr(h, "_cartpush", False) for h in log.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("cartpush-drake: %(message)s"))
+        handler._cartpush = True
+        log.addHandler(handler)
+        log.propagate = False
+
+
 def main(argv=None) -> int:
     """Entry point of the ``cartpush-drake`` console script."""
     from cartpush_drake.scenario import ScenarioError
@@ -237,6 +254,7 @@ def main(argv=None) -> int:
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
+        _configure_logging(quiet=getattr(args, "quiet", False))
         if getattr(args, "func", None) is None:  # a bare call: what can I do?
             parser.print_help()
             return EXIT_USAGE

@@ -329,6 +329,13 @@ def event_metrics(scenario, plan: FootstepPlan, series: dict) -> dict:
             f"the load at {events[0].time:g} s arrives before the estimator's empty-cart "
             f"baseline is complete ({baseline_end(scenario, plan):g} s) and there is no "
             "calibration file: its mass estimate is not valid")
+    limit = scenario.estimator.max_mass_kg
+    for e in events:
+        if e.mass_kg > limit + 1e-9:
+            warnings.append(
+                f"the load of {e.mass_kg:g} kg at {e.time:g} s is beyond the gain table "
+                f"and the estimator's range ({limit:g} kg): the controller compensates "
+                f"for {limit:g} kg only")
     no_load = None
     if events:
         w = step_window(steps, events[0].time, n)

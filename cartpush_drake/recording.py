@@ -7,6 +7,8 @@ the planned support (the stance sole, or both soles in double support). The
 camera is placed beside the walk so that the robot and the cart stay in view.
 """
 
+import logging
+
 import numpy as np
 from pydrake.geometry import Meshcat, MeshcatParams, Rgba, Sphere
 from pydrake.math import RigidTransform
@@ -18,9 +20,31 @@ from cartpush_drake.robots.nao import sole_corners
 FPS = 32.0
 
 
+#: Messages of this package (the CLI shows INFO and above unless ``--quiet``).
+log = logging.getLogger("cartpush_drake")
+
+
+class _NoListeningLine(logging.Filter):
+    """Drops Drake's "Meshcat listening for connections" line: :func:`make_meshcat`
+    says once what the address is for."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        return "Meshcat listening for connections" not in record.getMessage()
+
+
+_LISTENING = _NoListeningLine()
+
+
 def make_meshcat() -> Meshcat:
-    """A headless Meshcat on a free ephemeral port (one per run)."""
-    return Meshcat(MeshcatParams(port=0, host="localhost"))
+    """A headless Meshcat on a free ephemeral port (one per run); its address
+    is logged once (INFO) as where to watch the run live."""
+    drake_log = logging.getLogger("drake")
+    if _LISTENING not in drake_log.filters:
+        drake_log.addFilter(_LISTENING)
+    meshcat = Meshcat(MeshcatParams(port=0, host="localhost"))
+    log.info("recording the run in Meshcat: watch it live at %s (the recording is "
+             "saved as recording.html)", meshcat.web_url())
+    return meshcat
 
 
 def _hull(points: np.ndarray) -> np.ndarray:

@@ -280,3 +280,17 @@ def test_an_interrupted_run_leaves_the_earlier_outputs(tmp_path, sig):
     assert err.strip().splitlines() == [err.strip()] and "interrupted" in err
     assert {p.name: p.read_bytes() for p in out.iterdir()} == before
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_meshcat_address_once_and_quiet(tmp_path):
+    """A recorded run says once where to watch it live (our line, not Drake's
+    "listening" line, and no warning about deformable half-spaces); with
+    --quiet it says nothing on stderr."""
+    args = ["simulate", "fig8_experiment", "--duration", "0.2"]
+    r = _cli(*args, "--out", str(tmp_path / "a"))
+    assert r.returncode == 0
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "watch it live at http://localhost:" in lines[0]
+    assert "deformable" not in r.stderr and "listening" not in r.stderr
+    r = _cli("--quiet", *args, "--out", str(tmp_path / "b"))
+    assert r.returncode == 0 and r.stderr.strip() == ""

@@ -153,3 +153,22 @@ def test_calibration_takes_a_fitted_mu(tmp_path):
         "estimator: {mode: changes, skip_steps: 0}",
         f"estimator: {{mode: changes, skip_steps: 0, calibration_file: {path}}}"))).metrics
     assert m["events"][0]["estimate_kg"] == pytest.approx(5.0 * 0.07 / 0.0735, rel=0.03)
+
+
+def test_a_load_beyond_the_table_is_clamped_with_a_warning(capsys, tmp_path):
+    """A 10 kg load (the table and the estimator end at 8 kg): the estimate and
+    the controller's mass are clamped to 8 kg, and both metrics.json
+    (`warnings`) and the terminal say so."""
+    from cartpush_drake.cli import main
+
+    r = _run(16.0, "[{time: 7.65, mass_kg: 10.0}]")
+    assert r.series["scheduled_mass"].max() == pytest.approx(8.0)
+    assert r.metrics["events"][0]["estimate_kg"] == pytest.approx(8.0)
+    assert any("beyond the gain table" in w for w in r.metrics["warnings"])
+    capsys.readouterr()
+    path = tmp_path / "s.yaml"
+    path.write_text(REDUCED.format(duration=16.0, events="[{time: 7.65, mass_kg: 10.0}]"))
+    assert main(["simulate", str(path), "--out", str(tmp_path / "out")]) == 0
+    err = capsys.readouterr().err
+    assert "warning:" in err and "10 kg" in err
+
