@@ -132,3 +132,16 @@ def test_python_m_simulate_reduced_scenario(installed, tmp_path):
     m = json.loads((out / "metrics.json").read_text())
     assert m["model"] == "reduced"
     assert m["scenario"] == SCENARIO
+
+
+def test_console_script_from_the_wheel(installed, tmp_path):
+    """The wheel's ``cartpush-drake`` console script (installed beside the
+    package) runs ``simulate fig4_model_validation --out DIR`` from outside the
+    checkout with the wheel's package and scenarios."""
+    script = installed["site"] / "bin" / "cartpush-drake"
+    assert script.is_file()
+    out = tmp_path / "fig4"
+    _run([str(script), "simulate", SCENARIO, "--out", str(out)], env=installed["env"],
+         cwd=installed["outside"])
+    m = json.loads((out / "metrics.json").read_text())
+    assert m["model"] == "reduced" and m["scenario"] == SCENARIO
