@@ -31,6 +31,7 @@ models where both have the signal):
 from __future__ import annotations
 
 import dataclasses as dc
+import logging
 import math
 import time
 
@@ -52,6 +53,9 @@ from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import place_cart, set_load_mass
 from cartpush_drake.robots.dropped_load import drop_load_onto_deck, park_drop_load
 from cartpush_drake.scenario import Scenario
+
+#: Messages of this package (progress at INFO).
+log = logging.getLogger("cartpush_drake")
 
 
 @dc.dataclass
@@ -143,18 +147,59 @@ def _events(built: BuiltDiagram, context) -> list[_Event]:
     return sorted(events, key=lambda e: e.time)
 
 
-def _advance(simulator: Simulator, events: list[_Event], duration: float) -> bool:
-    """Runs the events' segments to ``duration``; True when a fall ended it."""
-    for e in events:
-        if e.time >= duration:
-            break
-        if e.time > simulator.get_context().get_time():
-            status = simulator.AdvanceTo(e.time)
-            if status.reason() == status.ReturnReason.kReachedTerminationCondition:
-                return True
-        e.apply()
-    status = simulator.AdvanceTo(duration)
-    return status.reason() == status.ReturnReason.kReachedTerminationCondition
+#: Runs at least this long [s] report their progress (about every tenth).
+PROGRESS_MIN_DURATION = 5.0
+
+
+class _Progress:
+    """Logs (INFO) the simulated time, the real-time factor and the time left
+    about every tenth of a long run."""
+
+    def __init__(self, name: str, duration: float):
+        self.name, self.duration = name, duration
+        self.enabled = duration >= PROGRESS_MIN_DURATION
+        self.step = max(duration / 10.0, 1.0)
+        self.next = self.step
+        self.wall0 = time.perf_counter()
+
+    def targets(self, t_from: float, t_to: float) -> list[tuple[float, bool]]:
+        """The times to stop at on the way from ``t_from`` to ``t_to`` [s], each
+        with whether it is a report's."""
+        out = []
+        while self.enabled and self.next < t_to - 1e-9:
+            if self.next > t_from + 1e-9:
+                out.append((self.next, True))
+            self.next += self.step
+        return out + [(t_to, False)]
+
+    def report(self, t: float) -> None:
+        if not self.enabled:
+            return
+        wall = time.perf_counter() - self.wall0
+        rtf = t / wall if wall > 0 else float("nan")
+        log.info("%s: %.1f / %.1f s simulated (%d %%), real-time factor %.2f, about %.0f s "
+                 "left", self.name, t, self.duration, round(100 * t / self.duration), rtf,
+                 (self.duration - t) / rtf if rtf > 0 else float("nan"))
+
+
+def _advance(simulator: Simulator, events: list[_Event], duration: float,
+             progress: _Progress | None = None) -> bool:
+    """Runs the events' segments to ``duration`` (stopping at the progress
+    reports' times too); True when a fall ended it."""
+    stops = [(e.time, e) for e in events if e.time < duration] + [(duration, None)]
+    for t_stop, event in stops:
+        t_now = simulator.get_context().get_time()
+        if t_stop > t_now:
+            for t, report in (progress.targets(t_now, t_stop) if progress
+                              else [(t_stop, False)]):
+                status = simulator.AdvanceTo(t)
+                if status.reason() == status.ReturnReason.kReachedTerminationCondition:
+                    return True
+                if report:
+                    progress.report(t)
+        if event is not None:
+            event.apply()
+    return False
 
 
 def _read_logs(built: BuiltDiagram, context) -> dict:
@@ -233,7 +278,8 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         meshcat.StartRecording(frames_per_second=recording.FPS)
     wall0 = time.perf_counter()
     simulator.Initialize()
-    fell = _advance(simulator, events, scenario.duration)
+    fell = _advance(simulator, events, scenario.duration,
+                    _Progress(scenario.name or scenario.model, scenario.duration))
     wall = time.perf_counter() - wall0
     if meshcat is not None:
         meshcat.StopRecording()

@@ -269,7 +269,7 @@ def test_an_interrupted_run_leaves_the_earlier_outputs(tmp_path, sig):
     out = tmp_path / "out"
     assert main(["simulate", "fig4_model_validation", "--out", str(out)]) == 0
     before = {p.name: p.read_bytes() for p in out.iterdir()}
-    proc = subprocess.Popen([sys.executable, "-m", "cartpush_drake", "simulate",
+    proc = subprocess.Popen([sys.executable, "-m", "cartpush_drake", "--quiet", "simulate",
                              "fig8_experiment", "--out", str(out), "--no-recording"],
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(6.0)  # imports and the diagram build take about 3 s
@@ -294,3 +294,16 @@ def test_meshcat_address_once_and_quiet(tmp_path):
     assert "deformable" not in r.stderr and "listening" not in r.stderr
     r = _cli("--quiet", *args, "--out", str(tmp_path / "b"))
     assert r.returncode == 0 and r.stderr.strip() == ""
+
+
+def test_long_runs_report_their_progress(tmp_path):
+    """A run of 5 s or more reports about every tenth of it on stderr (the
+    simulated time, the real-time factor, the time left); --quiet silences it."""
+    args = ["simulate", "reduced_observer_auto", "--duration", "10"]
+    r = _cli(*args, "--out", str(tmp_path / "a"))
+    lines = [line for line in r.stderr.splitlines() if "simulated (" in line]
+    assert r.returncode == 0 and len(lines) == 9
+    assert lines[0].startswith("cartpush-drake: reduced_observer_auto: 1.0 / 10.0 s")
+    assert "real-time factor" in lines[0] and "left" in lines[0]
+    r = _cli("--quiet", *args, "--out", str(tmp_path / "b"))
+    assert r.returncode == 0 and "simulated (" not in r.stderr
