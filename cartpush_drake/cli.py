@@ -157,6 +157,25 @@ def _cmd_study(args) -> int:
                              quick=args.quick, seeds=args.seeds)
 
 
+def _cmd_sweep(args) -> int:
+    from cartpush_drake.sweep import check_sweep_dir, load_sweep, run_sweep
+
+    if args.workers is not None and args.scheduler:
+        raise CliError("give --workers or --scheduler, not both")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise CliError(f"--workers must be 1..1024, got {args.workers}")
+    sweep = load_sweep(args.sweep)
+    items = sweep.scenarios()  # every run validated before anything is written
+    check_sweep_dir(args.out, force=args.force)
+    result = run_sweep(sweep, args.out, workers=args.workers, scheduler=args.scheduler,
+                       progress=not args.quiet, force=args.force)
+    print(f"sweep {Path(args.sweep).name}: {len(items)} runs: {result.count('ok')} ok, "
+          f"{result.count('fell')} fell, {result.count('error')} error; "
+          f"{result.executed} run now, {result.skipped} finished before")
+    print(f"  {result.table}")
+    return 0
+
+
 def _cmd_scenarios(args) -> int:
     from cartpush_drake import DIAGRAMS_DIR
     from cartpush_drake.scenario import load_scenario
@@ -231,6 +250,20 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--seeds", type=int, default=None,
                     help="robustness: randomised plants per load (default 20; quick 2)")
     st.set_defaults(func=_cmd_study)
+
+    sw = sub.add_parser("sweep", help="run a sweep file (a base scenario and its overrides) "
+                        "on Dask; resumable")
+    sw.add_argument("sweep", metavar="SWEEP", help="sweep YAML file (see diagrams/sweeps/)")
+    sw.add_argument("--out", required=True, help="output folder (continued, never replaced)")
+    sw.add_argument("--workers", type=int, default=None,
+                    help="local worker processes (none given: one per core)")
+    sw.add_argument("--scheduler", default=None, metavar="ADDR",
+                    help="use a running Dask scheduler (tcp://HOST:8786) instead")
+    sw.add_argument("--force", action="store_true",
+                    help="write into --out even if it is not a sweep output folder")
+    sw.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
+                    help="no progress bar nor messages on stderr but errors")
+    sw.set_defaults(func=_cmd_sweep)
     return p
 
 
@@ -285,10 +318,12 @@ def main(argv=None) -> int:
         msg = " ".join(str(e).split())
         print(f"cartpush-drake: error: {msg}", file=sys.stderr)
         return EXIT_USAGE
-    except KeyboardInterrupt:
+    except KeyboardInterrupt as e:
         sig = signal.Signals(stopped_by["signal"])
-        print(f"cartpush-drake: interrupted ({sig.name}); nothing was written, the "
-              "earlier outputs are unchanged", file=sys.stderr)
+        detail = getattr(e, "detail", None)  # a sweep keeps its finished runs
+        print(f"cartpush-drake: interrupted ({sig.name}); "
+              f"{detail or 'nothing was written, the earlier outputs are unchanged'}",
+              file=sys.stderr)
         return 128 + int(sig)
     except Exception as e:  # a failure inside a run (e.g. the contact solver)
         if os.environ.get("CARTPUSH_DEBUG"):
