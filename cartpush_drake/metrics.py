@@ -9,6 +9,12 @@ plan (4 steps = 3 s at the default 0.75 s period):
 * ``loaded``: the last 4 whole steps that end before the trigger (or before
   the end of the run when nothing triggers);
 * ``final``: the last 4 whole steps of the run.
+
+Multibody runs also report ``zmp_margin_min_m`` (and its time
+``zmp_margin_min_time_s``): the smallest distance of the measured ZMP inside
+the support polygon of the true soles (see
+:func:`cartpush_drake.support_polygon.support_margin`) [m];
+negative when it left the polygon.
 """
 
 import dataclasses as dc
@@ -20,6 +26,7 @@ from cartpush_drake.dynamics import zmp_offset
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.outputs import json_safe
 from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_INNER_Y, SOLE_TOE_X
+from cartpush_drake.support_polygon import support_margin
 
 #: The public metric names, in the order they are written.
 METRIC_KEYS = (
@@ -254,6 +261,8 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
         m["hand_height_m"] = z_hand
         m["predicted_zmp_offset_x_hand_m"] = -zmp_offset(
             m_o, mu, p.robot_mass, p.com_height, z_hand)
+        m["zmp_margin_min_m"], m["zmp_margin_min_time_s"] = support_margin(
+            t, series["zmp_measured"], series["feet"], plan, fall_time)
     m.update(event_metrics(scenario, plan, series))
     return m
 

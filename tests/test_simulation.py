@@ -6,6 +6,7 @@ import json
 import re
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from cartpush_drake import DIAGRAMS_DIR
@@ -74,3 +75,42 @@ def test_readme_example_runs():
     exec(compile(block, "README.md", "exec"), namespace)
     m = namespace["result"].metrics
     assert m["mass_estimate_kg"] == pytest.approx(m["mass_true_kg"], rel=0.10)
+
+
+def test_polygon_margin_and_hull_against_hand_computation():
+    """The support-polygon margin: the hull of two squares and the signed
+    distance of points inside (to the nearest edge) and outside (negative)."""
+    from cartpush_drake.support_polygon import _hull, polygon_margin
+
+    sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+    hull = _hull(np.concatenate([sq, sq + [2.0, 0.5]]))
+    assert len(hull) == 6  # (0,0) (1,0) (3,0.5) (3,1.5) (2,1.5) (0,1)
+    assert polygon_margin((0.5, 0.5), sq) == pytest.approx(0.5)
+    assert polygon_margin((0.9, 0.2), sq) == pytest.approx(0.1)
+    assert polygon_margin((1.3, 0.5), sq) == pytest.approx(-0.3)
+    # nearest edge: (1, 0) -> (3, 0.5), distance (-0.5·0.5 + 2·0.5)/√4.25
+    assert polygon_margin((1.5, 0.5), hull) == pytest.approx(0.75 / np.sqrt(4.25))
+
+
+def test_support_margin_of_a_planned_zmp_on_the_planned_soles():
+    """The plan's own ZMP on the plan's soles stays inside the support
+    polygon: the margin is positive and no larger than the sole's inner
+    half-width (the lateral limit of a centred ZMP), and a ZMP moved 60 mm
+    behind every sole gives a negative margin."""
+    from cartpush_drake.gait import FootstepPlan
+    from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_INNER_Y
+    from cartpush_drake.scenario import Scenario
+    from cartpush_drake.support_polygon import support_margin
+
+    s = Scenario()
+    plan = FootstepPlan(s.walk, 6.0)
+    t = np.arange(0.01, 6.0, 0.01)
+    zmp = np.array([plan.zmp_reference(float(ti))[:2] for ti in t]).T
+    feet = np.zeros((6, len(t)))
+    for i, ti in enumerate(t):
+        f = plan.feet_positions(float(ti))
+        feet[0:2, i], feet[3:5, i] = f["L"][:2], f["R"][:2]
+    margin, when = support_margin(t, zmp, feet, plan)
+    assert 0.0 < margin <= SOLE_INNER_Y + 1e-9 and 1.0 <= when <= 6.0
+    behind, _ = support_margin(t, zmp + [[SOLE_HEEL_X - 0.012], [0.0]], feet, plan)
+    assert behind < 0.0
