@@ -15,7 +15,15 @@ Measured in one run (ratios are what compare across machines):
 * ``gain_lookup_us`` / ``gain_recompute_us``: a table look-up (interpolated)
   and a full recomputation (DARE and preview gains) for a new mass;
   ``recompute_over_lookup``;
-* ``reduced_realtime_factor``: ``fig4_model_validation`` (16 s).
+* ``reduced_realtime_factor``: ``fig4_model_validation`` (16 s);
+* ``recording_over_no_recording``: the closed loop's real-time factor with
+  the Meshcat recording on over that with it off (the same 10 s);
+* ``peak_rss_mb``: the peak resident memory of a 30 s ``fig8_experiment``
+  run with recording, in a fresh process (``cartpush-drake simulate``);
+* ``multibody_realtime_factor_baseline``: the closed loop of the commit
+  ``--baseline`` (default: the last commit before the speed work), checked
+  out into a temporary git worktree and run in the same benchmark,
+  alternating with the current code; ``multibody_over_baseline``.
 
 Medians over ``--repeats``; machine and drake version recorded.
 """
@@ -25,8 +33,11 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import statistics
+import subprocess
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -35,6 +46,15 @@ from _common import emit
 
 #: The LeafSystems of the controller's tick (the paper's four systems).
 CONTROLLER = ("force_observer", "mass_estimator", "gain_scheduler", "preview_controller")
+#: The last commit before the speed work (the baseline of
+#: ``multibody_realtime_factor``).
+BASELINE = "8b9303e"
+REPO = Path(__file__).resolve().parent.parent
+
+_RTF_SNIPPET = (
+    "import sys; from cartpush_drake.scenario import load_scenario; "
+    "from cartpush_drake.simulation import simulate; s = load_scenario(sys.argv[1]); "
+    "s.duration = float(sys.argv[2]); print(simulate(s).metrics['realtime_factor'])")
 
 
 def plant_only_rtf(scenario, seconds: float) -> float:
@@ -80,6 +100,49 @@ def closed_loop_rtf(name: str, seconds: float) -> float:
     s = load_scenario(name)
     s.duration = seconds
     return float(simulate(s).metrics["realtime_factor"])
+
+
+def recorded_rtf(name: str, seconds: float) -> float:
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.simulation import simulate
+
+    s = load_scenario(name)
+    s.duration = seconds
+    return float(simulate(s, record=True).metrics["realtime_factor"])
+
+
+def peak_rss_mb(name: str, seconds: float) -> float:
+    """Peak RSS [MB] of one recorded run in a fresh process."""
+    with tempfile.TemporaryDirectory() as tmp:
+        subprocess.run([sys.executable, "-m", "cartpush_drake", "simulate", name,
+                        "--duration", str(seconds), "--out", str(Path(tmp) / "out")],
+                       check=True, capture_output=True)
+    return resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024.0
+
+
+class Baseline:
+    """The closed loop of another commit, from a temporary git worktree."""
+
+    def __init__(self, rev: str):
+        self.rev = rev
+        self._tmp = tempfile.TemporaryDirectory()
+        self.path = Path(self._tmp.name) / "baseline"
+        subprocess.run(["git", "-C", str(REPO), "worktree", "add", "--detach",
+                        str(self.path), rev], check=True, capture_output=True)
+        self.commit = subprocess.run(["git", "-C", str(self.path), "rev-parse", "HEAD"],
+                                     check=True, capture_output=True, text=True).stdout.strip()
+
+    def rtf(self, name: str, seconds: float) -> float:
+        env = {**os.environ, "PYTHONPATH": str(self.path)}
+        r = subprocess.run([sys.executable, "-c", _RTF_SNIPPET, name, str(seconds)],
+                           check=True, capture_output=True, text=True, env=env,
+                           cwd=str(self.path))
+        return float(r.stdout.strip().splitlines()[-1])
+
+    def close(self) -> None:
+        subprocess.run(["git", "-C", str(REPO), "worktree", "remove", "--force",
+                        str(self.path)], capture_output=True)
+        self._tmp.cleanup()
 
 
 def tick_costs(name: str, repeats: int) -> dict:
@@ -144,13 +207,24 @@ def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=3)
     p.add_argument("--seconds", type=float, default=10.0)
+    p.add_argument("--baseline", default=BASELINE,
+                   help="git revision of the baseline closed loop ('' to skip)")
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     s = load_scenario("fig8_experiment")
-    plant_rtf, loop_rtf = [], []
-    for _ in range(a.repeats):  # alternate, so that drifts hit both alike
-        plant_rtf.append(plant_only_rtf(s, a.seconds))
-        loop_rtf.append(closed_loop_rtf("fig8_experiment", a.seconds))
+    base = Baseline(a.baseline) if a.baseline else None
+    plant_rtf, loop_rtf, rec_rtf, base_rtf = [], [], [], []
+    try:
+        for _ in range(a.repeats):  # alternate, so that drifts hit all alike
+            plant_rtf.append(plant_only_rtf(s, a.seconds))
+            loop_rtf.append(closed_loop_rtf("fig8_experiment", a.seconds))
+            rec_rtf.append(recorded_rtf("fig8_experiment", a.seconds))
+            if base is not None:
+                base_rtf.append(base.rtf("fig8_experiment", a.seconds))
+    finally:
+        if base is not None:
+            base.close()
+    rss = peak_rss_mb("fig8_experiment", 30.0)
     ticks = tick_costs("fig8_experiment", 200)
     lookup, recompute = gain_costs(50)
     reduced = statistics.median(closed_loop_rtf("fig4_model_validation", 16.0)
@@ -168,7 +242,15 @@ def main(argv=None) -> dict:
         "gain_lookup_us": lookup, "gain_recompute_us": recompute,
         "recompute_over_lookup": recompute / lookup,
         "reduced_realtime_factor": reduced,
+        "recording_realtime_factor": statistics.median(rec_rtf),
+        "recording_over_no_recording": statistics.median(rec_rtf) / statistics.median(loop_rtf),
+        "peak_rss_mb": rss,
     }
+    if base is not None:
+        res["baseline_commit"] = base.commit
+        res["multibody_realtime_factor_baseline"] = statistics.median(base_rtf)
+        res["multibody_over_baseline"] = (statistics.median(loop_rtf)
+                                          / statistics.median(base_rtf))
     return emit(res, a.out, indent=1)
 
 

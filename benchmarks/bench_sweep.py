@@ -62,10 +62,18 @@ def main(argv=None) -> dict:
     items = sweep.scenarios()
     settings = [_measure(items, int(n)) for n in a.workers.split(",")]
     lo, hi = settings[0], settings[-1]
-    return emit({"scenario": a.scenario, "duration_s": a.duration, "runs": a.runs,
-                 "quick": a.quick, "settings": settings,
-                 f"runs_per_hour_ratio_{hi['workers']}_over_{lo['workers']}":
-                     hi["runs_per_hour"] / lo["runs_per_hour"]}, a.out)
+    res = {"scenario": a.scenario, "duration_s": a.duration, "runs": a.runs,
+           "quick": a.quick, "settings": settings,
+           f"runs_per_hour_ratio_{hi['workers']}_over_{lo['workers']}":
+               hi["runs_per_hour"] / lo["runs_per_hour"],
+           # the keys of benchmarks/results.json
+           "sweep_runs_per_hour_per_worker": hi["runs_per_hour"] / hi["workers"]}
+    for s in settings:
+        n = s["workers"]
+        res[f"sweep_runs_per_hour_{n}_worker{'s' if n > 1 else ''}"] = s["runs_per_hour"]
+    if lo["workers"] == 1 and hi["workers"] == 2:
+        res["sweep_2_over_1_workers"] = hi["runs_per_hour"] / lo["runs_per_hour"]
+    return emit(res, a.out)
 
 
 if __name__ == "__main__":

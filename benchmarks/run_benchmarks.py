@@ -3,14 +3,66 @@
 Each ``benchmarks/bench_*.py`` prints one JSON object on stdout; it is saved
 as ``OUT/<name>.json``. Benchmarks are not tests: they report medians, ratios
 and long-run figures.
+
+The speed figures are then gathered into ``benchmarks/results.json`` (one
+file, stable keys; see :data:`SPEED_KEYS`) and printed as a table: the keys of
+``bench_speed.py`` (medians over its repetitions, with the machine and drake
+version), the largest passing plant step of ``bench_plant_step.py`` and the
+sweep throughput of ``bench_sweep.py``, from whichever of them ran.
 """
 
 import argparse
+import json
 import subprocess
 import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
+RESULTS = HERE / "results.json"
+
+#: The public keys of ``results.json`` (added to, never renamed).
+SPEED_KEYS = (
+    "plant_only_realtime_factor", "multibody_realtime_factor", "closed_loop_over_plant_only",
+    "recording_realtime_factor", "recording_over_no_recording", "controller_tick_us",
+    "gain_lookup_us", "gain_recompute_us", "recompute_over_lookup", "reduced_realtime_factor",
+    "peak_rss_mb", "multibody_realtime_factor_baseline", "multibody_over_baseline",
+    "baseline_commit", "largest_passing_plant_step_s", "sweep_runs_per_hour_per_worker",
+    "sweep_runs_per_hour_1_worker", "sweep_runs_per_hour_2_workers",
+    "sweep_2_over_1_workers")
+
+
+def gather(out: Path) -> dict:
+    """``results.json``: the speed keys from the benchmark outputs in ``out``
+    (keys of a benchmark that did not run keep their earlier value)."""
+    res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+
+    def load(name):
+        f = out / f"{name}.json"
+        return json.loads(f.read_text()) if f.exists() else None
+
+    speed = load("speed")
+    if speed is not None:
+        res.update({k: v for k, v in speed.items()
+                    if k in SPEED_KEYS or k.startswith("tick_us_")
+                    or k in ("machine", "drake", "package", "repeats", "seconds")})
+    step = load("plant_step")
+    if step is not None:
+        res["largest_passing_plant_step_s"] = step.get("largest_passing_step_s")
+    sweep = load("sweep")
+    if sweep is not None:
+        res.update({k: v for k, v in sweep.items() if k.startswith("sweep_")})
+    return res
+
+
+def print_table(res: dict) -> None:
+    width = max(len(k) for k in res)
+    for k in sorted(res):
+        v = res[k]
+        if isinstance(v, float):
+            v = f"{v:.4g}"
+        elif isinstance(v, dict):
+            v = json.dumps(v)
+        print(f"  {k:<{width}}  {v}")
 
 
 def main() -> int:
@@ -32,6 +84,11 @@ def main() -> int:
             continue
         (a.out / f"{name}.json").write_text(r.stdout)
         print(f"   -> {a.out / (name + '.json')}")
+    res = gather(a.out)
+    if res:
+        RESULTS.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+        print(f"== {RESULTS}")
+        print_table(res)
     return status
 
 
