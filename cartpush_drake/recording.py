@@ -15,6 +15,7 @@ from pydrake.math import RigidTransform
 
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.robots.nao import sole_corners
+from cartpush_drake.support_polygon import convex_hull
 
 #: Frames per second of the recordings.
 FPS = 32.0
@@ -45,25 +46,6 @@ def make_meshcat() -> Meshcat:
     log.info("recording the run in Meshcat: watch it live at %s (the recording is "
              "saved as recording.html)", meshcat.web_url())
     return meshcat
-
-
-def _hull(points: np.ndarray) -> np.ndarray:
-    """Convex hull (monotone chain) of 2-D points, counter-clockwise."""
-    pts = sorted(map(tuple, points))
-
-    def cross(o, a, b):
-        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
-
-    lower, upper = [], []
-    for p in pts:
-        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
-            lower.pop()
-        lower.append(p)
-    for p in reversed(pts):
-        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
-            upper.pop()
-        upper.append(p)
-    return np.array(lower[:-1] + upper[:-1])
 
 
 def _loop3(poly2: np.ndarray, z: float = 0.001) -> np.ndarray:
@@ -114,7 +96,7 @@ def add_overlays(meshcat: Meshcat, plan: FootstepPlan, t: np.ndarray, zmp: np.nd
         elif phase == "R":
             poly = sole_corners(pr, "R")
         else:
-            poly = _hull(np.vstack([sole_corners(pl, "L"), sole_corners(pr, "R")]))
+            poly = convex_hull(np.vstack([sole_corners(pl, "L"), sole_corners(pr, "R")]))
         path = f"/overlays/support/{i:04d}"
         meshcat.SetLine(path, _loop3(poly, z0 + 0.001), 3.0, Rgba(0.1, 0.4, 0.9, 1.0))
         anim.SetProperty(0, path, "visible", False)

@@ -11,20 +11,22 @@ MARGIN_SETTLE_S = 1.0
 MARGIN_SMOOTH_TICKS = 5
 
 
-def _hull(points: np.ndarray) -> np.ndarray:
-    """The convex hull of (n, 2) points, counter-clockwise (monotone chain)."""
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (monotone chain) of 2-D points (n, 2), counter-clockwise."""
     pts = sorted(map(tuple, points))
 
-    def half(seq):
-        out = []
-        for q in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (q[1] - out[-2][1])
-                                     - (out[-1][1] - out[-2][1]) * (q[0] - out[-2][0])) <= 0:
-                out.pop()
-            out.append(q)
-        return out
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
 
-    lower, upper = half(pts), half(reversed(pts))
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
     return np.array(lower[:-1] + upper[:-1])
 
 
@@ -66,7 +68,7 @@ def support_margin(t, zmp, feet, plan: FootstepPlan, t_end: float | None = None
         soles = [sole_corners(feet[0:3, i], "L")] if phase == "L" else \
             [sole_corners(feet[3:6, i], "R")] if phase == "R" else \
             [sole_corners(feet[0:3, i], "L"), sole_corners(feet[3:6, i], "R")]
-        poly = _hull(np.concatenate(soles))
+        poly = convex_hull(np.concatenate(soles))
         m = polygon_margin((zx[i], zy[i]), poly)
         if best is None or m < best:
             best, when = m, ti

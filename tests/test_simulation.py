@@ -80,10 +80,10 @@ def test_readme_example_runs():
 def test_polygon_margin_and_hull_against_hand_computation():
     """The support-polygon margin: the hull of two squares and the signed
     distance of points inside (to the nearest edge) and outside (negative)."""
-    from cartpush_drake.support_polygon import _hull, polygon_margin
+    from cartpush_drake.support_polygon import convex_hull, polygon_margin
 
     sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
-    hull = _hull(np.concatenate([sq, sq + [2.0, 0.5]]))
+    hull = convex_hull(np.concatenate([sq, sq + [2.0, 0.5]]))
     assert len(hull) == 6  # (0,0) (1,0) (3,0.5) (3,1.5) (2,1.5) (0,1)
     assert polygon_margin((0.5, 0.5), sq) == pytest.approx(0.5)
     assert polygon_margin((0.9, 0.2), sq) == pytest.approx(0.1)
