@@ -113,15 +113,52 @@ def effective_height(
 
 
 def zmp_offset(
-    m_load: float, mu: float, m_c: float, z_c: float, lever_arm: float | None = None
+    m_load: float,
+    mu: float,
+    m_c: float,
+    z_c: float,
+    lever_arm: float | None = None,
+    *,
+    slope_rad: float = 0.0,
+    m_cart: float = 0.0,
 ) -> float:
-    """Magnitude of the static sagittal ZMP shift the friction causes [m].
+    """Magnitude of the static sagittal ZMP shift the friction (and a slope) causes [m].
 
-    ``mu m_o z_h / M_c`` (paper: ``mu m_o Z_c / M_c``). The ZMP moves *back* by
-    this amount; the controller adds it to the reference (eq. 5, 9).
+    Level ground: ``mu m_o z_h / M_c`` (paper: ``mu m_o Z_c / M_c``). The ZMP
+    moves *back* by this amount; the controller adds it to the reference
+    (eq. 5, 9).
+
+    On a uniform slope θ (the robot and the cart on it; every quantity in the
+    slope's frame, gravity ``g (−sin θ, 0, −cos θ)``) the cart-table ZMP is
+    ``p = x − z (ẍ + g sin θ)/(g cos θ) − z_h F/(M_c g cos θ)`` with the push
+    ``F = m (ẍ + mu g cos θ + g sin θ)``; its static part adds
+
+        ``Z_c tan θ + (m_o + m_cart) z_h tan θ / M_c``
+
+    to the level value: the CoM leans uphill by ``Z_c tan θ`` ahead of the ZMP
+    (22.7 mm at 5°, Z_c = 0.26 m), and the load and the cart need
+    ``m g sin θ`` more push, i.e. ``(mu cos θ + sin θ)`` instead of ``mu``
+    (``mu cos θ / cos θ = mu``: the friction term is the level one). θ = 0
+    returns the level value unchanged. The ``1/cos θ`` of the ẍ term (0.4 %
+    at 5°) is not in the preview model.
+
+    Args:
+        m_load: the load m_o [kg].
+        mu: rolling-friction coefficient [-].
+        m_c: robot mass M_c [kg].
+        z_c: CoM height Z_c [m].
+        lever_arm: the push's height z_h [m] (None: Z_c).
+        slope_rad: the uniform slope θ under robot and cart, uphill > 0 [rad].
+        m_cart: the cart's own mass in the slope term (its weight along the
+            slope is known; its rolling drag stays in the no-load offset, as
+            on level ground) [kg].
     """
     z_h = z_c if lever_arm is None else lever_arm
-    return mu * m_load * z_h / m_c
+    off = mu * m_load * z_h / m_c
+    if slope_rad == 0.0:
+        return off
+    t = math.tan(slope_rad)
+    return off + z_c * t + (m_load + m_cart) * z_h * t / m_c
 
 
 def zmp_x(
@@ -141,7 +178,9 @@ def zmp_x(
 
     General form ``x_zmp = x_c − Z_c/g ẍ − z_h F/(M_c g)`` with ``F`` from
     :func:`push_force`; with the paper's defaults this is exactly
-    ``x_c − (m_o+M_c) Z_c/(M_c g) ẍ − mu m_o Z_c/M_c``.
+    ``x_c − (m_o+M_c) Z_c/(M_c g) ẍ − mu m_o Z_c/M_c``. ``slope_rad`` is the
+    cart's slope only (the robot on level ground, as on the ``slope`` ramp);
+    a robot on the slope too is :func:`zmp_offset`'s case.
     """
     z_h = z_c if lever_arm is None else lever_arm
     force = push_force(m_load, xdd, mu, g=g, m_cart=m_cart, slope_rad=slope_rad)
@@ -154,13 +193,19 @@ def zmp_y(y_c, ydd, *, z_c: float, g: float = GRAVITY):
 
 
 def observed_force(
-    x_c, x_zmp, xdd, *, m_c: float, z_c: float, g: float = GRAVITY, lever_arm=None
+    x_c, x_zmp, xdd, *, m_c: float, z_c: float, g: float = GRAVITY, lever_arm=None,
+    slope_rad: float = 0.0,
 ):
     """Push from a moment balance about the ZMP [N] (inverse of :func:`zmp_x`).
 
-    ``F = M_c [g (x_c − x_zmp) − Z_c ẍ] / z_h``.
+    ``F = M_c [g (x_c − x_zmp) − Z_c ẍ] / z_h``; on a uniform slope θ under the
+    robot (slope frame, gravity ``g (−sin θ, 0, −cos θ)``)
+    ``F = M_c [g cos θ (x_c − x_zmp) − Z_c (ẍ + g sin θ)] / z_h``.
     """
     z_h = z_c if lever_arm is None else lever_arm
+    if slope_rad != 0.0:
+        return m_c * (g * math.cos(slope_rad) * (x_c - x_zmp)
+                      - z_c * (xdd + g * math.sin(slope_rad))) / z_h
     return m_c * (g * (x_c - x_zmp) - z_c * xdd) / z_h
 
 

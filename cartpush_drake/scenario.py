@@ -23,7 +23,7 @@ from cartpush_drake.loads import LoadEvent, validate_schedule
 from cartpush_drake.preview import PreviewConfig
 from cartpush_drake.realism import PlantConfig
 from cartpush_drake.robots.cart import CartConfig
-from cartpush_drake.robots.floor import FloorConfig
+from cartpush_drake.robots.floor import FLOOR_KINDS, FloorConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
@@ -200,8 +200,9 @@ class Scenario:
         multibody: the full-physics settings (plant step, PD gains, arm pose,
             stabiliser, fall detection, shove).
         cart: the cart (multibody).
-        floor: the floor: flat, carpet or slope, and its rolling coefficient
-            (multibody).
+        floor: the floor: flat, carpet, slope (a ramp ahead) or incline (a
+            uniform slope under robot and cart: tilted gravity), and its
+            rolling coefficient (multibody).
         sensors: the FSR and IMU models (multibody).
         plant: how the simulated world differs from the controller's model
             (multibody; everything off by default).
@@ -271,8 +272,17 @@ class Scenario:
             mb = self.multibody
             _check(0 < mb.time_step <= self.preview.period,
                    "multibody.time_step must be in (0, preview.period]")
-            _check(self.floor.kind in ("flat", "carpet", "slope"),
-                   f"floor.kind must be flat|carpet|slope, got {self.floor.kind!r}")
+            _check(self.floor.kind in FLOOR_KINDS,
+                   f"floor.kind must be {'|'.join(FLOOR_KINDS)}, got {self.floor.kind!r}")
+            _check(self.floor.kind != "incline" or self.model == "multibody",
+                   "floor.kind: incline needs model: multibody (reduced: reduced.slope_deg)")
+            if self.floor.kind == "incline":  # the stack sets them from the floor
+                for where, value in (("observer", self.observer.slope_deg),
+                                     ("scheduler", self.scheduler.slope_deg),
+                                     ("estimator", self.estimator.slope_deg)):
+                    _check(value in (0.0, self.floor.slope_deg),
+                           f"{where}.slope_deg: on an incline floor it is floor.slope_deg "
+                           f"(leave it out), got {value}")
             _check(self.cart.chassis_mass > 0 and self.cart.load_mass >= 0,
                    "cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
             mb.validate()

@@ -14,6 +14,12 @@ LeafSystem with input ports named from ``zmp_measured`` (2, m),
 (1, m) (each connected when present) and an output port ``force_raw`` (2, N:
 the push on the hands, world x, y) that the mass estimator averages;
 ``force_estimate`` (2, N) is logged when present.
+
+On an ``incline`` floor (multibody) the robot knows the slope from the
+scenario (a planned, known slope): :func:`with_planned_slope` gives
+``floor.slope_deg`` to the observer's moment balance, the scheduler's ZMP
+offset (with the cart's own mass) and the estimator's eq. (3), and the
+controller starts with its CoM on the offset reference (leaning uphill).
 """
 
 from __future__ import annotations
@@ -86,6 +92,31 @@ class ControlStack:
     scheduler: GainScheduler
     observer: LeafSystem
     estimator: MassEstimator | LoadChangeEstimator
+    #: the planned CoM (x, y) at t = 0 [m]: the reference plus the initial offset
+    initial_com: tuple[float, float] = (0.0, 0.0)
+
+
+def planned_slope_deg(scenario: Scenario) -> float:
+    """The uniform slope the robot's side plans with [deg]: ``floor.slope_deg``
+    on a multibody ``incline`` floor, else 0 (a ``slope`` ramp leaves the robot
+    on level ground)."""
+    fl = scenario.floor
+    return float(fl.slope_deg) if scenario.model == "multibody" and fl.kind == "incline" \
+        else 0.0
+
+
+def with_planned_slope(scenario: Scenario) -> Scenario:
+    """``scenario`` with the planned slope in the observer, scheduler and
+    estimator configs (``slope_deg``; the scheduler also gets the cart's own
+    mass); ``scenario`` itself when the robot is on level ground."""
+    th = planned_slope_deg(scenario)
+    if th == 0.0:
+        return scenario
+    return dc.replace(
+        scenario, observer=dc.replace(scenario.observer, slope_deg=th),
+        scheduler=dc.replace(scenario.scheduler, slope_deg=th,
+                             cart_mass_kg=scenario.cart.own_mass),
+        estimator=dc.replace(scenario.estimator, slope_deg=th))
 
 
 def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Measured, *,
@@ -111,15 +142,18 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
         caller (the reduced plant or the walking IK).
     """
     preview = preview or scenario.preview
+    scenario = with_planned_slope(scenario)
     T = preview.period
     plan = plan or FootstepPlan(scenario.walk, scenario.duration)
     table = table or GainTable(preview)
     reference = builder.AddNamedSystem(
         "zmp_reference", ZmpReference(plan, T, preview.n_preview, scenario.duration))
-    controller = builder.AddNamedSystem(
-        "preview_controller", PreviewController(preview, initial_com=plan.zmp_reference(0.0)))
     scheduler = builder.AddNamedSystem(
         "gain_scheduler", GainScheduler(table, scenario.scheduler, T))
+    c0 = plan.zmp_reference(0.0)
+    c0 = (float(c0[0] + scheduler.initial_offset_x), float(c0[1]))
+    controller = builder.AddNamedSystem(
+        "preview_controller", PreviewController(preview, initial_com=c0))
     obs = observer(scenario) if observer else ForceObserver(scenario.observer, T)
     if not obs.get_name():
         obs.set_name("force_observer")
@@ -144,7 +178,7 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     builder.Connect(scheduler.zmp_offset_output, reference.zmp_offset_input)
     builder.Connect(reference.zmp_ref_window_output, controller.zmp_ref_window_input)
     builder.Connect(scheduler.gains_output, controller.gains_input)
-    return ControlStack(plan, table, reference, controller, scheduler, obs, estimator)
+    return ControlStack(plan, table, reference, controller, scheduler, obs, estimator, c0)
 
 
 def make_estimator(scenario: Scenario, plan: FootstepPlan, period: float):

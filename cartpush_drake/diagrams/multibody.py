@@ -212,7 +212,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         extra["fsr_tare_offsets"] = tare.offsets_output
 
     # 3. The measured CoM, its acceleration and the hand height.
-    kcom = builder.AddNamedSystem("kinematic_com", KinematicCom(plant, nao, period=T))
+    kcom = builder.AddNamedSystem("kinematic_com", KinematicCom(
+        plant, nao, period=T, gravity=scenario.floor.gravity_vector()))  # the planned slope's
     builder.Connect(joint_port, kcom.joint_positions_input)
     builder.Connect(imu.orientation_port, kcom.imu_orientation_input)
     builder.Connect(imu.linear_acceleration_port, kcom.imu_linear_acceleration_input)
@@ -240,7 +241,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     stack = add_control_stack(builder, scenario, measured,
                               preview=controller_preview(scenario, hand_height),
                               plan=plan, table=table, observer=observer)
-    c0 = plan.zmp_reference(0.0)
+    c0 = stack.initial_com  # the reference at t = 0 plus the offset (on a slope: leaning)
     wik = builder.AddNamedSystem("walking_ik", WalkingIK(
         plant, nao, plan, mb.walking_ik_config(), initial_com=tuple(c0), period=T))
     builder.Connect(stack.controller.com_plan_output, wik.com_plan_input)

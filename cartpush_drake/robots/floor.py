@@ -1,8 +1,13 @@
-"""The floors under robot and cart: flat, carpet (another rolling coefficient) and a slope.
+"""The floors under robot and cart: flat, carpet (another rolling coefficient), a
+ramp ahead of the robot (``slope``) and a uniform slope under both (``incline``).
 
-:func:`add_floor` registers a half-space for ``flat`` / ``carpet`` and two boxes
-for ``slope`` (flat for x < ``slope_start_x``, then a ramp), so that robot and
-cart can start on level ground and meet the slope ahead of them.
+:func:`add_floor` registers a half-space for ``flat`` / ``carpet`` / ``incline``
+and two boxes for ``slope`` (flat for x < ``slope_start_x``, then a ramp), so
+that robot and cart can start on level ground and meet the slope ahead of them.
+``incline`` is an infinite uniform slope: the floor stays the level half-space
+of the world frame, **the world frame is the slope's frame** (x along the slope,
+z normal to it) **and gravity is tilted by θ** (:meth:`FloorConfig.gravity_vector`,
+set on the plant by :func:`add_floor`).
 """
 
 import dataclasses as dc
@@ -32,24 +37,46 @@ _FLOOR_RGBA = {
     "flat": np.array([0.75, 0.75, 0.72, 1.0]),
     "carpet": np.array([0.45, 0.15, 0.15, 1.0]),
     "slope": np.array([0.6, 0.7, 0.6, 1.0]),
+    "incline": np.array([0.6, 0.7, 0.6, 1.0]),
 }
+
+#: The floor kinds :func:`add_floor` builds.
+FLOOR_KINDS = ("flat", "carpet", "slope", "incline")
 
 
 @dc.dataclass
 class FloorConfig:
     """The floor under robot and cart.
 
+    ``incline``: an infinite uniform slope of ``slope_deg`` under robot *and*
+    cart. The world frame W is the slope's frame: its x axis runs along the
+    slope (the walking direction, uphill for ``slope_deg`` > 0), its z axis is
+    the slope's normal, and the floor is W's level half-space z ≤ 0 as on flat
+    ground; gravity is tilted by θ instead, ``g_W = g (−sin θ, 0, −cos θ)``
+    (:meth:`gravity_vector`). Every world-frame quantity of a run (positions,
+    the ZMP, the push, the CoM acceleration) is then in the slope's frame; the
+    wheels' rolling drag is C_rr·N with the plant's normal force N = m g cos θ.
+    The robot's side knows the slope from the scenario (a planned, known
+    slope): the control stack gives θ to the observer, the estimator, the
+    scheduler's ZMP offset and the kinematic CoM's gravity. The simulated
+    IMU's orientation is relative to W too (a real NAO's attitude is relative
+    to gravity and would be rotated by the known θ).
+
     Args:
         kind: ``"flat"`` (level half-space), ``"carpet"`` (level half-space with
-            ``carpet_rolling_coefficient``) or ``"slope"`` (level for
-            x < ``slope_start_x``, then a ramp of ``slope_deg``).
+            ``carpet_rolling_coefficient``), ``"slope"`` (level for
+            x < ``slope_start_x``, then a ramp of ``slope_deg``; the robot stays
+            on level ground) or ``"incline"`` (a uniform slope of ``slope_deg``
+            under robot and cart: tilted gravity, see above).
         rolling_coefficient: Rolling-resistance coefficient C_rr of the cart's
-            wheels on the flat or slope floor [-] (drag = C_rr·N).
+            wheels on the flat, slope or incline floor [-] (drag = C_rr·N).
         carpet_rolling_coefficient: C_rr on the carpet floor [-].
         friction: Coulomb friction coefficient of the floor surface [-].
-        slope_deg: Ramp angle, positive = uphill along world +x [deg].
+        slope_deg: Ramp (``slope``) or incline (``incline``) angle θ, positive =
+            uphill along world +x [deg]; ignored by ``flat`` and ``carpet``.
         slope_start_x: World x where the ramp begins [m]; the default leaves robot
-            (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground.
+            (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground
+            (``slope`` only).
     """
 
     kind: str = "flat"
@@ -65,6 +92,23 @@ class FloorConfig:
             return self.carpet_rolling_coefficient
         return self.rolling_coefficient
 
+    def incline_rad(self) -> float:
+        """The uniform slope θ under robot and cart [rad]: ``slope_deg`` on an
+        ``incline`` floor, else 0 (a ``slope`` ramp leaves the robot level)."""
+        return math.radians(self.slope_deg) if self.kind == "incline" else 0.0
+
+    def gravity_vector(self, g: float = 9.81) -> np.ndarray:
+        """Gravity in the world frame [m/s²]: ``g (−sin θ, 0, −cos θ)`` with θ
+        = :meth:`incline_rad` (``(0, 0, −g)`` on every other floor).
+
+        Args:
+            g: the magnitude of gravity [m/s²].
+        """
+        th = self.incline_rad()
+        if th == 0.0:
+            return np.array([0.0, 0.0, -g])
+        return g * np.array([-math.sin(th), 0.0, -math.cos(th)])
+
     def height_at(self, x: float) -> float:
         """Floor height at world x (y-independent) [m]."""
         if self.kind != "slope" or x <= self.slope_start_x:
@@ -79,10 +123,14 @@ class FloorConfig:
 
 
 def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
-    """Registers the floor's collision and visual geometry on the world body.
+    """Registers the floor's collision and visual geometry on the world body
+    (and, for ``incline``, tilts the plant's gravity).
 
-    ``flat`` and ``carpet`` are a half-space at z = 0 (they differ only in the
-    rolling coefficient the RollingResistance system uses and in colour);
+    ``flat``, ``carpet`` and ``incline`` are a half-space at z = 0 (``flat`` and
+    ``carpet`` differ only in the rolling coefficient the RollingResistance
+    system uses and in colour); ``incline`` sets the plant's gravity to
+    :meth:`FloorConfig.gravity_vector` with the plant's gravity magnitude (the
+    world frame is the slope's frame);
     Drake's warning that a rigid half-space gets no deformable contact data is
     filtered from the ``drake`` logger (there are no deformable bodies).
     ``slope`` is a 20 m flat box ending at ``slope_start_x`` plus a 40 m ramp box
@@ -90,21 +138,24 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
     positive angle); both top faces meet at (slope_start_x, ·, 0).
 
     Args:
-        plant: An unfinalized MultibodyPlant.
+        plant: An unfinalized MultibodyPlant (with its default gravity).
         floor: The floor description; defaults to ``FloorConfig()``.
     """
     fl = floor or FloorConfig()
     logger = logging.getLogger("drake")
     if _FILTER not in logger.filters:
         logger.addFilter(_FILTER)
-    if fl.kind not in ("flat", "carpet", "slope"):
+    if fl.kind not in FLOOR_KINDS:
         raise ValueError(f"unknown floor kind {fl.kind!r}")
     props = ProximityProperties()
     props.AddProperty("material", "coulomb_friction",
                       CoulombFriction(fl.friction, fl.friction))
     world = plant.world_body()
     rgba = _FLOOR_RGBA[fl.kind]
-    if fl.kind in ("flat", "carpet"):
+    if fl.kind == "incline":
+        g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
+        plant.mutable_gravity_field().set_gravity_vector(fl.gravity_vector(g))
+    if fl.kind in ("flat", "carpet", "incline"):
         plant.RegisterCollisionGeometry(world, RigidTransform(), HalfSpace(),
                                         f"floor_{fl.kind}", props)
         plant.RegisterVisualGeometry(world, RigidTransform([0, 0, -0.005]),

@@ -2,6 +2,7 @@
 
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from pydrake.systems.framework import LeafSystem
@@ -38,6 +39,11 @@ class ForceObserverConfig:
         kf_zmp_std: KF: noise of the measured ZMP [m].
         kf_acc_std: KF: noise of the measured CoM acceleration [m/s²].
         gravity: g [m/s²].
+        slope_deg: the uniform slope θ the robot stands on, positive = uphill
+            along +x [deg] (the control stack sets it from ``floor.slope_deg``
+            on an ``incline`` floor: a planned, known slope). The inputs are in
+            the slope's frame (x along the slope, z its normal), where gravity
+            is ``g (−sin θ, 0, −cos θ)``; 0 is level ground (the paper's form).
     """
 
     robot_mass: float = 5.305  # [kg]
@@ -54,9 +60,12 @@ class ForceObserverConfig:
     kf_zmp_std: float = 0.01  # [m]
     kf_acc_std: float = 0.1  # [m/s²]
     gravity: float = GRAVITY  # [m/s²]
+    slope_deg: float = 0.0  # [deg]
 
     def validate(self) -> None:
         self.lever_arm.validate("observer.lever_arm")
+        if not abs(self.slope_deg) < 30:
+            raise ValueError(f"observer.slope_deg must be within ±30°, got {self.slope_deg}")
         if self.robot_mass <= 0 or self.com_height <= 0 or self.time_constant < 0:
             raise ValueError("observer robot_mass, com_height > 0 and time_constant >= 0")
         if self.estimate not in ("lowpass", "kalman"):
@@ -81,6 +90,21 @@ class ForceObserver(LeafSystem):
     ``z_h``. Sign: positive F_x is the cart pushing the robot *backwards*,
     i.e. the force the robot must push with. Whole-step window means of
     ``force_raw`` are what the :class:`MassEstimator` uses.
+
+    On a uniform slope θ (``slope_deg``; every input in the slope's frame,
+    where gravity is ``g_W = g (−sin θ, 0, −cos θ)``) the moment about the ZMP
+    (y axis) of gravity on the robot's CoM is ``M_c g cos θ (c_x − p_x) −
+    M_c g sin θ c_z``: the along-slope component of gravity acts on the CoM
+    at the height ``c_z``, like an inertial term. With the push ``−F`` at the
+    hands (height ``z_h``) and the point-mass rate of angular momentum
+    ``M_c c_z c̈_x`` the balance is
+
+        ``F_x = [N (c_x − p_x) − M_c c_z (c̈_x + g sin θ)] / z_h``,
+        ``F_y = [N (c_y − p_y) − M_c c_z c̈_y] / z_h``,
+
+    with ``N = M_c g cos θ`` (the normal load; ``vertical_load: measured``:
+    the FSR total, which reads it). θ = 0 is the level form above, with the
+    same arithmetic (cos 0 = 1, sin 0 = 0 exactly).
 
     ``force_estimate`` is a continuous estimate: either ``force_raw``
     low-passed, or (``estimate = "kalman"``) a linear Kalman filter per axis on
@@ -109,7 +133,8 @@ class ForceObserver(LeafSystem):
         zmp_measured: measured ZMP (x, y) [m], world frame.
         com_measured: CoM (x, y, z) [m], world frame (only ``c − p`` and
             ``c_z`` matter, so a common offset cancels).
-        com_acc_measured: CoM acceleration (x, y, z) [m/s²].
+        com_acc_measured: CoM acceleration (x, y, z) [m/s²], world (slope)
+            frame, gravity removed (the kinematic acceleration).
         lever_arm: height of the push above the ZMP plane [m].
         vertical_force: the measured vertical ground force N [N] (the FSR
             total; declared only with ``vertical_load: measured``).
@@ -122,6 +147,11 @@ class ForceObserver(LeafSystem):
         config.validate()
         self._c = config
         self._period = period
+        th = math.radians(config.slope_deg)
+        #: gravity's normal and along-slope magnitudes g cos θ, g sin θ [m/s²]
+        #: (exactly g and 0 on level ground)
+        self._g_n = config.gravity * math.cos(th)
+        self._g_t = config.gravity * math.sin(th)
         self.zmp_measured_input = self.DeclareVectorInputPort("zmp_measured", 2)
         self.com_measured_input = self.DeclareVectorInputPort("com_measured", 3)
         self.com_acc_measured_input = self.DeclareVectorInputPort("com_acc_measured", 3)
@@ -167,12 +197,13 @@ class ForceObserver(LeafSystem):
         z_h = self.lever_arm(lever)
         c_z = float(c[2]) if cfg.use_measured_height else cfg.com_height
         m = cfg.robot_mass
-        if vertical is None:  # N = M_c g (the arithmetic of the paper's form)
-            g = cfg.gravity
-            return np.array([m * (g * (c[0] - p[0]) - c_z * cdd[0]) / z_h,
+        a_x = cdd[0] + self._g_t  # c̈_x + g sin θ (c̈_x on level ground)
+        if vertical is None:  # N = M_c g cos θ (the arithmetic of the paper's form)
+            g = self._g_n
+            return np.array([m * (g * (c[0] - p[0]) - c_z * a_x) / z_h,
                              m * (g * (c[1] - p[1]) - c_z * cdd[1]) / z_h])
         n = float(vertical)
-        return np.array([(n * (c[0] - p[0]) - m * c_z * cdd[0]) / z_h,
+        return np.array([(n * (c[0] - p[0]) - m * c_z * a_x) / z_h,
                          (n * (c[1] - p[1]) - m * c_z * cdd[1]) / z_h])
 
     def _kalman(self, context, discrete_state, started, p, c, cdd, lever,
@@ -181,15 +212,18 @@ class ForceObserver(LeafSystem):
         cfg = self._c
         z_h = self.lever_arm(lever)
         c_z = float(c[2]) if cfg.use_measured_height else cfg.com_height
-        n = cfg.robot_mass * cfg.gravity if vertical is None else float(vertical)
+        n = cfg.robot_mass * self._g_n if vertical is None else float(vertical)
         X = context.get_discrete_state(self._kf_x_index).get_value().reshape(2, 4).copy()
         P = context.get_discrete_state(self._kf_P_index).get_value().reshape(2, 4, 4).copy()
-        g = cfg.gravity
-        if vertical is None:  # N = M_c g (the arithmetic of the paper's form)
+        g = self._g_n
+        if vertical is None:  # N = M_c g cos θ (the arithmetic of the paper's form)
             row = [1.0, 0, -c_z / g, -z_h / (cfg.robot_mass * g)]
         else:
             row = [1.0, 0, -cfg.robot_mass * c_z / n, -z_h / n]
         H = np.array([[1.0, 0, 0, 0], row, [0, 0, 1.0, 0]])
+        # p = c − (M c_z/N)(c̈ + g sin θ) − z_h F/N: the slope's known part
+        # −(M c_z/N) g sin θ of the x ZMP is taken off the measurement
+        p_shift = (-row[2] * self._g_t, 0.0)
         for a in range(2):
             if not started:
                 X[a] = [c[a], 0.0, cdd[a], 0.0]
@@ -197,7 +231,7 @@ class ForceObserver(LeafSystem):
             else:
                 X[a] = self._A @ X[a]
                 P[a] = self._A @ P[a] @ self._A.T + self._Q
-            y = np.array([c[a], p[a], cdd[a]]) - H @ X[a]
+            y = np.array([c[a], p[a] + p_shift[a], cdd[a]]) - H @ X[a]
             S = H @ P[a] @ H.T + self._R
             K = np.linalg.solve(S, H @ P[a]).T
             X[a] = X[a] + K @ y

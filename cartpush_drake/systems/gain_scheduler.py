@@ -42,6 +42,14 @@ class SchedulerConfig:
         retarget_tolerance_kg: "change": smallest difference between a new
             estimate and the target that moves the target [kg].
         initial_mass_kg: the mass the controller assumes at the start [kg].
+        slope_deg: the uniform slope θ under robot and cart, uphill > 0 [deg]
+            (the control stack sets it from ``floor.slope_deg`` on an
+            ``incline`` floor: a planned, known slope). The ZMP offset gains
+            the slope's terms of :func:`~cartpush_drake.dynamics.zmp_offset`:
+            the lean ``Z_c tan θ`` and ``cart_mass_kg`` always, the scheduled
+            load's ``m z_h tan θ / M_c`` with the friction offset.
+        cart_mass_kg: the cart's own mass in the slope term [kg] (the control
+            stack: the multibody cart's ``own_mass`` on an incline).
     """
 
     mode: str = "nearest"
@@ -58,6 +66,8 @@ class SchedulerConfig:
     min_change_kg: float = 0.5  # [kg]
     retarget_tolerance_kg: float = 0.15  # [kg]
     initial_mass_kg: float = 0.0  # [kg]
+    slope_deg: float = 0.0  # [deg]
+    cart_mass_kg: float = 0.0  # [kg]
 
     def validate(self) -> None:
         """Raise ValueError on a setting that cannot work."""
@@ -72,8 +82,10 @@ class SchedulerConfig:
             raise ValueError(
                 f"scheduler.mass_source must be estimate|given, got {self.mass_source!r}"
             )
-        if self.given_mass_kg < 0 or self.initial_mass_kg < 0:
+        if self.given_mass_kg < 0 or self.initial_mass_kg < 0 or self.cart_mass_kg < 0:
             raise ValueError("scheduler masses must be >= 0 kg")
+        if not abs(self.slope_deg) < 30:
+            raise ValueError(f"scheduler.slope_deg must be within ±30°, got {self.slope_deg}")
         if not self.ramp_reference_kg >= 0:
             raise ValueError("scheduler.ramp_reference_kg must be >= 0 kg")
         if self.ramp_duration < 0 or self.stable_count < 1:
@@ -113,7 +125,8 @@ class GainScheduler(LeafSystem):
             value means a new whole-window estimate).
         gains: :class:`~cartpush_drake.preview.PreviewGains` for the ramped mass.
         scheduled_mass: the ramped mass the controller accounts for [kg].
-        zmp_offset: the friction offset (x, y) for :class:`ZmpReference` [m].
+        zmp_offset: the friction offset (x, y) for :class:`ZmpReference` [m]
+            (with ``slope_deg``: plus the slope's, see :class:`SchedulerConfig`).
         trigger_time: time of the first trigger [s] (NaN before).
         target_mass: the mass the ramp moves to [kg] (changes at each trigger).
         ramping: 1 while the scheduled mass moves towards the target, else 0.
@@ -175,12 +188,19 @@ class GainScheduler(LeafSystem):
         if g is None:
             base = self._table.lookup(mi, c.mode)
             pc = self._table.config
-            off = zmp_offset(mf, pc.friction_coefficient, pc.robot_mass, pc.com_height, pc.lever)
+            off = zmp_offset(mf, pc.friction_coefficient, pc.robot_mass, pc.com_height, pc.lever,
+                             slope_rad=math.radians(c.slope_deg), m_cart=c.cart_mass_kg)
             g = dc.replace(base, offset_x=off)
             if len(self._memo) > 4096:
                 self._memo.clear()
             self._memo[key] = g
         return g
+
+    @property
+    def initial_offset_x(self) -> float:
+        """The ZMP offset x at t = 0, for the initial mass [m] (0 on level
+        ground without an initial load)."""
+        return float(self._gains_for(self._table.clamp(self._config.initial_mass_kg)).offset_x)
 
     def ramp_time(self, change_kg: float) -> float:
         """How long a change of ``change_kg`` [kg] is blended in over [s]:

@@ -8,7 +8,9 @@ Reads the torso's kinematics from the plant's body-indexed output ports
 * ``linear_acceleration``: the specific force at the accelerometer point A
   (``ImuTorsoAccelerometer_frame``, (−0.008, 0.00606, 0.027) m in T [S10]),
   expressed in T [m/s²]: f = R_TW (a_WA − g_W), so a robot standing still
-  reads (0, 0, +9.81);
+  reads (0, 0, +9.81); g_W is the plant's gravity vector, read once at
+  construction (on an ``incline`` floor the tilted ``g (−sin θ, 0, −cos θ)``
+  of the slope's frame, which ``add_floor`` sets before ``Finalize``);
 * ``orientation``: torso orientation in world, unit quaternion (w, x, y, z);
 * ``roll_pitch_yaw``: the same orientation as roll, pitch, yaw [rad] (the
   NAO's AngleX / AngleY / AngleZ).

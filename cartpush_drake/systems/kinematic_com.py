@@ -17,8 +17,11 @@ kinematic context of the plant (a scratch context, not state):
 * ``hand_height``: the mean height of the two hand points above the loaded
   soles [m] (the lever arm of the push);
 * ``com_acc_measured``: the torso acceleration in world from the accelerometer,
-  ``a = R_WT f + g_W`` [m/s²] (f the specific force in T), as the CoM
-  acceleration of the cart-table model.
+  ``a = R_WT f + g_W`` [m/s²] (f the specific force in T, g_W the gravity the
+  robot knows: ``(0, 0, −g)``, or on a planned uniform slope θ, where the world
+  frame is the slope's frame, ``g (−sin θ, 0, −cos θ)``), as the CoM
+  acceleration of the cart-table model (the kinematic acceleration, gravity
+  removed).
 
 If the FSR sum is below ``min_load`` (no foot loaded) the outputs are held.
 """
@@ -72,15 +75,20 @@ class KinematicCom(LeafSystem):
         nao: the NAO model instance.
         period: update period [s].
         min_load: smallest FSR sum for which the outputs are updated [N].
+        gravity: the gravity vector g_W the acceleration is corrected with,
+            world frame [m/s²] (default ``(0, 0, −GRAVITY)``; the multibody
+            diagram passes ``FloorConfig.gravity_vector()``, the planned slope's).
     """
 
     def __init__(self, plant: MultibodyPlant, nao: ModelInstanceIndex,
-                 period: float = 0.01, min_load: float = 5.0):
+                 period: float = 0.01, min_load: float = 5.0, gravity=None):
         super().__init__()
         self._plant = plant
         self._nao = nao
         self._kin = plant.CreateDefaultContext()
         self._min_load = float(min_load)
+        self._g_W = (np.array([0.0, 0.0, -GRAVITY]) if gravity is None
+                     else np.asarray(gravity, dtype=float).reshape(3))
         self._torso = plant.GetBodyByName(nao_model.TORSO_BODY, nao)
         self._joints = [plant.GetJointByName(n, nao) for n in nao_model.JOINT_NAMES]
         self._soles = [plant.GetFrameByName(n, nao)
@@ -168,7 +176,7 @@ class KinematicCom(LeafSystem):
         if np.linalg.norm(q) > 0.5:
             R = RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
             a = R @ self.imu_linear_acceleration_input.Eval(context)
-            a[2] -= GRAVITY
+            a = a + self._g_W
             discrete_state.set_value(self._acc_index, a)
         if res is None:
             return

@@ -13,7 +13,10 @@ class ZmpReference(LeafSystem):
 
     At time ``t`` (tick ``k = round(t/T)``) the window holds the reference at
     ticks ``k … k+N`` plus the ``zmp_offset`` input (the paper's
-    ``mu m_o Z_c / M_c`` on x, eq. 5/9), beyond the plan's end the last value.
+    ``mu m_o Z_c / M_c`` on x, eq. 5/9; on a uniform slope the scheduler adds
+    the slope's lean ``Z_c tan θ`` and load terms, see
+    :func:`cartpush_drake.dynamics.zmp_offset`), beyond the plan's end the last
+    value.
 
     .. pydrake_system::
 
