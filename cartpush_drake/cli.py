@@ -176,6 +176,30 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_feasibility(args) -> int:
+    from cartpush_drake import feasibility
+    from cartpush_drake.sweep import check_sweep_dir
+
+    if args.workers is not None and args.scheduler:
+        raise CliError("give --workers or --scheduler, not both")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise CliError(f"--workers must be 1..1024, got {args.workers}")
+    config = feasibility.FeasibilityConfig.quick() if args.quick \
+        else feasibility.FeasibilityConfig()
+    out = check_sweep_dir(args.out, force=args.force)
+    table = feasibility.run(out, config, workers=args.workers, scheduler=args.scheduler,
+                            progress=not args.quiet)
+    print(f"feasibility: {len(table['cells'])} cells, {table['runs_total']} runs "
+          f"({table['runs_executed']} run now) in {table['wall_time_s']:.0f} s on "
+          f"{table['workers']} workers")
+    for c in table["cells"]:
+        v = "none" if c["max_load_kg"] is None else f"{c['max_load_kg']:.2f} kg"
+        print(f"  C_rr {c['c_rr']:<5g} slope {c['slope_deg']:+5.1f}° step "
+              f"{100 * c['step_length_m']:g} cm: {v}")
+    print(f"  {out / feasibility.JSON_NAME}")
+    return 0
+
+
 def _cmd_scenarios(args) -> int:
     from cartpush_drake import DIAGRAMS_DIR
     from cartpush_drake.scenario import load_scenario
@@ -264,6 +288,21 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
                     help="no progress bar nor messages on stderr but errors")
     sw.set_defaults(func=_cmd_sweep)
+
+    fe = sub.add_parser("feasibility", help="the largest safe load by floor, slope and step "
+                        "length (bisection on the sweep engine)")
+    fe.add_argument("--out", required=True, help="output folder (continued, never replaced)")
+    fe.add_argument("--quick", action="store_true",
+                    help="the 2 x 2 corner map (C_rr 0.03/0.15, -5/+5 deg, 3 cm steps, 1 kg grid)")
+    fe.add_argument("--workers", type=int, default=None,
+                    help="local worker processes (none given: one per core)")
+    fe.add_argument("--scheduler", default=None, metavar="ADDR",
+                    help="use a running Dask scheduler (tcp://HOST:8786) instead")
+    fe.add_argument("--force", action="store_true",
+                    help="write into --out even if it is not a sweep output folder")
+    fe.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
+                    help="no progress bar nor messages on stderr but errors")
+    fe.set_defaults(func=_cmd_feasibility)
     return p
 
 
