@@ -144,7 +144,7 @@ def sweep_client(workers: int | None = None, scheduler: str | None = None, *,
 def check_sweep_dir(out_dir: str | Path, *, force: bool = False) -> Path:
     """Checks that ``out_dir`` can receive a sweep: absent, empty, a sweep's
     output folder (it holds ``sweep.yaml``; it is continued, not replaced), or
-    ``force`` (write into it, keeping what is there).
+    ``force`` (write into it, keeping what is there); its parent is created.
 
     Raises:
         SweepError: one line naming the folder.
@@ -157,8 +157,12 @@ def check_sweep_dir(out_dir: str | Path, *, force: bool = False) -> Path:
         raise SweepError(f"--out {out}: exists and is not a sweep output folder (no "
                          f"{SWEEP_FILE}); choose another or pass --force to write into it")
     parent = out.resolve().parent
-    if not parent.exists() or not os.access(parent, os.W_OK):
-        raise SweepError(f"--out {out}: {parent} does not exist or is not writable")
+    try:
+        parent.mkdir(parents=True, exist_ok=True)
+    except OSError as e:
+        raise SweepError(f"--out {out}: cannot create {parent} ({e.strerror})") from None
+    if not os.access(parent, os.W_OK):
+        raise SweepError(f"--out {out}: {parent} is not writable")
     return out
 
 
