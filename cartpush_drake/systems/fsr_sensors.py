@@ -353,7 +353,8 @@ class FsrSensors(LeafSystem):
         # Sensor model.
         tick = int(context.get_discrete_state(self._tick_index).get_value()[0])
         if cfg.noise_std > 0.0:
-            rng = np.random.default_rng((self._seed, tick))
+            rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+                (self._seed, tick))))  # default_rng((seed, tick)), without its dispatch
             noise = (cfg.noise_std * rng.standard_normal(n)).tolist()
         else:
             noise = [0.0] * n

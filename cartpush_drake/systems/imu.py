@@ -43,6 +43,19 @@ _INITIAL_OUTPUTS = np.array([0.0] * 6 + [1.0, 0.0, 0.0, 0.0] + [0.0] * 3)
 _SLOT = len(_INITIAL_OUTPUTS)
 
 
+def _cross(a, b) -> np.ndarray:
+    """``numpy.cross`` of two 3-vectors, without its axis handling (the same
+    products and differences, in the same order)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
+                     a[0] * b[1] - a[1] * b[0]])
+
+
+def _rng(seed: int, tick: int) -> np.random.Generator:
+    """``numpy.random.default_rng((seed, tick))``: the same stream, built
+    without ``default_rng``'s argument dispatch."""
+    return np.random.Generator(np.random.PCG64(np.random.SeedSequence((seed, tick))))
+
+
 @dc.dataclass
 class ImuConfig:
     """Sensor model of the IMU (defaults: ideal sensor).
@@ -181,8 +194,8 @@ class Imu(LeafSystem):
         w_W = V_WT.rotational()
         # Acceleration of the accelerometer point A (rigidly on T).
         p_TA_W = R_WT.multiply(self.p_TA)
-        a_WA = (A_WT.translational() + np.cross(A_WT.rotational(), p_TA_W)
-                + np.cross(w_W, np.cross(w_W, p_TA_W)))
+        a_WA = (A_WT.translational() + _cross(A_WT.rotational(), p_TA_W)
+                + _cross(w_W, _cross(w_W, p_TA_W)))
         omega_T = R_TW.multiply(w_W)
         f_T = R_TW.multiply(a_WA - self._g_W)
 
@@ -190,7 +203,7 @@ class Imu(LeafSystem):
         R_out = R_WT
         if (cfg.gyro_noise_std > 0.0 or cfg.accel_noise_std > 0.0
                 or cfg.orientation_noise_std > 0.0):
-            rng = np.random.default_rng((self._seed, tick))
+            rng = _rng(self._seed, tick)
             n = rng.standard_normal(9)
             omega_T = omega_T + cfg.gyro_noise_std * n[0:3]
             f_T = f_T + cfg.accel_noise_std * n[3:6]
