@@ -153,6 +153,13 @@ def _cmd_study(args) -> int:
         raise CliError("--seeds applies to the robustness study only")
     if args.seeds is not None and not 1 <= args.seeds <= 1000:
         raise CliError(f"--seeds must be 1..1000, got {args.seeds}")
+    if args.workers is not None and args.scheduler:
+        raise CliError("give --workers or --scheduler, not both")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise CliError(f"--workers must be 1..1024, got {args.workers}")
+    from cartpush_drake.studies.common import configure_engine
+
+    configure_engine(args.workers, args.scheduler)
     return studies.run_study(args.name, check_output_dir(args.out, force=args.force),
                              quick=args.quick, seeds=args.seeds)
 
@@ -273,6 +280,10 @@ def build_parser() -> argparse.ArgumentParser:
     st.add_argument("--quick", action="store_true", help="a short version (for tests)")
     st.add_argument("--seeds", type=int, default=None,
                     help="robustness: randomised plants per load (default 20; quick 2)")
+    st.add_argument("--workers", type=int, default=None,
+                    help="local Dask worker processes for the runs (none given: 2)")
+    st.add_argument("--scheduler", default=None, metavar="ADDR",
+                    help="run the study's simulations on a running Dask scheduler")
     st.set_defaults(func=_cmd_study)
 
     sw = sub.add_parser("sweep", help="run a sweep file (a base scenario and its overrides) "

@@ -31,7 +31,6 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 import os
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -59,6 +58,20 @@ TARGET_SLOPE_REL = 0.10
 
 #: Workers for the independent simulations (the machine has 2 cores).
 WORKERS = int(os.environ.get("CARTPUSH_STUDY_WORKERS", "2"))
+#: The Dask engine the studies' runs go to: ``{"workers": N}`` (a local
+#: cluster) or ``{"scheduler": "tcp://HOST:8786"}`` (see :func:`configure_engine`).
+ENGINE: dict = {}
+
+
+def configure_engine(workers: int | None = None, scheduler: str | None = None) -> None:
+    """Where :func:`pool_map` runs the studies' simulations: a local Dask
+    cluster of ``workers`` processes (default :data:`WORKERS`) or the running
+    scheduler at ``scheduler``, as ``cartpush-drake sweep`` does."""
+    ENGINE.clear()
+    if scheduler:
+        ENGINE["scheduler"] = scheduler
+    elif workers is not None:
+        ENGINE["workers"] = int(workers)
 
 
 @dc.dataclass
@@ -304,12 +317,34 @@ def run_mass_case(run: StudyRun) -> tuple[dict, dict]:
     return rec, keep
 
 
-def pool_map(fn, items):
-    """``[fn(i) for i in items]`` in ``WORKERS`` processes (independent simulations)."""
-    if WORKERS <= 1 or len(items) <= 1:
+def pool_map(fn, items, desc: str = "study"):
+    """``[fn(i) for i in items]`` on the sweep engine (Dask distributed: a
+    local cluster of :data:`WORKERS` single-threaded processes, or the engine
+    of :func:`configure_engine`), with a progress bar (runs done, ETA) on
+    stderr; one item runs in this process. ``fn`` must be importable by the
+    workers (a module-level function of the package)."""
+    items = list(items)
+    if len(items) <= 1 or (WORKERS <= 1 and not ENGINE):
         return [fn(i) for i in items]
-    with ProcessPoolExecutor(max_workers=WORKERS) as ex:  # fork: no Drake objects yet
-        return list(ex.map(fn, items))
+    import logging
+
+    from dask.distributed import as_completed
+    from tqdm import tqdm
+
+    from cartpush_drake.sweep import sweep_client
+
+    workers = ENGINE.get("workers", None if "scheduler" in ENGINE else WORKERS)
+    quiet = logging.getLogger("cartpush_drake").getEffectiveLevel() > logging.INFO
+    with sweep_client(workers, ENGINE.get("scheduler")) as client:
+        futures = client.map(fn, items, pure=False)
+        index = {f.key: k for k, f in enumerate(futures)}
+        out = [None] * len(items)
+        with tqdm(total=len(items), desc=desc, unit="run", disable=quiet,
+                  dynamic_ncols=True) as bar:
+            for f in as_completed(futures):
+                out[index[f.key]] = f.result()
+                bar.update(1)
+    return out
 
 
 def write_study(out: dict, extra: dict, plot, json_name: str, out_dir: Path) -> list[Path]:

@@ -48,7 +48,7 @@ def run(quick: bool = False) -> tuple[dict, dict]:
         cases = {"flat": [3.0, 5.0, 7.0], "carpet": [1.0, 2.0, 3.0]}
     runs = [StudyRun(f"{fl}_{m:g}kg", f, m, fl, seed=int(70 + 10 * i + m), quick=quick)
             for i, (fl, ms) in enumerate(cases.items()) for m in ms]
-    results = [r for r, _ in pool_map(run_mass_case, runs)]
+    results = [r for r, _ in pool_map(run_mass_case, runs, desc="identify-mu")]
     floors = {}
     for fl, ms in cases.items():
         if not ms:

@@ -66,7 +66,7 @@ def run(quick: bool = False) -> tuple[dict, dict]:
                for m in loads_carpet]
             + [StudyRun(f"flat_{m:g}kg_gain10", f, m, "flat", seed=int(50 + m),
                         gain_error_range=0.10, quick=quick) for m in loads_gain])
-    results = pool_map(run_mass_case, runs)
+    results = pool_map(run_mass_case, runs, desc="mass-accuracy")
     recs = [r for r, _ in results]
     traces = {r["label"]: d for r, d in results}
 

@@ -138,7 +138,7 @@ def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict
     loads = tuple(loads or ((5.0,) if quick else LOADS))
     runs = [RobustnessRun(m, seed=1000 + 100 * i + k, quick=quick)
             for i, m in enumerate(loads) for k in range(n)]
-    recs = pool_map(run_case, runs)
+    recs = pool_map(run_case, runs, desc="robustness")
     entries = [summarise(m, [r for r in recs if r["load_kg"] == m]) for m in loads]
     base = load_scenario(SCENARIO)
     targets = {

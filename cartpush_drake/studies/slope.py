@@ -71,7 +71,7 @@ def run(quick: bool = False) -> tuple[dict, dict]:
                      quick=False)]
     if quick:
         runs = runs[1:]
-    res = pool_map(_run_slope_case, runs)
+    res = pool_map(_run_slope_case, runs, desc="slope")
     slope_res = res[-1]
     w = _slope_window(slope_res["scenario"], slope_res["data"], slope_res["plan"])
     cases = []
