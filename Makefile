@@ -10,6 +10,13 @@ $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
 	$(BIN)/python -m pip install -q --upgrade pip
 	$(BIN)/python -m pip install -q -e ".[test]"
+	@command -v chromium >/dev/null 2>&1 || ( command -v apt-get >/dev/null 2>&1 && \
+	  if [ "$$(id -u)" = 0 ]; then S=; elif sudo -n true 2>/dev/null; then S="sudo -n"; \
+	  else exit 1; fi && export DEBIAN_FRONTEND=noninteractive && \
+	  { $$S apt-get install -y -q chromium chromium-driver >/dev/null 2>&1 || \
+	    { $$S apt-get update -q >/dev/null 2>&1 && \
+	      $$S apt-get install -y -q chromium chromium-driver >/dev/null 2>&1; }; } ) || \
+	  echo "note: chromium not installed; tests/test_recording_chromium.py will skip"
 	touch $(STAMP)
 
 setup: $(STAMP)

@@ -303,7 +303,11 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
     html = None
     if meshcat is not None:
         recording.add_overlays(meshcat, plan, s["t"], s["zmp_measured"].T, s["feet"].T)
-        feet = s["feet"]
-        recording.place_camera(meshcat, float(feet[0, 0]), float(feet[0, -1]))
-        html = recording.export_html(meshcat)
+        cart, schedule = built.parts["cart"], scenario.load.schedule()
+        recording.add_load_visibility(meshcat, built.plant, cart, built.parts.get("drop_box"),
+                                      schedule, float(s["t"][-1]))
+        recording.place_camera(meshcat, *recording.scene_box(s["feet"], s.get("cart_x"), cart))
+        panel = recording.load_panel(s["t"], s["mass_true"], s["mass_estimate"],
+                                     s["scheduled_mass"], schedule)
+        html = recording.export_html(meshcat, panel=panel)
     return RunResult(scenario, clean_for_json(metrics), s, plan, recording_html=html)
