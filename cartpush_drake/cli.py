@@ -207,6 +207,20 @@ def _cmd_feasibility(args) -> int:
     return 0
 
 
+def _cmd_diagram(args) -> int:
+    from cartpush_drake.diagrams.picture import write_picture
+    from cartpush_drake.scenario import load_scenario
+
+    if not 1 <= args.depth <= 10:
+        raise CliError(f"--depth must be 1..10, got {args.depth}")
+    scenario = load_scenario(args.scenario, allow_long=True)
+    path, note = write_picture(scenario, args.out, max_depth=args.depth)
+    if note:
+        print(f"cartpush-drake: note: {note}", file=sys.stderr)
+    print(f"  {path}")
+    return 0
+
+
 def _cmd_scenarios(args) -> int:
     from cartpush_drake import DIAGRAMS_DIR
     from cartpush_drake.scenario import load_scenario
@@ -299,6 +313,14 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
                     help="no progress bar nor messages on stderr but errors")
     sw.set_defaults(func=_cmd_sweep)
+
+    dg = sub.add_parser("diagram", help="the picture of a scenario's Drake diagram "
+                        "(Graphviz: .svg, .png, .pdf or .dot)")
+    dg.add_argument("scenario", help="scenario YAML file, or the name of a bundled one")
+    dg.add_argument("--out", required=True, help="output file: diagram.svg, .png, .pdf or .dot")
+    dg.add_argument("--depth", type=int, default=1,
+                    help="levels of subsystems drawn (1: the top diagram's systems)")
+    dg.set_defaults(func=_cmd_diagram)
 
     fe = sub.add_parser("feasibility", help="the largest safe load by floor, slope and step "
                         "length (bisection on the sweep engine)")

@@ -307,3 +307,34 @@ def test_long_runs_report_their_progress(tmp_path):
     assert "real-time factor" in lines[0] and "left" in lines[0]
     r = _cli("--quiet", *args, "--out", str(tmp_path / "b"))
     assert r.returncode == 0 and "simulated (" not in r.stderr
+
+
+def test_diagram_svg_and_dot(tmp_path):
+    """`diagram` writes the multibody diagram's picture (an SVG naming the
+    paper's four systems) and the Graphviz text for a .dot; a bad suffix is a
+    one-line error, exit 2, nothing written."""
+    import shutil
+
+    if shutil.which("dot") is not None:
+        r = _cli(*["diagram", "fig8_experiment", "--out", str(tmp_path / "d.svg")])
+        svg = (tmp_path / "d.svg").read_text()
+        assert r.returncode == 0 and svg.lstrip().startswith("<?xml")
+        for name in ("force_observer", "mass_estimator", "gain_scheduler", "preview_controller"):
+            assert name in svg
+    r = _cli(*["diagram", "fig4_model_validation", "--out", str(tmp_path / "r.dot")])
+    assert r.returncode == 0 and (tmp_path / "r.dot").read_text().startswith("digraph")
+    r = _cli(*["diagram", "fig4_model_validation", "--out", str(tmp_path / "x.jpg")])
+    assert r.returncode == 2 and len(r.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "x.jpg").exists()
+
+
+def test_diagram_without_graphviz_writes_dot_with_a_note(tmp_path):
+    """Without Graphviz the picture falls back to the .dot text and says how to
+    render it."""
+    from cartpush_drake.diagrams.picture import write_picture
+    from cartpush_drake.scenario import load_scenario
+
+    path, note = write_picture(load_scenario("fig4_model_validation"), tmp_path / "d.svg",
+                               dot=None)
+    assert path == tmp_path / "d.dot" and path.read_text().startswith("digraph")
+    assert "dot -Tsvg" in note and not (tmp_path / "d.svg").exists()
