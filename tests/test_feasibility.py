@@ -156,3 +156,31 @@ def test_one_cell_in_full_physics(client, tmp_path):
     assert cell["max_load_kg"] in (0.0, 4.0, 8.0, 12.0)
     assert cell["margin_mm"] >= 5.0
     assert cell["predicted_max_load_kg"] > 0.0
+
+
+def test_bundled_map_follows_the_support_polygon_trend():
+    """The bundled full map (the package's copy equals benchmarks/feasibility/):
+    45 cells; every measured load is at most the support-polygon prediction;
+    on level and uphill ground the load does not grow with the floor's C_rr
+    nor with the incline (the push per kg grows); the query returns a cell's
+    own value at a grid point."""
+    from cartpush_drake import DIAGRAMS_DIR, REPO_ROOT
+
+    table = feasibility.load_table()
+    bench = REPO_ROOT / "benchmarks" / "feasibility" / "feasibility.json"
+    if bench.exists():
+        assert json.loads(bench.read_text()) == json.loads(
+            (DIAGRAMS_DIR / "feasibility.json").read_text())
+    cells = {(c["c_rr"], c["slope_deg"], c["step_length_m"]): c for c in table["cells"]}
+    assert len(cells) == 45
+    for c in cells.values():
+        if c["max_load_kg"] is not None:
+            assert c["max_load_kg"] <= c["predicted_max_load_kg"] + 1e-9
+    for h in (0.02, 0.03, 0.04):
+        for s in (0.0, 2.5, 5.0):
+            loads = [cells[(c, s, h)]["max_load_kg"] for c in (0.03, 0.07, 0.15)]
+            assert loads == sorted(loads, reverse=True)
+        for c in (0.03, 0.07, 0.15):
+            loads = [cells[(c, s, h)]["max_load_kg"] for s in (0.0, 2.5, 5.0)]
+            assert loads == sorted(loads, reverse=True)
+    assert max_load(0.07, 5.0, 0.03) == cells[(0.07, 5.0, 0.03)]["max_load_kg"]
