@@ -264,6 +264,8 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
         m["zmp_margin_min_m"], m["zmp_margin_min_time_s"] = support_margin(
             t, series["zmp_measured"], series["feet"], plan, fall_time)
     m.update(event_metrics(scenario, plan, series))
+    if not m["estimate_valid"]:  # a number, but not the load: kept apart
+        m["mass_estimate_raw_kg"], m["mass_estimate_kg"] = m["mass_estimate_kg"], None
     return m
 
 

@@ -26,45 +26,91 @@ def _save(fig, path: Path) -> Path:
 
 
 def plot_zmp_global(result, path: Path) -> Path:
-    """Fig. 4(a, b): global ZMP x and y, planned (reference) against actual."""
+    """Fig. 4(a, b): the global ZMP x and y [m], planned (reference) against
+    actual, and the load's effect: actual − planned in x [mm] with its mean
+    over each whole step and the predicted shift."""
     s = result.series
-    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
-    for a, (ax, name) in enumerate(zip(axes, ("x (sagittal)", "y (coronal)"), strict=True)):
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True)
+    actual = s["zmp_true"] if "zmp_true" in s else s["zmp_measured"]
+    for a, (ax, name) in enumerate(zip(axes[:2], ("x (sagittal)", "y (coronal)"),
+                                       strict=True)):
         ax.plot(s["t"], s["zmp_ref"][a], label="planned ZMP", color="tab:blue")
-        actual = s["zmp_true"] if "zmp_true" in s else s["zmp_measured"]
         ax.plot(s["t"], actual[a], label="actual ZMP", color="tab:red", lw=0.9)
         ax.set_ylabel(f"ZMP {name} [m]")
+    planned = s["zmp_plan"][0] if "zmp_plan" in s else s["zmp_ref"][0]
+    dx = actual[0] - planned
+    axes[2].plot(s["t"], 1e3 * dx, color="tab:red", lw=0.5, alpha=0.5,
+                 label="actual − planned x")
+    tm, xm = _step_means(result, dx)
+    if tm:
+        axes[2].plot(tm, 1e3 * np.asarray(xm), color="k", lw=1.6, label="mean of each step")
+    _predicted_shift(axes[2], result)
+    axes[2].set_ylabel("ZMP x − plan [mm]")
+    for ax in axes:
         _mark_events(ax, result)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper left", fontsize=8)
+    axes[2].legend(loc="lower left", fontsize=7, ncol=2)
     axes[0].set_title(f"{result.metrics['scenario']}: global ZMP")
-    axes[1].set_xlabel("time [s]")
+    axes[2].set_xlabel("time [s]")
     return _save(fig, path)
 
 
-def plot_local_zmp(result, path: Path) -> Path:
-    """Fig. 4(c) / 7 / 8: local ZMP x in the support-foot frame."""
-    s = result.series
-    fig, ax = plt.subplots(figsize=(8, 3.5))
-    ax.plot(s["t"], s["local_ref_x"], label="planned", color="tab:blue", lw=0.9)
-    ax.plot(s["t"], s["local_zmp_x"], label="actual", color="tab:red", lw=0.6, alpha=0.7)
-    # the mean of each whole step: the statistic the metrics average
-    t = s["t"]
+def _step_means(result, x):
+    """(t, x) of the mean of ``x`` over each whole step of the plan inside the
+    run, as a staircase (steps cut at the run's end)."""
+    t = result.series["t"]
     b = result.plan.step_boundaries()
     tm, xm = [], []
     for t0, t1 in zip(b[:-1], b[1:], strict=True):
+        if t0 >= t[-1]:
+            break
         sel = (t >= t0) & (t < t1)
         if np.any(sel):
-            tm += [t0, t1]
-            xm += [float(np.mean(s["local_zmp_x"][sel]))] * 2
-    if tm:
-        ax.plot(tm, xm, color="k", lw=1.6, label="actual, mean of each step")
-    _mark_events(ax, result)
-    ax.set_xlabel("time [s]")
-    ax.set_ylabel("local ZMP x [m]")
+            tm += [t0, min(t1, float(t[-1]))]
+            xm += [float(np.mean(x[sel]))] * 2
+    return tm, xm
+
+
+def _predicted_shift(ax, result, scale: float = 1e3) -> None:
+    """The predicted load shift drawn from the load (to the trigger, or the
+    end) on the no-load level: ``before + predicted``."""
+    m = result.metrics
+    pred = m.get("predicted_zmp_offset_x_hand_m", m.get("predicted_zmp_offset_x_m"))
+    before, t_load = m.get("zmp_offset_x_before_m"), m.get("load_time_s")
+    if pred is None or before is None or not m.get("mass_true_kg") or t_load is None:
+        return
+    t_end = m.get("trigger_time_s") or float(result.series["t"][-1])
+    ax.plot([t_load, t_end], [scale * (before + pred)] * 2, color="tab:purple", lw=1.4,
+            ls="--", label=f"predicted shift {scale * pred:+.1f} mm")
+    ax.axhline(scale * before, color="0.5", lw=0.8, ls=":", label="no-load offset")
+
+
+def plot_local_zmp(result, path: Path) -> Path:
+    """Fig. 4(c) / 7 / 8: the local ZMP x in the support-foot frame [mm]: the
+    planned and the actual, and below their difference with its mean over each
+    whole step and the predicted shift of the load; the load and the trigger
+    marked."""
+    s = result.series
+    fig, (ax, axd) = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True,
+                                  gridspec_kw={"height_ratios": [1, 1.2]})
+    ax.plot(s["t"], 1e3 * s["local_ref_x"], label="planned", color="tab:blue", lw=0.9)
+    ax.plot(s["t"], 1e3 * s["local_zmp_x"], label="actual", color="tab:red", lw=0.6,
+            alpha=0.7)
+    ax.set_ylabel("local ZMP x [mm]")
     ax.set_title(f"{result.metrics['scenario']}: local ZMP (support foot)")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="lower left", fontsize=8)
+    d = s["deviation"][0]
+    axd.plot(s["t"], 1e3 * d, color="tab:red", lw=0.5, alpha=0.5, label="actual − planned")
+    tm, xm = _step_means(result, d)
+    if tm:
+        axd.plot(tm, 1e3 * np.asarray(xm), color="k", lw=1.6, label="mean of each step")
+    _predicted_shift(axd, result)
+    axd.set_ylabel("deviation x [mm]")
+    axd.set_xlabel("time [s]")
+    for a in (ax, axd):
+        _mark_events(a, result)
+        a.grid(alpha=0.3)
+        a.legend(loc="lower left", fontsize=7, ncol=2)
     return _save(fig, path)
 
 
@@ -149,21 +195,28 @@ def plot_run(result, out_dir: Path) -> list[Path]:
 
 
 def plot_gains(table, path: Path) -> Path:
-    """Fig. 6: the norm of G_p(j) against preview time, one curve per mass."""
+    """Fig. 6: the preview gains of the x axis, G_p(j) signed, against the
+    preview time jT, one curve per load mass on a sequential colormap, and a
+    close-up of the first 0.3 s."""
     fig, (ax, axz) = plt.subplots(1, 2, figsize=(10, 4))
     T = table.config.period
+    masses = [e.mass_kg for e in table.entries]
+    lo, hi = min(masses), max(masses)
+    cmap = plt.get_cmap("viridis")
     for e in table.entries:
-        norms = np.linalg.norm(e.Gp, axis=(1, 2))
-        tj = T * np.arange(1, len(norms) + 1)
-        ax.plot(tj, norms, label=f"{e.mass_kg:g} kg")
-        axz.plot(tj, norms)
+        gx = e.Gp[:, 0, 0]
+        tj = T * np.arange(1, len(gx) + 1)
+        color = cmap(0.0 if hi == lo else (e.mass_kg - lo) / (hi - lo))
+        ax.plot(tj, gx, color=color, label=f"{e.mass_kg:g} kg")
+        axz.plot(tj, gx, color=color)
     ax.set_xlabel("preview time jT [s]")
-    ax.set_ylabel("‖G_p(j)‖")
-    ax.set_title("Preview gains by load")
-    ax.legend(fontsize=7, ncol=2)
+    ax.set_ylabel("G_p(j), x")
+    ax.set_title("Preview gains (x) by load mass")
+    ax.legend(fontsize=7, ncol=2, title="load")
     axz.set_xlim(0.0, 0.3)
     axz.set_xlabel("preview time jT [s]")
     axz.set_title("close-up")
     for a in (ax, axz):
+        a.axhline(0.0, color="0.5", lw=0.6)
         a.grid(alpha=0.3)
     return _save(fig, Path(path))
