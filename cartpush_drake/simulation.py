@@ -156,13 +156,25 @@ PROGRESS_MIN_DURATION = 5.0
 
 
 class _Progress:
-    """Logs (INFO) the simulated time, the real-time factor and the time left
-    about every tenth of a long run."""
+    """The progress of a long run: in a terminal a tqdm bar (simulated time,
+    real-time factor, time left), else an INFO log line about every tenth
+    (the same figures); nothing with ``--quiet`` (log level above INFO)."""
 
     def __init__(self, name: str, duration: float):
+        import sys
+
         self.name, self.duration = name, duration
-        self.enabled = duration >= PROGRESS_MIN_DURATION
-        self.step = max(duration / 10.0, 1.0)
+        self.enabled = (duration >= PROGRESS_MIN_DURATION
+                        and log.getEffectiveLevel() <= logging.INFO)
+        self.bar = None
+        if self.enabled and getattr(sys.stderr, "isatty", lambda: False)():
+            from tqdm import tqdm
+
+            self.bar = tqdm(total=round(duration, 3), desc=name, unit="s", file=sys.stderr,
+                            bar_format="{desc}: {n:.1f}/{total:.1f} s simulated |{bar}| "
+                                       "{postfix} [{elapsed}<{remaining}]", leave=False)
+        self.step = (max(duration / 50.0, 0.2) if self.bar is not None
+                     else max(duration / 10.0, 1.0))
         self.next = self.step
         self.wall0 = time.perf_counter()
 
@@ -181,9 +193,17 @@ class _Progress:
             return
         wall = time.perf_counter() - self.wall0
         rtf = t / wall if wall > 0 else float("nan")
+        if self.bar is not None:
+            self.bar.set_postfix_str(f"real-time factor {rtf:.2f}", refresh=False)
+            self.bar.update(t - self.bar.n)
+            return
         log.info("%s: %.1f / %.1f s simulated (%d %%), real-time factor %.2f, about %.0f s "
                  "left", self.name, t, self.duration, round(100 * t / self.duration), rtf,
                  (self.duration - t) / rtf if rtf > 0 else float("nan"))
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _advance(simulator: Simulator, events: list[_Event], duration: float,
@@ -282,8 +302,11 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         meshcat.StartRecording(frames_per_second=recording.FPS)
     wall0 = time.perf_counter()
     simulator.Initialize()
-    fell = _advance(simulator, events, scenario.duration,
-                    _Progress(scenario.name or scenario.model, scenario.duration))
+    progress = _Progress(scenario.name or scenario.model, scenario.duration)
+    try:
+        fell = _advance(simulator, events, scenario.duration, progress)
+    finally:
+        progress.close()
     wall = time.perf_counter() - wall0
     if meshcat is not None:
         meshcat.StopRecording()

@@ -114,3 +114,29 @@ def test_support_margin_of_a_planned_zmp_on_the_planned_soles():
     assert 0.0 < margin <= SOLE_INNER_Y + 1e-9 and 1.0 <= when <= 6.0
     behind, _ = support_margin(t, zmp + [[SOLE_HEEL_X - 0.012], [0.0]], feet, plan)
     assert behind < 0.0
+
+
+def test_progress_is_a_bar_in_a_terminal(monkeypatch):
+    """In a terminal a long run's progress is a tqdm bar with the simulated
+    time and the real-time factor; with messages off (--quiet) nothing."""
+    import io
+    import logging
+
+    from cartpush_drake.simulation import _Progress
+
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    log = logging.getLogger("cartpush_drake")
+    monkeypatch.setattr(log, "level", logging.INFO)
+    tty = Tty()
+    monkeypatch.setattr("sys.stderr", tty)
+    p = _Progress("run", 10.0)
+    assert p.bar is not None and p.step == pytest.approx(0.2)
+    p.report(5.0)
+    p.bar.refresh()
+    assert "5.0/10.0 s simulated" in tty.getvalue() and "real-time factor" in tty.getvalue()
+    p.close()
+    monkeypatch.setattr(log, "level", logging.WARNING)
+    assert not _Progress("run", 10.0).enabled
