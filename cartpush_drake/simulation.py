@@ -323,6 +323,11 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         fall = float(context.get_time()) if fell else None
     metrics = run_metrics(scenario, plan, s, trigger_time=trigger_time, fall_time=fall,
                           wall_time=wall)
+    late = [e.time for e in scenario.load.schedule() if e.time >= scenario.duration]
+    if late:  # a run cut short (--duration, a sweep's override): said, not silent
+        metrics.setdefault("warnings", []).append(
+            f"the load event(s) at {', '.join(f'{x:g}' for x in late)} s come after the end "
+            f"of the run ({scenario.duration:g} s) and were not applied")
     html = None
     if meshcat is not None:
         recording.add_overlays(meshcat, plan, s["t"], s["zmp_measured"].T, s["feet"].T)

@@ -61,3 +61,18 @@ def test_study_defaults_are_the_documented_figures():
     assert np.allclose(np.degrees(i.orientation_bias), [0.25, 0.5, 0.0])
     assert e.resolution == pytest.approx(ENCODER_12BIT)
     assert t.enabled and t.source == "plan"
+
+
+def test_a_load_after_the_end_is_an_error_in_a_file_and_a_warning_in_a_cut(tmp_path):
+    """A scenario file whose load comes at or after its end is a one-line
+    error; a run cut short programmatically (as --duration does) reports the
+    loads it did not apply in its warnings."""
+    from cartpush_drake.scenario import ScenarioError, parse_scenario
+    from cartpush_drake.simulation import simulate
+
+    with pytest.raises(ScenarioError, match="at or after the end of the run"):
+        parse_scenario("model: reduced\nduration: 3.0\nload: {mass_kg: 2.0, time: 4.0}\n")
+    s = parse_scenario("model: reduced\nduration: 6.0\nload: {mass_kg: 2.0, time: 4.0}\n")
+    s.duration = 2.0
+    warnings = simulate(s).metrics["warnings"]
+    assert any("4 s come after the end of the run (2 s)" in w for w in warnings)
