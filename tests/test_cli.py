@@ -338,3 +338,50 @@ def test_diagram_without_graphviz_writes_dot_with_a_note(tmp_path):
                                dot=None)
     assert path == tmp_path / "d.dot" and path.read_text().startswith("digraph")
     assert "dot -Tsvg" in note and not (tmp_path / "d.svg").exists()
+
+
+def test_disk_full_and_permission_errors_on_out_are_one_line(tmp_path, monkeypatch, capsys):
+    """A full disk while the outputs are written, and an --out whose parent is
+    not writable, each give one line and exit 2; nothing is left behind (no
+    output folder, no temporary folder)."""
+    import errno
+    from pathlib import Path
+
+    real_write = Path.write_text
+
+    def full(self, *args, **kwargs):
+        if self.name == "metrics.json":
+            raise OSError(errno.ENOSPC, "No space left on device", str(self))
+        return real_write(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", full)
+    out = tmp_path / "out"
+    assert main(["--quiet", "simulate", "fig4_model_validation", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "No space left on device" in err
+    assert list(tmp_path.iterdir()) == []
+    monkeypatch.setattr(Path, "write_text", real_write)
+    monkeypatch.setattr("os.access", lambda *a, **k: False)
+    assert main(["--quiet", "simulate", "fig4_model_validation", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "not writable" in err and "--out" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_an_interrupted_study_writes_nothing(tmp_path):
+    """A study (its runs on the Dask engine) sent SIGINT mid-way stops with one
+    line and exit 130, and writes no output folder nor temporary file."""
+    import signal
+    import time
+
+    out = tmp_path / "study"
+    proc = subprocess.Popen([sys.executable, "-m", "cartpush_drake", "--quiet", "study",
+                             "robustness", "--quick", "--out", str(out)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(10.0)  # the cluster is up and the runs are under way
+    assert proc.poll() is None, "the study ended before the signal"
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 128 + signal.SIGINT
+    assert len(err.strip().splitlines()) == 1 and "interrupted" in err, err
+    assert list(tmp_path.iterdir()) == []
