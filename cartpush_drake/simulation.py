@@ -323,6 +323,16 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         fall = float(context.get_time()) if fell else None
     metrics = run_metrics(scenario, plan, s, trigger_time=trigger_time, fall_time=fall,
                           wall_time=wall)
+    if built.model == "multibody" and metrics.get("mass_true_kg"):
+        from cartpush_drake.overload import cart_progress
+
+        metrics.update(cart_progress(s["t"], s["cart_x"], plan, metrics["load_time_s"]))
+        if metrics["cart_stalled"]:
+            metrics.setdefault("warnings", []).append(
+                f"the robot could not push the cart: it rolled "
+                f"{metrics['cart_distance_after_load_m']:.3f} m of the "
+                f"{metrics['planned_distance_after_load_m']:.3f} m planned after the load "
+                f"at {metrics['load_time_s']:g} s")
     late = [e.time for e in scenario.load.schedule() if e.time >= scenario.duration]
     if late:  # a run cut short (--duration, a sweep's override): said, not silent
         metrics.setdefault("warnings", []).append(

@@ -172,3 +172,22 @@ def test_a_load_beyond_the_table_is_clamped_with_a_warning(capsys, tmp_path):
     err = capsys.readouterr().err
     assert "warning:" in err and "10 kg" in err
 
+
+
+@pytest.mark.slow
+def test_a_cart_the_robot_cannot_push_is_reported():
+    """Overload: on the C_rr 0.6 floor the 5 kg cart rolls less than half the
+    planned distance after the load: cart_stalled with a warning naming the
+    distances; the nominal Fig. 8 run (shortened) does not stall."""
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.simulation import simulate
+
+    m = simulate(load_scenario("overload_stalled_cart")).metrics
+    assert m["cart_stalled"] is True
+    assert m["cart_distance_after_load_m"] < 0.5 * m["planned_distance_after_load_m"]
+    assert any("could not push the cart" in w for w in m["warnings"])
+    s = load_scenario("fig8_experiment")
+    s.duration = 10.0
+    ok = simulate(s).metrics
+    assert ok["cart_stalled"] is False
+    assert ok["cart_distance_after_load_m"] >= 0.8 * ok["planned_distance_after_load_m"]
