@@ -24,10 +24,10 @@ from cartpush_drake.preview import PreviewConfig
 from cartpush_drake.realism import PlantConfig
 from cartpush_drake.robots.cart import CartConfig
 from cartpush_drake.robots.floor import FLOOR_KINDS, FloorConfig
-from cartpush_drake.robots.nao import FSR_NAMES
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
+from cartpush_drake.systems.fsr_fault_detector import SensorFault
 from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
 from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
@@ -142,61 +142,6 @@ class LoadConfig:
         return events[0] if events else LoadEvent(self.time, 0.0)
 
 
-#: What a sensor fault can name: an FSR, the gyrometer, or every sensor (dropout).
-FAULT_SENSORS = (*FSR_NAMES, "imu_gyro", "all")
-#: The fault kinds (see :class:`SensorFault`).
-FAULT_KINDS = ("dead", "stuck", "drift", "dropout")
-
-
-@dc.dataclass
-class SensorFault:
-    """One sensor fault of ``sensors.faults`` (multibody), injected in the
-    sensor system after its sensor model and before latency and tare
-    (:mod:`~cartpush_drake.systems.fsr_sensors`, :mod:`~cartpush_drake.systems.imu`).
-
-    Args:
-        sensor: an FSR (``l_fsr_front_left`` … ``r_fsr_rear_right``, the
-            order of ``nao.FSR_NAMES``), ``imu_gyro`` (the angular velocity)
-            or ``all`` (every FSR and the whole IMU; dropout only).
-        kind: ``dead`` (reads 0 from ``start``), ``stuck`` (holds ``size``, or
-            without it the reading of the last tick before ``start``),
-            ``drift`` (a bias growing at ``size`` from ``start``), ``dropout``
-            (the readings are not updated, held, from ``start`` for ``size``
-            seconds).
-        start: when the fault begins [s].
-        size: stuck: the value held [N; gyro rad/s]; drift: the rate [N/s;
-            gyro rad/s per s, each axis]; dropout: the duration [s]; dead:
-            unused (leave it out).
-    """
-
-    sensor: str = ""
-    kind: str = "dead"
-    start: float = 0.0  # [s]
-    size: float | None = None  # [N] | [N/s] | [s] (see kind)
-
-    def validate(self, where: str) -> None:
-        """Raise ScenarioError (one line, naming ``where``) on an entry that
-        cannot be injected."""
-        _check(self.sensor in FAULT_SENSORS,
-               f"{where}.sensor: unknown sensor {self.sensor!r} (one of: "
-               f"{', '.join(FAULT_SENSORS)})")
-        _check(self.kind in FAULT_KINDS,
-               f"{where}.kind must be {'|'.join(FAULT_KINDS)}, got {self.kind!r}")
-        _check(self.sensor != "all" or self.kind == "dropout",
-               f"{where}: sensor 'all' needs kind: dropout")
-        _check(self.start >= 0 and math.isfinite(self.start),
-               f"{where}.start must be >= 0 s, got {self.start}")
-        size = self.size
-        _check(size is None or math.isfinite(size), f"{where}.size must be finite")
-        _check(self.kind != "dead" or size is None, f"{where}: a dead sensor takes no size")
-        _check(self.kind != "stuck" or size is None or size >= 0
-               or self.sensor == "imu_gyro", f"{where}.size: a stuck FSR value must be >= 0 N")
-        _check(self.kind != "drift" or size is not None,
-               f"{where}: drift needs size, the rate [N/s] (gyro: rad/s per s)")
-        _check(self.kind != "dropout" or (size is not None and size > 0),
-               f"{where}: dropout needs size > 0, its duration [s]")
-
-
 @dc.dataclass
 class SensorsConfig:
     """The NAO's sensors in the multibody model (defaults: ideal).
@@ -208,11 +153,8 @@ class SensorsConfig:
         tare: the in-air FSR tare on the estimation side (off by default).
         faults: sensor faults injected in the simulated sensors
             (:class:`SensorFault`; none by default).
-        fault_detection: insert the FSR fault detector on the estimation side
-            (:mod:`~cartpush_drake.systems.fsr_fault_detector`, after the tare):
-            an implausible FSR is excluded from the ZMP, the CoM, the FSR total
-            and the walking controller's foot forces, and its force
-            reconstructed from the weight balance (off by default).
+        fault_detection: the FSR fault detector after the tare (off by default;
+            :mod:`~cartpush_drake.systems.fsr_fault_detector`).
     """
 
     fsr: FsrSensorsConfig = dc.field(default_factory=FsrSensorsConfig)
@@ -223,7 +165,7 @@ class SensorsConfig:
     fault_detection: bool = False
 
     def validate_faults(self, model: str) -> None:
-        """Raise ScenarioError on a bad ``faults`` entry, or faults or the
+        """Raise ValueError on a bad ``faults`` entry, or faults or the
         detector on a model without these sensors."""
         for i, fault in enumerate(self.faults):
             fault.validate(f"sensors.faults[{i}]")

@@ -9,6 +9,10 @@ Diagram (every controller and estimator at the NAO's 10 ms control period)::
                  FsrSensors, Imu, encoders → KinematicCom ┘
                  RollingResistance (wheel torques) → plant
 
+With ``sensors.fault_detection`` an :class:`FsrFaultDetector` sits after the
+FSR tare and feeds every FSR consumer (KinematicCom, the observer's ZMP, the
+FSR total, the walking IK's foot forces) with the corrected readings.
+
 The observer side sees only what a NAO has (FSRs, IMU, joint encoders):
 ``KinematicCom`` turns encoders, IMU orientation and FSRs into the measured
 CoM, lever arm (hand height) and CoM acceleration. Ground truth (the
@@ -58,6 +62,10 @@ from cartpush_drake.scenario import Scenario
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
 from cartpush_drake.systems.encoders import JointEncoders
+from cartpush_drake.systems.fsr_fault_detector import (
+    FsrFaultDetector,
+    FsrFaultDetectorConfig,
+)
 from cartpush_drake.systems.fsr_sensors import FsrSensors
 from cartpush_drake.systems.fsr_tare import FsrTare
 from cartpush_drake.systems.hand_force import HandForceSensor
@@ -184,11 +192,12 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     seed = scenario.random_seed
     sensors = scenario.sensors
     fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu)
-    fsr = builder.AddNamedSystem("fsr_sensors",
-                                 FsrSensors(plant, scene_graph, nao, fsr_cfg, seed=seed))
+    fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(
+        plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
     builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
-    imu = builder.AddNamedSystem("imu", Imu(plant, nao, imu_cfg, seed=seed + 1))
+    imu = builder.AddNamedSystem("imu", Imu(plant, nao, imu_cfg, seed=seed + 1,
+                                            faults=sensors.faults))
     builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
     builder.Connect(plant.get_body_spatial_velocities_output_port(),
                     imu.GetInputPort("body_spatial_velocities"))
@@ -210,6 +219,22 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(fsr.fsr_forces_port, tare.fsr_forces_input)
         fsr_port = tare.fsr_forces_tared_output
         extra["fsr_tare_offsets"] = tare.offsets_output
+    zmp_port, foot_port = fsr.zmp_port, fsr.foot_forces_port
+    detector = None
+    if sensors.fault_detection:  # after the tare, before every consumer
+        g_z = float(-scenario.floor.gravity_vector()[2])  # the normal load per kg
+        detector = builder.AddNamedSystem("fsr_fault_detector", FsrFaultDetector(
+            plan, [int(plant.GetBodyByName(b, nao).index())
+                   for b in (nao_model.LEFT_FOOT_BODY, nao_model.RIGHT_FOOT_BODY)],
+            FsrFaultDetectorConfig(period=T, robot_mass=scenario.observer.robot_mass,
+                                   gravity=g_z)))
+        builder.Connect(fsr_port, detector.fsr_forces_input)
+        builder.Connect(fsr.zmp_port, detector.zmp_input)
+        builder.Connect(fsr.foot_forces_port, detector.foot_forces_input)
+        builder.Connect(plant.get_body_poses_output_port(), detector.body_poses_input)
+        fsr_port, zmp_port = detector.fsr_forces_output, detector.zmp_output
+        foot_port = detector.foot_forces_output
+        extra["fsr_faults"] = detector.faults_output
 
     # 3. The measured CoM, its acceleration and the hand height.
     kcom = builder.AddNamedSystem("kinematic_com", KinematicCom(
@@ -218,15 +243,15 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(imu.orientation_port, kcom.imu_orientation_input)
     builder.Connect(imu.linear_acceleration_port, kcom.imu_linear_acceleration_input)
     builder.Connect(fsr_port, kcom.fsr_forces_input)
-    builder.Connect(fsr.zmp_port, kcom.zmp_measured_input)
+    builder.Connect(zmp_port, kcom.zmp_measured_input)
     fsr_total = builder.AddNamedSystem("fsr_total", MatrixGain(np.ones((1, 8))))
     builder.Connect(fsr_port, fsr_total.get_input_port())
     measured = Measured(
-        zmp=fsr.zmp_port, com=kcom.com_measured_output,
+        zmp=zmp_port, com=kcom.com_measured_output,
         com_acc=kcom.com_acc_measured_output, lever_arm=kcom.hand_height_output,
         vertical_force=fsr_total.get_output_port(),
         extra={"fsr_forces": fsr_port, "fsr_forces_raw": fsr.fsr_forces_port,
-               "foot_forces": fsr.foot_forces_port, "joint_positions": joint_port,
+               "foot_forces": foot_port, "joint_positions": joint_port,
                "imu_orientation": imu.orientation_port,
                "imu_linear_acceleration": imu.linear_acceleration_port, **extra},
         robot=(plant, nao))
@@ -245,7 +270,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     wik = builder.AddNamedSystem("walking_ik", WalkingIK(
         plant, nao, plan, mb.walking_ik_config(), initial_com=tuple(c0), period=T))
     builder.Connect(stack.controller.com_plan_output, wik.com_plan_input)
-    builder.Connect(fsr.foot_forces_port, wik.foot_forces_input)
+    builder.Connect(foot_port, wik.foot_forces_input)
     desired = wik.desired_state_output
     if mb.backlash_compensation_rad > 0.0:  # the controller's dead-band inverse
         comp = builder.AddNamedSystem("backlash_compensation", BacklashCompensation(
@@ -279,12 +304,14 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(plant.get_state_output_port(cart.model_instance),
                         monitor.cart_state_input)
     signals = {
-        "zmp_measured": fsr.zmp_port, "foot_forces": fsr.foot_forces_port,
+        "zmp_measured": zmp_port, "foot_forces": foot_port,
         "com_measured": kcom.com_measured_output, "hand_height": kcom.hand_height_output,
         "feet_target": wik.feet_target_output, **stack_signals(stack),
         "torso": monitor.torso_output, "feet": monitor.feet_output,
         "com_true": monitor.com_true_output, "cart_x": monitor.cart_x_output,
     }
+    if detector is not None:
+        signals["fsr_faults"] = detector.faults_output
     if cart is not None:
         hands = builder.AddNamedSystem("hand_force_sensor",
                                        HandForceSensor(plant, nao, cart))
@@ -306,6 +333,6 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     if X_WC_nominal is not None:
         parts["X_WC0"] = RigidTransform([X_WC_nominal.translation()[0] + q0[4], q0[5], 0.0])
     parts.update(q0_nao=q0, monitor=monitor, fsr=fsr, imu=imu, kinematic_com=kcom,
-                 walking_ik=wik)
+                 walking_ik=wik, fsr_fault_detector=detector)
     return BuiltDiagram(diagram, scenario, "multibody", plan, stack, measured, plant,
                         log, parts)

@@ -33,6 +33,11 @@ that CoP over the foot's FSR sites, clamped to their quadrilateral
 sites on the sole plane in world from ``body_poses`` (required).  The FSRs'
 CoP equals the contact CoP while that is inside the FSR quadrilateral.
 Nonlinearity, hysteresis and latency (off by default): see FsrSensorsConfig.
+
+Faults (``faults``: the scenario's ``sensors.faults`` of an FSR or a dropout
+of ``all``, see its ``SensorFault``) replace a reading after the sensor model,
+before the latency (the CoPs, ZMP, foot forces carry them), from the first tick
+at or after ``start``; only with faults is a state declared.
 """
 
 from __future__ import annotations
@@ -61,6 +66,7 @@ SOLES = ("spheres", "plate")
 #: Output values per tick in the latency ring buffer: fsr_forces (8),
 #: cop_left, cop_right, zmp, foot_forces (2 each).
 _SLOT = 16
+FAULT_KINDS = ("dead", "stuck", "drift", "dropout")  # (the scenario's SensorFault)
 
 
 @dc.dataclass
@@ -120,6 +126,26 @@ class FsrSensorsConfig:
     sole: str = "spheres"  # "spheres" or "plate"
 
 
+def fsr_faults(faults) -> list[tuple[tuple[int, ...], str, float, float | None]]:
+    """``(FSR indices, kind, start, size)`` of the FSR ones among ``SensorFault``s."""
+    ks = {name: (k,) for k, name in enumerate(FSR_NAMES)} | {"all": tuple(range(len(FSR_NAMES)))}
+    return [(ks[f.sensor], f.kind, float(f.start), None if f.size is None else float(f.size))
+            for f in faults or ()
+            if f.sensor in FSR_NAMES or (f.sensor, f.kind) == ("all", "dropout")]
+
+
+def apply_faults(faults, t: float, reading: list[float], last) -> list[float]:
+    """``reading`` [N] with the ``faults`` active at ``t`` [s] (``last``: the last output)."""
+    for ks, kind, start, size in faults:
+        for k in ks if t >= start - 1e-9 else ():
+            if kind == "drift":
+                reading[k] += size * (t - start)
+            elif kind != "dropout" or t < start + size - 1e-9:
+                reading[k] = 0.0 if kind == "dead" else (
+                    size if kind == "stuck" and size is not None else float(last[k]))
+    return reading
+
+
 class FsrSensors(LeafSystem):
     """Simulated NAO FSRs: 8 normal forces, per-foot CoPs and the ZMP.
 
@@ -155,6 +181,7 @@ class FsrSensors(LeafSystem):
         config: FsrSensorsConfig | None = None,
         *,
         seed: int = 0,
+        faults=(),
     ):
         """Builds the geometry-id → FSR-index map (plate sole: the foot-body
         → foot map) once.
@@ -165,6 +192,7 @@ class FsrSensors(LeafSystem):
             instance: the NAO model instance.
             config: sensor model; default ideal sensors every 0.01 s.
             seed: seed of the noise generator.
+            faults: the scenario's ``sensors.faults`` (others' are ignored).
         """
         super().__init__()
         self._config = config = config or FsrSensorsConfig()
@@ -209,15 +237,15 @@ class FsrSensors(LeafSystem):
         self._latency = int(config.latency_ticks)
         self._ring_index = (self.DeclareDiscreteState(self._latency * _SLOT)
                             if self._latency > 0 else None)
-        self.fsr_forces_port = self.DeclareStateOutputPort(
-            "fsr_forces", self._fsr_index)
-        self.cop_left_port = self.DeclareStateOutputPort(
-            "cop_left", self._cop_l_index)
-        self.cop_right_port = self.DeclareStateOutputPort(
-            "cop_right", self._cop_r_index)
+        self._faults = fsr_faults(faults)  # + the last readings output (stuck, dropout)
+        if any(f[1] not in FAULT_KINDS for f in self._faults):
+            raise ValueError(f"FsrSensors: fault kinds are {'|'.join(FAULT_KINDS)}")
+        self._last_index = self.DeclareDiscreteState(n) if self._faults else None
+        self.fsr_forces_port = self.DeclareStateOutputPort("fsr_forces", self._fsr_index)
+        self.cop_left_port = self.DeclareStateOutputPort("cop_left", self._cop_l_index)
+        self.cop_right_port = self.DeclareStateOutputPort("cop_right", self._cop_r_index)
         self.zmp_port = self.DeclareStateOutputPort("zmp", self._zmp_index)
-        self.foot_forces_port = self.DeclareStateOutputPort(
-            "foot_forces", self._foot_index)
+        self.foot_forces_port = self.DeclareStateOutputPort("foot_forces", self._foot_index)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=config.period, offset_sec=0.0, update=self._Update
         )
@@ -375,6 +403,10 @@ class FsrSensors(LeafSystem):
             if r > cfg.max_force:
                 r = cfg.max_force
             reading[k] = r
+        if self._last_index is not None:
+            last = context.get_discrete_state(self._last_index).get_value()
+            reading = apply_faults(self._faults, context.get_time(), reading, last)
+            discrete_state.set_value(self._last_index, reading)
 
         def cop(ks, previous):
             total = sx = sy = 0.0

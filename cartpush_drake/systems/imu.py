@@ -20,6 +20,20 @@ one of the last completed plant step (zero before the first step).
 
 ``ImuConfig.latency_ticks`` > 0 delays every output by that many ticks (a
 ring buffer in the discrete state; the initial outputs until then).
+
+Sensor faults (``faults``, none by default; the scenario's ``sensors.faults``)
+are applied after the sensor model and before the latency, from the first tick
+at or after their ``start`` [s], deterministically. ``imu_gyro`` faults act on
+``angular_velocity`` (each axis): ``dead`` reads 0, ``stuck`` holds ``size``
+[rad/s] or the last reading before ``start``, ``drift`` adds a bias growing at
+``size`` [rad/s per s], ``dropout`` holds the last reading before ``start``
+for ``size`` seconds. A dropout of ``all`` holds every output (the whole
+unit's frame) for ``size`` seconds. Only with faults is a state of the last
+outputs declared (the default Context is unchanged).
+
+Nothing in the estimation side integrates ``angular_velocity``: the
+``orientation`` output is the IMU's own fused attitude (the NAO's
+AngleX/AngleY), so a gyro fault shows in ``angular_velocity`` alone.
 """
 
 from __future__ import annotations
@@ -41,6 +55,39 @@ from cartpush_drake.robots import nao as nao_model
 #: roll_pitch_yaw) and their number, one latency-ring slot.
 _INITIAL_OUTPUTS = np.array([0.0] * 6 + [1.0, 0.0, 0.0, 0.0] + [0.0] * 3)
 _SLOT = len(_INITIAL_OUTPUTS)
+#: Fault kinds of the gyrometer (``imu_gyro``; ``all`` supports dropout only).
+FAULT_KINDS = ("dead", "stuck", "drift", "dropout")
+
+
+def imu_faults(faults) -> list[tuple[slice, str, float, float | None]]:
+    """The IMU faults among ``faults`` (objects with ``sensor``, ``kind``,
+    ``start`` [s], ``size``) as ``(output rows, kind, start, size)``: the
+    ``imu_gyro`` ones (rows 0:3, the angular velocity) and a dropout of
+    ``all`` (every row); other sensors' faults are skipped.
+
+    Raises:
+        ValueError: a gyro fault of an unknown kind, a negative start, a
+            missing drift rate or a dropout without a duration > 0 (one line).
+    """
+    out = []
+    for fault in faults or ():
+        if fault.sensor == "imu_gyro":
+            rows = slice(0, 3)
+        elif fault.sensor == "all" and fault.kind == "dropout":
+            rows = slice(0, _SLOT)
+        else:
+            continue
+        kind, start, size = fault.kind, float(fault.start), fault.size
+        if kind not in FAULT_KINDS:
+            raise ValueError(f"IMU fault: kind must be {'|'.join(FAULT_KINDS)}, got {kind!r}")
+        if not start >= 0.0:
+            raise ValueError(f"IMU fault: start must be >= 0 s, got {start}")
+        if kind == "drift" and (size is None or not np.isfinite(float(size))):
+            raise ValueError("IMU fault: drift needs size, the rate [rad/s per s]")
+        if kind == "dropout" and (size is None or not float(size) > 0.0):
+            raise ValueError("IMU fault: dropout needs size > 0, its duration [s]")
+        out.append((rows, kind, start, None if size is None else float(size)))
+    return out
 
 
 def _cross(a, b) -> np.ndarray:
@@ -120,6 +167,7 @@ class Imu(LeafSystem):
         config: ImuConfig | None = None,
         *,
         seed: int = 0,
+        faults=(),
     ):
         """Resolves the torso body and the accelerometer offset once.
 
@@ -128,6 +176,8 @@ class Imu(LeafSystem):
             instance: the NAO model instance.
             config: sensor model; default ideal sensor every 0.01 s.
             seed: seed of the noise generator.
+            faults: sensor faults (the scenario's ``sensors.faults``); the
+                ``imu_gyro`` ones and a dropout of ``all`` apply (module doc).
         """
         super().__init__()
         self._config = config = config or ImuConfig()
@@ -172,6 +222,11 @@ class Imu(LeafSystem):
         if self._latency > 0:
             self._ring_index = self.DeclareDiscreteState(
                 np.tile(_INITIAL_OUTPUTS, self._latency))
+        # Faults (declared only when there are some): the outputs of the
+        # previous tick after the faults (what stuck and dropout hold).
+        self._faults = imu_faults(faults)
+        self._last_index = (self.DeclareDiscreteState(_INITIAL_OUTPUTS.copy())
+                            if self._faults else None)
         self.angular_velocity_port = self.DeclareStateOutputPort(
             "angular_velocity", self._omega_index)
         self.linear_acceleration_port = self.DeclareStateOutputPort(
@@ -216,6 +271,10 @@ class Imu(LeafSystem):
         f_T = f_T + self._accel_bias
         q: Quaternion = R_out.ToQuaternion()
         outputs = (omega_T, f_T, q.wxyz(), RollPitchYaw(R_out).vector())
+        if self._last_index is not None:
+            now = self._apply_faults(context, np.concatenate(outputs))
+            discrete_state.set_value(self._last_index, now)
+            outputs = (now[0:3], now[3:6], now[6:10], now[10:13])
         if self._ring_index is not None:
             # Output the values of latency_ticks ago, store this tick's.
             ring = context.get_discrete_state(self._ring_index).get_value().copy()
@@ -229,3 +288,20 @@ class Imu(LeafSystem):
                                 strict=True):
             discrete_state.set_value(index, value)
         discrete_state.set_value(self._tick_index, [tick + 1.0])
+
+    def _apply_faults(self, context, now: np.ndarray) -> np.ndarray:
+        """This tick's outputs (one ring slot) with the active faults applied."""
+        t = context.get_time()
+        last = context.get_discrete_state(self._last_index).get_value()
+        for rows, kind, start, size in self._faults:
+            if t < start - 1e-9:
+                continue
+            if kind == "dead":
+                now[rows] = 0.0
+            elif kind == "stuck":
+                now[rows] = last[rows] if size is None else size
+            elif kind == "drift":
+                now[rows] += size * (t - start)
+            elif t < start + size - 1e-9:  # dropout
+                now[rows] = last[rows]
+        return now

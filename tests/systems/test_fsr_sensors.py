@@ -96,3 +96,84 @@ def test_random_gain_errors(study_standing):
     assert np.allclose(study_out(study_standing, "g1", "fsr_forces"), g1 * ideal,
                        rtol=1e-12, atol=1e-12)
     assert FsrSensorsConfig().gain_error_range == 0.0  # default: ideal
+
+
+def _faulty_fsr_logs(faults, duration=0.6):
+    """NAO standing 0.6 s with two FsrSensors of one noisy model and seed, the
+    second with ``faults``; returns (t, healthy readings, faulty readings,
+    the healthy and the faulty system)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+    builder, plant, scene_graph, nao = plant_and_builder()
+    q0 = N.standing_positions(plant, nao)
+    plant.SetDefaultPositions(nao, q0)
+    src = builder.AddSystem(ConstantVectorSource(N.desired_state_for(plant, nao, q0)))
+    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(nao))
+    systems, logs = [], []
+    for f in ((), faults):
+        s = builder.AddSystem(FsrSensors(plant, scene_graph, nao, NOISY, seed=5, faults=f))
+        builder.Connect(plant.get_contact_results_output_port(), s.contact_results_input_port)
+        logs.append(LogVectorOutput(s.fsr_forces_port, builder, publish_period=0.01))
+        systems.append(s)
+    sim = Simulator(builder.Build())
+    sim.AdvanceTo(duration)
+    ctx = sim.get_context()
+    healthy, faulty = (log.FindLog(ctx) for log in logs)
+    return healthy.sample_times(), healthy.data(), faulty.data(), *systems
+
+
+def test_fsr_faults_are_injected_after_the_sensor_model():
+    """Faults of ``sensors.faults`` on a noisy standing NAO, against the same
+    sensor model and seed without them: equal before each start; ``dead``
+    reads 0 from its start, ``stuck`` holds the reading of the tick before its
+    start, ``drift`` adds size·(t − start) (5 N/s), ``dropout`` holds the last
+    reading before its start for its size (0.2 s) and then follows again; the
+    faults of other sensors are ignored, and without faults no state is added
+    (the default Context unchanged)."""
+    from cartpush_drake.scenario import SensorFault
+
+    faults = [SensorFault("l_fsr_front_left", "dead", 0.2),
+              SensorFault("l_fsr_front_right", "stuck", 0.2),
+              SensorFault("l_fsr_rear_left", "drift", 0.2, 5.0),
+              SensorFault("l_fsr_rear_right", "dropout", 0.3, 0.2),
+              SensorFault("r_fsr_rear_right", "stuck", 0.4, 3.0),
+              SensorFault("imu_gyro", "dead", 0.1)]
+    t, ref, bad, healthy, faulty = _faulty_fsr_logs(faults)
+    t = t - 0.01  # a sample logged at t is the reading of the tick t − 10 ms
+    before = t < 0.2 - 1e-9
+    assert np.array_equal(ref[:, before], bad[:, before])
+    on = ~before
+    assert np.all(bad[0, on] == 0.0) and np.any(ref[0, on] != 0.0)
+    i_hold = np.nonzero(before)[0][-1]
+    assert np.all(bad[1, on] == ref[1, i_hold]) and np.ptp(ref[1, on]) > 0.1
+    assert bad[2, on] - ref[2, on] == pytest.approx(5.0 * (t[on] - 0.2), abs=1e-9)
+    drop = (t >= 0.3 - 1e-9) & (t < 0.5 - 1e-9)
+    assert np.all(bad[3, drop] == ref[3, np.nonzero(t < 0.3 - 1e-9)[0][-1]])
+    after = t >= 0.5 - 1e-9
+    assert np.array_equal(bad[3, after], ref[3, after])
+    assert np.all(bad[7, t >= 0.4 - 1e-9] == 3.0)
+    assert np.array_equal(bad[4:7], ref[4:7])  # the others untouched
+    assert healthy.num_discrete_state_groups() + 1 == faulty.num_discrete_state_groups()
+    gyro_only = FsrSensors(*plant_and_builder()[1:], NOISY, faults=faults[-1:])
+    assert gyro_only.num_discrete_state_groups() == healthy.num_discrete_state_groups()
+
+
+def test_fsr_fault_entries_are_parsed_and_checked():
+    """The FSR faults among the scenario's entries become (indices, kind,
+    start, size) (a dropout of ``all``: every FSR; the gyro's are skipped);
+    an unknown kind is a one-line ValueError of FsrSensors, and the scenario's
+    SensorFault.validate names a bad entry in one line."""
+    from cartpush_drake.scenario import SensorFault
+    from cartpush_drake.systems.fsr_sensors import fsr_faults
+
+    assert fsr_faults([SensorFault("all", "dropout", 1.0, 0.5), SensorFault("imu_gyro", "dead"),
+                       SensorFault(FSR_NAMES[2], "drift", 2.0, 1)]) == [
+        (tuple(range(8)), "dropout", 1.0, 0.5), ((2,), "drift", 2.0, 1.0)]
+    with pytest.raises(ValueError, match="fault kinds"):
+        FsrSensors(*plant_and_builder()[1:], faults=[SensorFault(FSR_NAMES[0], "broken")])
+    for bad in (SensorFault(FSR_NAMES[0], "dead", -1.0), SensorFault(FSR_NAMES[0], "drift", 1.0),
+                SensorFault("all", "dropout", 1.0, 0.0), SensorFault("LFsrFL", "dead", 1.0)):
+        with pytest.raises(ValueError) as e:
+            bad.validate("f")
+        assert "\n" not in str(e.value)

@@ -118,3 +118,53 @@ def test_imu_study_noise_is_seeded(study_standing):
                               study_out(study_standing, "imu_b", port))
     assert not np.array_equal(study_out(study_standing, "imu_a", "linear_acceleration"),
                               study_out(study_standing, "imu_ideal", "linear_acceleration"))
+
+
+def test_imu_faults_are_injected_before_the_latency():
+    """With fixed kinematics and noise, against the same IMU without faults:
+    a gyro drift adds size·(t − start) on each axis from its start (the other
+    outputs untouched), and a dropout of ``all`` holds every output (gyro,
+    accelerometer, orientation) for its size, then follows again; without
+    faults no state is added."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.framework import DiagramBuilder
+    from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
+
+    from cartpush_drake.scenario import SensorFault
+
+    _, plant, _, nao = plant_and_builder()
+    n = plant.num_bodies()
+    builder = DiagramBuilder()
+    cfg = ImuConfig(gyro_noise_std=0.01, accel_noise_std=0.05, orientation_noise_std=0.002)
+    faults = {"drift": [SensorFault("imu_gyro", "drift", 0.1, 0.5)],
+              "drop": [SensorFault("all", "dropout", 0.1, 0.05)]}
+    from pydrake.common.value import AbstractValue
+    values = (AbstractValue.Make([RigidTransform(RollPitchYaw(0.1, -0.2, 0.3), [0, 0, 0.3])] * n),
+              AbstractValue.Make([SpatialVelocity([0.1, 0.2, 0.3], [0, 0, 0])] * n),
+              AbstractValue.Make([SpatialAcceleration([0, 0, 0], [0, 0, 0])] * n))
+    logs, imus = {}, {}
+    for key, f in (("ref", ()), *faults.items()):
+        imu = imus[key] = builder.AddSystem(Imu(plant, nao, cfg, seed=2, faults=f))
+        for i, v in enumerate(values):
+            builder.Connect(builder.AddSystem(ConstantValueSource(v)).get_output_port(),
+                            imu.get_input_port(i))
+        logs[key] = [LogVectorOutput(imu.get_output_port(j), builder, publish_period=0.01)
+                     for j in range(3)]
+    sim = Simulator(builder.Build())
+    sim.AdvanceTo(0.3)
+    ctx = sim.get_context()
+    data = {k: [log.FindLog(ctx).data() for log in v] for k, v in logs.items()}
+    t = logs["ref"][0].FindLog(ctx).sample_times() - 0.01  # the tick of each sample
+    on = t >= 0.1 - 1e-9
+    d = data["drift"][0] - data["ref"][0]
+    assert np.allclose(d[:, ~on], 0.0)
+    assert d[:, on] == pytest.approx(np.tile(0.5 * (t[on] - 0.1), (3, 1)), abs=1e-9)
+    assert np.array_equal(data["drift"][1], data["ref"][1])
+    held = (t >= 0.1 - 1e-9) & (t < 0.15 - 1e-9)
+    i0 = np.nonzero(t < 0.1 - 1e-9)[0][-1]
+    for j in range(3):
+        assert np.all(data["drop"][j][:, held] == data["ref"][j][:, [i0]])
+        assert np.array_equal(data["drop"][j][:, t >= 0.15 - 1e-9],
+                              data["ref"][j][:, t >= 0.15 - 1e-9])
+    assert imus["ref"].num_discrete_state_groups() + 1 == \
+        imus["drift"].num_discrete_state_groups()

@@ -1,0 +1,371 @@
+"""FsrFaultDetector: finds an implausible FSR, drops it and reconstructs its force.
+
+Sits on the estimation side between the FSR readings (after the in-air tare)
+and their consumers (``KinematicCom``'s ``fsr_forces``, the ZMP of the
+observer, the FSR total, the walking controller's foot forces). Every
+``period`` (the NAO's 10 ms; the sample read at a tick is the FSRs' reading of
+the previous tick, so the plan is evaluated at ``t − period``) it checks each
+FSR against the others, the planned support phase (the swings of the
+:class:`~cartpush_drake.gait.FootstepPlan`, with ``phase_margin`` of each
+swing left out at lift-off and touch-down, like the tare) and the planned
+body weight ``W = robot_mass · g`` (the normal load ``m g cos θ`` on an
+incline). The faults it is to find are injected by the sensor systems from
+the scenario's ``sensors.faults`` (:class:`SensorFault`, defined here):
+
+* **in the air** (its foot in the middle of a planned swing, where every FSR
+  of that foot must read 0 after the tare): the mean reading of an FSR over
+  the swing's last ``air_ticks`` or more ticks is beyond ``±air_tolerance``
+  → excluded (a sensor stuck at a loaded value, a drift, a bias the tare does
+  not remove);
+* **on the ground** (single or double support): the total of the 8 FSRs
+  misses ``W`` by more than ``load_tolerance`` (a deficit: a dead sensor or
+  one stuck low; a surplus: stuck high) while exactly one FSR of the feet
+  planned on the ground (outside their swings widened by ``phase_margin``
+  at both ends) is *flat* — its reading stayed within ``flat_tolerance`` of
+  one value for ``flat_ticks`` ticks, where a loaded sensor follows the
+  moving CoP and a real one has noise — for ``confirm_ticks`` ticks in a row
+  → that FSR is excluded. Several flat FSRs (a dropout of every sensor) are
+  not localised and exclude nothing; nor does the balance once an FSR is
+  excluded (its force is then reconstructed from the same balance), so a
+  second fault is found by the air rule only.
+
+An excluded FSR stays excluded for the rest of the run (as on a robot until
+the sensor is checked). Correction (the outputs; direct feedthrough of the
+readings and the exclusions in the state, so with nothing excluded every
+output *is* its input, bit for bit):
+
+* ``fsr_forces``: an excluded FSR's force is reconstructed from the weight
+  balance, ``F_k = clip(W − F_other foot − Σ remaining three, 0, W)`` (0 while
+  the remaining three read less than ``min_load``: the foot is unloaded). The
+  missing force is put at the missing sensor's site, so the foot's total is
+  ``W − F_other`` and its CoP comes from all four sites. This is what the
+  weight tells; re-weighting the three remaining sensors instead (their CoP,
+  scaled to the foot's share) leaves the CoP biased towards them: on a healthy
+  Fig. 8 walk with one left FSR zeroed offline, the mean ZMP x over the
+  loaded window is off by 4.6–7.5 mm with the three-sensor CoP and by
+  0.2–0.7 mm with the reconstruction. With excluded FSRs in both feet the
+  weight cannot be shared out: they read 0 (no reconstruction).
+* ``zmp``: the CoP of the corrected readings at the FSR sites on the soles
+  (``nao.FSR_POSITIONS`` on the foot bodies' poses from ``body_poses``: the
+  world frame of the FSR ZMP, which ``FsrSensors`` also builds from the
+  plant's contact points and poses); the input ZMP while nothing is excluded
+  (or the corrected total is below ``min_load``);
+* ``foot_forces``: each foot's corrected sum (the input while nothing is
+  excluded). Both are built from the corrected tared readings, not as the
+  input plus a correction: the tare keeps learning a faulty sensor's in-air
+  reading, so its tared and untared readings part (a stuck one by up to its
+  stuck value);
+* ``faults``: 1 for each excluded FSR (``nao.FSR_NAMES`` order), else 0.
+
+The readings are expected tared (a constant bias above ``air_tolerance`` is
+otherwise excluded as a fault).
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+import numpy as np
+from pydrake.common.value import AbstractValue
+from pydrake.math import RigidTransform
+from pydrake.systems.framework import BasicVector, LeafSystem
+
+from cartpush_drake.dynamics import GRAVITY
+from cartpush_drake.robots import nao as nao_model
+
+N_FSR = 8  # 4 per foot, left first (``nao.FSR_NAMES``)
+
+
+#: What a sensor fault can name: an FSR, the gyrometer, or every sensor (dropout).
+FAULT_SENSORS = (*nao_model.FSR_NAMES, "imu_gyro", "all")
+#: The fault kinds (see :class:`SensorFault`).
+FAULT_KINDS = ("dead", "stuck", "drift", "dropout")
+
+
+@dc.dataclass
+class SensorFault:
+    """One entry of the scenario's ``sensors.faults`` (multibody): a fault
+    injected in the simulated sensor after its sensor model and before latency
+    and tare (:mod:`~cartpush_drake.systems.fsr_sensors`,
+    :mod:`~cartpush_drake.systems.imu`), which this detector is to find.
+
+    Args:
+        sensor: an FSR (``l_fsr_front_left`` … ``r_fsr_rear_right``, the
+            order of ``nao.FSR_NAMES``), ``imu_gyro`` (the angular velocity)
+            or ``all`` (every FSR and the whole IMU; dropout only).
+        kind: ``dead`` (reads 0 from ``start``), ``stuck`` (holds ``size``, or
+            without it the reading of the last tick before ``start``),
+            ``drift`` (a bias growing at ``size`` from ``start``), ``dropout``
+            (the readings are not updated, held, from ``start`` for ``size``
+            seconds).
+        start: when the fault begins [s].
+        size: stuck: the value held [N; gyro rad/s]; drift: the rate [N/s;
+            gyro rad/s per s, each axis]; dropout: the duration [s]; dead:
+            unused (leave it out).
+    """
+
+    sensor: str = ""
+    kind: str = "dead"
+    start: float = 0.0  # [s]
+    size: float | None = None  # [N] | [N/s] | [s] (see kind)
+
+    def validate(self, where: str = "fault") -> None:
+        """Raise ValueError (one line, naming ``where``) on an entry that
+        cannot be injected."""
+        s, k, size = self.sensor, self.kind, self.size
+        checks = (
+            (s in FAULT_SENSORS, f".sensor: unknown sensor {s!r} (one of: "
+                                 f"{', '.join(FAULT_SENSORS)})"),
+            (k in FAULT_KINDS, f".kind must be {'|'.join(FAULT_KINDS)}, got {k!r}"),
+            (s != "all" or k == "dropout", ": sensor 'all' needs kind: dropout"),
+            (0.0 <= self.start < math.inf, f".start must be >= 0 s, got {self.start}"),
+            (size is None or math.isfinite(size), ".size must be finite"),
+            (k != "dead" or size is None, ": a dead sensor takes no size"),
+            (k != "stuck" or size is None or size >= 0 or s == "imu_gyro",
+             ".size: a stuck FSR value must be >= 0 N"),
+            (k != "drift" or size is not None,
+             ": drift needs size, the rate [N/s] (gyro: rad/s per s)"),
+            (k != "dropout" or (size is not None and size > 0),
+             ": dropout needs size > 0, its duration [s]"))
+        for ok, message in checks:
+            if not ok:
+                raise ValueError(where + message)
+
+
+@dc.dataclass
+class FsrFaultDetectorConfig:
+    """Thresholds of the FSR fault detector (measured on the healthy Fig. 8
+    walk with realistic sensors: the FSR total is 51.7 ± 2.0 N, 52.2 ± 0.6 N in
+    mid single support, with touch-down peaks to 68 N; a tared FSR in mid swing
+    reads at most 1.3 N (0.3 N noise); a real FSR is never flat for 0.2 s).
+
+    Args:
+        period: update period [s] (the NAO's 10 ms).
+        robot_mass: the robot's mass of the weight balance W = m g [kg].
+        gravity: g [m/s²].
+        phase_margin: fraction of each planned swing left out at both ends
+            (lift-off, touch-down) by both rules [-].
+        load_tolerance: on the ground: |W − FSR total| beyond which a flat
+            FSR of a planned-loaded foot is excluded [N].
+        flat_tolerance: a reading within this of one value is flat [N].
+        flat_ticks: ticks a reading must stay flat [-].
+        confirm_ticks: consecutive ticks the on-the-ground rule must hold [-].
+        air_tolerance: mid swing: |mean reading| beyond which an FSR is
+            excluded [N].
+        air_ticks: mid-swing ticks that mean needs at least [-].
+        min_load: the remaining FSRs of a foot with an excluded one read
+            less than this: the foot is unloaded, nothing reconstructed [N].
+    """
+
+    period: float = 0.01  # [s]
+    robot_mass: float = 5.305  # [kg]
+    gravity: float = GRAVITY  # [m/s²]
+    phase_margin: float = 0.2  # [-]
+    load_tolerance: float = 6.0  # [N]
+    flat_tolerance: float = 0.01  # [N]
+    flat_ticks: int = 20  # [ticks]
+    confirm_ticks: int = 5  # [ticks]
+    air_tolerance: float = 2.0  # [N]
+    air_ticks: int = 10  # [ticks]
+    min_load: float = 2.0  # [N]
+
+    def validate(self) -> None:
+        if not (self.period > 0 and self.robot_mass > 0 and self.gravity > 0):
+            raise ValueError("fault detector: period, robot_mass, gravity > 0 needed")
+        if not 0.0 <= self.phase_margin < 0.5:
+            raise ValueError("fault detector: phase_margin must be in [0, 0.5)")
+        if min(self.load_tolerance, self.flat_tolerance, self.air_tolerance,
+               self.min_load) < 0:
+            raise ValueError("fault detector: tolerances and min_load >= 0 needed")
+        if min(self.flat_ticks, self.confirm_ticks, self.air_ticks) < 1:
+            raise ValueError("fault detector: flat_ticks, confirm_ticks, air_ticks >= 1")
+
+
+class FsrFaultDetector(LeafSystem):
+    """Excludes implausible FSRs and corrects the readings (see the module doc).
+
+    .. pydrake_system::
+
+        name: FsrFaultDetector
+        input_ports:
+        - fsr_forces
+        - zmp
+        - foot_forces
+        - body_poses
+        output_ports:
+        - fsr_forces
+        - zmp
+        - foot_forces
+        - faults
+
+    Ports:
+        fsr_forces (in): the 8 tared readings [N] (``FsrTare``, or the FSRs).
+        zmp (in): the FSR ZMP (x, y) [m] (``FsrSensors.zmp``).
+        foot_forces (in): the feet's summed readings [N] (``FsrSensors``).
+        body_poses (in): ``plant.get_body_poses_output_port()`` (the feet's
+            poses, for the FSR sites; read only while an FSR is excluded).
+        fsr_forces, zmp, foot_forces (out): corrected (module doc).
+        faults: 1 per excluded FSR [-].
+
+    Args:
+        plan: the footstep plan (the planned swings).
+        foot_bodies: the body indices of the left and right foot
+            (``nao.LEFT_FOOT_BODY``, ``RIGHT_FOOT_BODY``) in ``body_poses``.
+        config: the thresholds.
+    """
+
+    def __init__(self, plan, foot_bodies: tuple[int, int],
+                 config: FsrFaultDetectorConfig | None = None):
+        super().__init__()
+        self._config = config = config or FsrFaultDetectorConfig()
+        config.validate()
+        self._weight = float(config.robot_mass * config.gravity)
+        m = config.phase_margin
+        self._swings = {side: np.asarray(
+            [(fs.t_lift + m * (fs.t_land - fs.t_lift), fs.t_land - m * (fs.t_land - fs.t_lift))
+             for fs in plan.footsteps if fs.side == side], dtype=float).reshape(-1, 2)
+            for side in "LR"}
+        self._bands = {side: np.asarray(
+            [(fs.t_lift - m * (fs.t_land - fs.t_lift), fs.t_land + m * (fs.t_land - fs.t_lift))
+             for fs in plan.footsteps if fs.side == side], dtype=float).reshape(-1, 2)
+            for side in "LR"}
+        self._foot_bodies = tuple(int(b) for b in foot_bodies)
+        self._sites = [np.array([*nao_model.FSR_POSITIONS[name], -nao_model.FOOT_HEIGHT])
+                       for name in nao_model.FSR_NAMES]
+
+        self.fsr_forces_input = self.DeclareVectorInputPort("fsr_forces", N_FSR)
+        self.zmp_input = self.DeclareVectorInputPort("zmp", 2)
+        self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
+        self.body_poses_input = self.DeclareAbstractInputPort(
+            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._excluded_index = self.DeclareDiscreteState(N_FSR)
+        # flatness: each reading's anchor value and the ticks it stayed there
+        self._anchor_index = self.DeclareDiscreteState(N_FSR)
+        self._flat_index = self.DeclareDiscreteState(N_FSR)
+        # mid swing: the sum and number of readings of the current swing
+        self._air_sum_index = self.DeclareDiscreteState(N_FSR)
+        self._air_count_index = self.DeclareDiscreteState(N_FSR)
+        # on the ground: the consecutive ticks the balance rule held
+        self._confirm_index = self.DeclareDiscreteState(N_FSR)
+        self.fsr_forces_output = self.DeclareVectorOutputPort(
+            "fsr_forces", BasicVector(N_FSR), self._CalcForces)
+        self.zmp_output = self.DeclareVectorOutputPort("zmp", BasicVector(2), self._CalcZmp)
+        self.foot_forces_output = self.DeclareVectorOutputPort(
+            "foot_forces", BasicVector(2), self._CalcFootForces)
+        self.faults_output = self.DeclareStateOutputPort("faults", self._excluded_index)
+        self.DeclarePeriodicDiscreteUpdateEvent(
+            period_sec=config.period, offset_sec=0.0, update=self._Update)
+
+    @property
+    def weight(self) -> float:
+        """The planned body weight W of the balance [N]."""
+        return self._weight
+
+    def in_mid_swing(self, t: float) -> tuple[bool, bool]:
+        """(left, right) in the middle of a planned swing at ``t`` [s]."""
+        return tuple(bool(np.any((iv[:, 0] <= t) & (t <= iv[:, 1])))
+                     for iv in (self._swings["L"], self._swings["R"]))
+
+    def planned_loaded(self, t: float) -> tuple[bool, bool]:
+        """(left, right) planned on the ground at ``t`` [s]: outside its swings
+        widened by the margin at both ends (lift-off and touch-down left out)."""
+        return tuple(not bool(np.any((iv[:, 0] <= t) & (t <= iv[:, 1])))
+                     for iv in (self._bands["L"], self._bands["R"]))
+
+    # -- correction (outputs) ---------------------------------------------------
+
+    def corrected(self, forces, excluded) -> np.ndarray:
+        """The readings [N] with the ``excluded`` FSRs (8 flags) reconstructed
+        from the weight balance (module doc)."""
+        f = np.array(forces, dtype=float)
+        ex = np.asarray(excluded, dtype=float) > 0.5
+        if not ex.any():
+            return f
+        out = f.copy()
+        out[ex] = 0.0
+        feet = [bool(ex[0:4].any()), bool(ex[4:8].any())]
+        if feet[0] != feet[1]:
+            j = 0 if feet[0] else 1
+            mine, other = slice(4 * j, 4 * j + 4), slice(4 - 4 * j, 8 - 4 * j)
+            rest = float(out[mine].sum())
+            if rest >= self._config.min_load:
+                missing = min(max(self._weight - float(f[other].sum()) - rest, 0.0),
+                              self._weight)
+                k = np.nonzero(ex[mine])[0] + mine.start
+                out[k] = missing / len(k)
+        return out
+
+    def _inputs(self, context):
+        f = np.asarray(self.fsr_forces_input.Eval(context), dtype=float)
+        ex = context.get_discrete_state(self._excluded_index).get_value()
+        return f, ex
+
+    def _CalcForces(self, context, output):
+        f, ex = self._inputs(context)
+        output.SetFromVector(self.corrected(f, ex))
+
+    def _CalcFootForces(self, context, output):
+        f, ex = self._inputs(context)
+        if ex.any():
+            g = self.corrected(f, ex)
+            output.SetFromVector([g[0:4].sum(), g[4:8].sum()])
+        else:
+            output.SetFromVector(self.foot_forces_input.Eval(context))
+
+    def _CalcZmp(self, context, output):
+        f, ex = self._inputs(context)
+        g = self.corrected(f, ex) if ex.any() else None
+        if g is None or g.sum() < self._config.min_load:
+            output.SetFromVector(self.zmp_input.Eval(context))
+            return
+        poses = self.body_poses_input.Eval(context)
+        sites = np.array([poses[self._foot_bodies[k // 4]].multiply(self._sites[k])[:2]
+                          for k in range(N_FSR)])
+        output.SetFromVector((g @ sites) / g.sum())
+
+    # -- detection (periodic update) --------------------------------------------
+
+    def _Update(self, context, discrete_state):
+        cfg = self._config
+        state = context.get_discrete_state
+        f = np.asarray(self.fsr_forces_input.Eval(context), dtype=float)
+        ex = state(self._excluded_index).get_value() > 0.5
+        # flatness
+        anchor = state(self._anchor_index).get_value().copy()
+        flat_count = state(self._flat_index).get_value().copy()
+        same = np.abs(f - anchor) <= cfg.flat_tolerance
+        flat_count = np.where(same, flat_count + 1.0, 0.0)
+        anchor = np.where(same, anchor, f)
+        flat = flat_count >= cfg.flat_ticks
+        # in the air: the mean of the current mid swing
+        air = self.in_mid_swing(context.get_time() - cfg.period)
+        air_sum = state(self._air_sum_index).get_value().copy()
+        air_count = state(self._air_count_index).get_value().copy()
+        for j in (0, 1):
+            sl = slice(4 * j, 4 * j + 4)
+            if air[j]:
+                air_sum[sl] += f[sl]
+                air_count[sl] += 1.0
+            else:
+                air_sum[sl] = 0.0
+                air_count[sl] = 0.0
+        air_fault = (air_count >= cfg.air_ticks) & (
+            np.abs(air_sum / np.maximum(air_count, 1.0)) > cfg.air_tolerance)
+        # on the ground: the weight balance and exactly one flat FSR of the
+        # planned-loaded feet (one balance localises one FSR: not once one is out)
+        load_fault = np.zeros(N_FSR, dtype=bool)
+        if not ex.any():
+            loaded = self.planned_loaded(context.get_time() - cfg.period)
+            candidates = [k for k in np.nonzero(flat)[0] if loaded[k // 4]]
+            if abs(self._weight - f.sum()) > cfg.load_tolerance and len(candidates) == 1:
+                load_fault[candidates[0]] = True
+        confirm = state(self._confirm_index).get_value()
+        confirm = np.where(load_fault & ~ex, confirm + 1.0, 0.0)
+        ex = ex | air_fault | (confirm >= cfg.confirm_ticks)
+        discrete_state.set_value(self._excluded_index, ex.astype(float))
+        discrete_state.set_value(self._anchor_index, anchor)
+        discrete_state.set_value(self._flat_index, flat_count)
+        discrete_state.set_value(self._air_sum_index, air_sum)
+        discrete_state.set_value(self._air_count_index, air_count)
+        discrete_state.set_value(self._confirm_index, confirm)
