@@ -153,10 +153,7 @@ def _cmd_study(args) -> int:
         raise CliError("--seeds applies to the robustness study only")
     if args.seeds is not None and not 1 <= args.seeds <= 1000:
         raise CliError(f"--seeds must be 1..1000, got {args.seeds}")
-    if args.workers is not None and args.scheduler:
-        raise CliError("give --workers or --scheduler, not both")
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise CliError(f"--workers must be 1..1024, got {args.workers}")
+    _check_engine_arguments(args)
     from cartpush_drake.studies.common import configure_engine
 
     configure_engine(args.workers, args.scheduler)
@@ -167,10 +164,7 @@ def _cmd_study(args) -> int:
 def _cmd_sweep(args) -> int:
     from cartpush_drake.sweep import check_sweep_dir, load_sweep, run_sweep
 
-    if args.workers is not None and args.scheduler:
-        raise CliError("give --workers or --scheduler, not both")
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise CliError(f"--workers must be 1..1024, got {args.workers}")
+    _check_engine_arguments(args)
     sweep = load_sweep(args.sweep)
     items = sweep.scenarios()  # every run validated before anything is written
     check_sweep_dir(args.out, force=args.force)
@@ -187,10 +181,7 @@ def _cmd_feasibility(args) -> int:
     from cartpush_drake import feasibility
     from cartpush_drake.sweep import check_sweep_dir
 
-    if args.workers is not None and args.scheduler:
-        raise CliError("give --workers or --scheduler, not both")
-    if args.workers is not None and not 1 <= args.workers <= 1024:
-        raise CliError(f"--workers must be 1..1024, got {args.workers}")
+    _check_engine_arguments(args)
     config = feasibility.FeasibilityConfig.quick() if args.quick \
         else feasibility.FeasibilityConfig()
     out = check_sweep_dir(args.out, force=args.force)
@@ -230,6 +221,26 @@ def _cmd_scenarios(args) -> int:
         s = load_scenario(path)
         print(f"{name:32s} {s.model:9s} {s.duration:5.1f} s  {s.description}")
     return 0
+
+
+def _add_engine_arguments(parser) -> None:
+    """The options of the commands that run on the sweep engine (a resumable
+    output folder)."""
+    parser.add_argument("--workers", type=int, default=None,
+                        help="local worker processes (none given: one per core)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDR",
+                        help="use a running Dask scheduler (tcp://HOST:8786) instead")
+    parser.add_argument("--force", action="store_true",
+                        help="write into --out even if it is not a sweep output folder")
+    parser.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
+                        help="no progress bar nor messages on stderr but errors")
+
+
+def _check_engine_arguments(args) -> None:
+    if args.workers is not None and args.scheduler:
+        raise CliError("give --workers or --scheduler, not both")
+    if args.workers is not None and not 1 <= args.workers <= 1024:
+        raise CliError(f"--workers must be 1..1024, got {args.workers}")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -304,14 +315,7 @@ def build_parser() -> argparse.ArgumentParser:
                         "on Dask; resumable")
     sw.add_argument("sweep", metavar="SWEEP", help="sweep YAML file (see diagrams/sweeps/)")
     sw.add_argument("--out", required=True, help="output folder (continued, never replaced)")
-    sw.add_argument("--workers", type=int, default=None,
-                    help="local worker processes (none given: one per core)")
-    sw.add_argument("--scheduler", default=None, metavar="ADDR",
-                    help="use a running Dask scheduler (tcp://HOST:8786) instead")
-    sw.add_argument("--force", action="store_true",
-                    help="write into --out even if it is not a sweep output folder")
-    sw.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
-                    help="no progress bar nor messages on stderr but errors")
+    _add_engine_arguments(sw)
     sw.set_defaults(func=_cmd_sweep)
 
     dg = sub.add_parser("diagram", help="the picture of a scenario's Drake diagram "
@@ -327,14 +331,7 @@ def build_parser() -> argparse.ArgumentParser:
     fe.add_argument("--out", required=True, help="output folder (continued, never replaced)")
     fe.add_argument("--quick", action="store_true",
                     help="the 2 x 2 corner map (C_rr 0.03/0.15, -5/+5 deg, 3 cm steps, 1 kg grid)")
-    fe.add_argument("--workers", type=int, default=None,
-                    help="local worker processes (none given: one per core)")
-    fe.add_argument("--scheduler", default=None, metavar="ADDR",
-                    help="use a running Dask scheduler (tcp://HOST:8786) instead")
-    fe.add_argument("--force", action="store_true",
-                    help="write into --out even if it is not a sweep output folder")
-    fe.add_argument("--quiet", action="store_true", default=argparse.SUPPRESS,
-                    help="no progress bar nor messages on stderr but errors")
+    _add_engine_arguments(fe)
     fe.set_defaults(func=_cmd_feasibility)
     return p
 

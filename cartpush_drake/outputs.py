@@ -111,9 +111,27 @@ def versions() -> dict:
             "python": platform.python_version()}
 
 
+def as_run(scenario):
+    """``scenario`` as it ran: the loads at or after the end of the run (a run
+    cut short by ``--duration``) left out, so that the written scenario.yaml
+    loads again (a scenario file with a load after its end is an error)."""
+    import dataclasses as dc
+
+    late = [e for e in scenario.load.schedule() if e.time >= scenario.duration]
+    if not late:
+        return scenario
+    load = scenario.load
+    if load.events:
+        load = dc.replace(load, events=[e for e in load.events if e.time < scenario.duration])
+    else:
+        load = dc.replace(load, mass_kg=0.0)
+    return dc.replace(scenario, load=load)
+
+
 def write_run(result, out_dir: str | Path) -> list[Path]:
     """Writes a run's ``metrics.json``, its plots, the resolved scenario
-    (``scenario.yaml``: every default filled in, loadable again), the versions
+    (``scenario.yaml``: every default filled in, loadable again; see
+    :func:`as_run`), the versions
     (``versions.json``) and (multibody, recorded) ``recording.html`` into
     ``out_dir``, atomically."""
     from pydrake.common.yaml import yaml_dump_typed
@@ -122,7 +140,7 @@ def write_run(result, out_dir: str | Path) -> list[Path]:
 
     with atomic_output_dir(out_dir) as (tmp, written):
         (tmp / "metrics.json").write_text(dumps(result.metrics))
-        (tmp / "scenario.yaml").write_text(yaml_dump_typed(result.scenario))
+        (tmp / "scenario.yaml").write_text(yaml_dump_typed(as_run(result.scenario)))
         (tmp / "versions.json").write_text(dumps(versions()))
         plotting.plot_run(result, tmp)
         if result.recording_html is not None:

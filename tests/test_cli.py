@@ -241,8 +241,9 @@ def test_out_is_checked_before_the_run_and_replaced_as_a_whole(tmp_path):
 
 def test_resolved_scenario_and_versions_are_written(tmp_path):
     """Beside metrics.json a run writes scenario.yaml (every default filled in;
-    loading it gives the same scenario) and versions.json (package, drake,
-    numpy, Python)."""
+    loading it gives the scenario as it ran: a --duration cut before the loads
+    leaves them out) and versions.json (package, drake, numpy, Python)."""
+    from cartpush_drake.outputs import as_run
     from cartpush_drake.scenario import load_scenario
 
     out = tmp_path / "o"
@@ -252,7 +253,8 @@ def test_resolved_scenario_and_versions_are_written(tmp_path):
     original = load_scenario("events/two_loads")
     original.duration = 0.3
     again.name = original.name
-    assert again == original
+    assert again == as_run(original) and again.load.events == []
+    assert again.estimator == original.estimator and again.sensors == original.sensors
     v = json.loads((out / "versions.json").read_text())
     assert set(v) == {"cartpush_drake", "drake", "numpy", "python"}
     assert v["drake"].split(".")[0] == "1"
@@ -286,7 +288,7 @@ def test_meshcat_address_once_and_quiet(tmp_path):
     """A recorded run says once where to watch it live (our line, not Drake's
     "listening" line, and no warning about deformable half-spaces); with
     --quiet it says nothing on stderr."""
-    args = ["simulate", "fig8_experiment", "--duration", "0.2"]
+    args = ["simulate", "walk_empty_cart", "--duration", "0.2"]  # no load to cut
     r = _cli(*args, "--out", str(tmp_path / "a"))
     assert r.returncode == 0
     lines = r.stderr.strip().splitlines()

@@ -46,14 +46,14 @@ def run_task(scenario: Scenario, record: bool, plots: bool, simulate_fn=None) ->
     """
     from pydrake.common.yaml import yaml_dump_typed
 
-    from cartpush_drake.outputs import dumps, versions
+    from cartpush_drake.outputs import as_run, dumps, versions
     from cartpush_drake.yaml_schema import resolve_annotations
 
     t0 = time.perf_counter()
     files: dict[str, bytes] = {}
     try:
         resolve_annotations(Scenario)  # a fresh worker process: for yaml_dump_typed
-        files["scenario.yaml"] = yaml_dump_typed(scenario).encode("utf-8")
+        files["scenario.yaml"] = yaml_dump_typed(as_run(scenario)).encode("utf-8")
         files["versions.json"] = dumps(versions()).encode("utf-8")
         if simulate_fn is None:
             from cartpush_drake.simulation import simulate as simulate_fn
