@@ -387,3 +387,21 @@ def test_an_interrupted_study_writes_nothing(tmp_path):
     assert proc.returncode == 128 + signal.SIGINT
     assert len(err.strip().splitlines()) == 1 and "interrupted" in err, err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_help_shows_defaults_and_the_licence_is_one_spdx_string():
+    """`--help` of a subcommand shows the option defaults; the package's licence
+    is the SPDX string BSD-3-Clause in pyproject.toml (no deprecated table),
+    the top-level LICENSE is that licence's text, and the README says so."""
+    import tomllib
+
+    from cartpush_drake import REPO_ROOT
+
+    r = _cli("gains", "--help")
+    assert r.returncode == 0 and "(default: 0:8)" in r.stdout
+    meta = tomllib.loads((REPO_ROOT / "pyproject.toml").read_text())["project"]
+    assert meta["license"] == "BSD-3-Clause" and "LICENSE" in meta["license-files"]
+    text = (REPO_ROOT / "LICENSE").read_text()
+    assert "Redistribution and use in source and binary forms" in text
+    assert "Neither the name of the copyright holder" in text
+    assert "BSD-3-Clause" in (REPO_ROOT / "README.md").read_text()
