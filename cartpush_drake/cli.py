@@ -298,7 +298,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     st = sub.add_parser("study", help="the studies (mass-accuracy, identify-mu, slope, "
                                       "robustness)")
-    st.add_argument("name", help="mass-accuracy | identify-mu | slope | robustness")
+    st.add_argument("name", help="mass-accuracy | identify-mu | slope | robustness | push-recovery")
     st.add_argument("--out", required=True, help="output folder")
     st.add_argument("--force", action="store_true",
                    help="replace --out even if it is not an output folder of cartpush-drake")

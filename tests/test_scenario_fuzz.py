@@ -83,3 +83,33 @@ def test_long_runs_need_the_allowance():
     with pytest.raises(ScenarioError, match="--long-run"):
         parse_scenario(text)
     assert parse_scenario(text, allow_long=True).duration == 10 * MAX_DURATION_S
+
+
+SWEEP_KEYS = ["base", "duration", "overrides", "grid", "runs", "record", "plots", "retries",
+              "allow_long", "description", "load.mass_kg", "floor.slope_deg",
+              "walk.step_length", "random_seed", "floor.kind", "load", "sensors.fsr.bias",
+              "bogus.path", "grdi"]
+SWEEP_DOCS = st.recursive(
+    SCALARS,
+    lambda inner: st.lists(inner, max_size=4)
+    | st.dictionaries(st.sampled_from(SWEEP_KEYS) | st.text(string.ascii_letters, max_size=6),
+                      inner, max_size=5),
+    max_leaves=25)
+
+
+@settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(SWEEP_DOCS)
+def test_random_sweep_documents_load_or_fail_in_one_line(doc):
+    """500 random sweep documents (a bundled base, then random axes, overrides
+    and options of any type): a Sweep whose runs are all valid scenarios, or a
+    one-line SweepError, nothing else."""
+    from cartpush_drake.sweep import Sweep, SweepError, parse_sweep
+
+    body = {"base": "fig4_model_validation", **doc} if isinstance(doc, dict) else doc
+    try:
+        sweep = parse_sweep(_yaml(body))
+        items = sweep.scenarios()
+    except SweepError as e:
+        assert str(e) and "\n" not in str(e), repr(str(e))
+        return
+    assert isinstance(sweep, Sweep) and all(isinstance(s, Scenario) for _, s in items)

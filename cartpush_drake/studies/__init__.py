@@ -7,7 +7,9 @@
 * ``slope`` (:mod:`~cartpush_drake.studies.slope`): the paper's Fig. 2, the
   push on flat ground and on a ramp;
 * ``robustness`` (:mod:`~cartpush_drake.studies.robustness`): the Fig. 8
-  protocol over randomised plants (realistic sensors, plant realism on).
+  protocol over randomised plants (realistic sensors, plant realism on);
+* ``push-recovery`` (:mod:`~cartpush_drake.studies.push_recovery`): the
+  largest shove on the torso the pushing walk survives, by bisection.
 
 ``quick=True`` runs a short version (two loads, 2-step windows, shorter walks)
 for the tests. Outputs are written to a temporary folder and moved into DIR.
@@ -19,13 +21,19 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from cartpush_drake.studies import identify_mu, mass_accuracy, robustness, slope
+from cartpush_drake.studies import (
+    identify_mu,
+    mass_accuracy,
+    push_recovery,
+    robustness,
+    slope,
+)
 from cartpush_drake.studies.common import write_study
 
 #: The studies :func:`run_study` knows: each module has ``run(quick)``,
 #: ``plot(out, extra, folder)`` and ``JSON_NAME``.
 _STUDIES = {"mass-accuracy": mass_accuracy, "identify-mu": identify_mu, "slope": slope,
-            "robustness": robustness}
+            "robustness": robustness, "push-recovery": push_recovery}
 STUDY_NAMES = tuple(_STUDIES)
 
 
@@ -61,6 +69,8 @@ def _headline(out: dict) -> str:
                 f"falls: {', '.join(s['falls']) or 'none'}")
     if out["study"] == "robustness":
         return robustness.headline(out)
+    if out["study"] == "push-recovery":
+        return push_recovery.headline(out)
     if out["study"] == "identify-mu":
         return "; ".join(f"{fl} mu {e.get('mu_fit', math.nan):.4f} ± "
                          f"{e.get('mu_standard_error', math.nan):.4f} (true {e['mu_true']:g})"

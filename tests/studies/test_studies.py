@@ -167,3 +167,22 @@ def test_robustness_quick(tmp_path):
     assert entry["final_offset_mm_p90"] <= 8.0
     assert out["realism"]["plant"]["servos"]["enabled"] is True
     assert (tmp_path / "robustness.png").stat().st_size > 10_000
+
+
+def test_push_recovery_quick_bisection(tmp_path):
+    """The push-recovery study's quick version (empty cart, a shove from behind
+    at 4 s, a 10 N grid): the bisection ends with a survived force below a
+    force that fell, one grid step apart, and writes its JSON and plot."""
+    import json
+
+    from cartpush_drake.studies import run_study
+
+    assert run_study("push-recovery", tmp_path / "pr", quick=True) == 0
+    out = json.loads((tmp_path / "pr" / "push_recovery.json").read_text())
+    (case,) = out["cases"]
+    fell = [r["force_N"] for r in case["tried"] if r["fell"]]
+    kept = [r["force_N"] for r in case["tried"] if not r["fell"]]
+    assert case["max_force_N"] == (max(kept) if kept else 0.0)
+    assert fell and min(fell) == case["max_force_N"] + 10.0
+    assert case["max_impulse_Ns"] == pytest.approx(0.1 * case["max_force_N"])
+    assert (tmp_path / "pr" / "push_recovery.png").is_file()
