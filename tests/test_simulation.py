@@ -140,3 +140,33 @@ def test_progress_is_a_bar_in_a_terminal(monkeypatch):
     p.close()
     monkeypatch.setattr(log, "level", logging.WARNING)
     assert not _Progress("run", 10.0).enabled
+
+
+def test_run_figures_have_the_papers_panels(tmp_path, monkeypatch):
+    """The run's figures in the paper's layout: the global ZMP x, y and its
+    deviation in mm; the local ZMP and its deviation in mm with the predicted
+    shift drawn and the load marked; the estimates' force and mass panels;
+    Fig. 6 the signed x gains, one curve per mass."""
+    from cartpush_drake import plotting
+    from cartpush_drake.preview import GainTable, PreviewConfig
+
+    seen = {}
+    real_save = plotting._save
+
+    def capture(fig, path):
+        seen[path.name] = [(ax.get_ylabel(), [ln.get_label() for ln in ax.get_lines()])
+                           for ax in fig.axes if ax.get_ylabel()]
+        return real_save(fig, path)
+
+    monkeypatch.setattr(plotting, "_save", capture)
+    plotting.plot_run(simulate(load_scenario("fig4_model_validation")), tmp_path)
+    glob, local, est = seen["zmp_global.png"], seen["zmp_local_x.png"], seen["estimates.png"]
+    assert [y for y, _ in glob] == ["ZMP x (sagittal) [m]", "ZMP y (coronal) [m]",
+                                    "ZMP x − plan [mm]"]
+    assert [y for y, _ in local] == ["local ZMP x [mm]", "deviation x [mm]"]
+    assert any(lbl.startswith("predicted shift -17.") for lbl in local[1][1])
+    assert "load added" in local[1][1] and "mean of each step" in local[1][1]
+    assert [y for y, _ in est] == ["push force x [N]", "load [kg]"]
+    plotting.plot_gains(GainTable(PreviewConfig()), tmp_path / "g.png")
+    ((ylabel, lines),) = seen["g.png"]
+    assert ylabel == "G_p(j), x" and "0 kg" in lines and "8 kg" in lines
