@@ -51,30 +51,24 @@ def run_one(case: tuple[str, float]) -> dict:
 
 def compare(run: dict, ref: dict) -> dict:
     """The deviations of ``run`` from ``ref`` and whether they pass."""
-    worst_mm, worst_rel, failures = 0.0, 0.0, []
-    for k in LENGTHS:
-        a, b = run.get(k), ref.get(k)
+    worst = {"mm": 0.0, "rel": 0.0}
+    failures = []
+    checks = [(k, "mm", lambda a, b: 1e3 * abs(a - b), 1e3 * ABS_TOL_M, "mm") for k in LENGTHS]
+    checks += [(k, "rel", lambda a, b: abs(a - b) / max(abs(b), 1e-9), REL_TOL, "")
+               for k in RELATIVE]
+    for key, kind, dev, tol, unit in checks:
+        a, b = run.get(key), ref.get(key)
         if a is None or b is None:
             if (a is None) != (b is None):
-                failures.append(f"{k}: {a} vs {b}")
+                failures.append(f"{key}: {a} vs {b}")
             continue
-        d = abs(a - b)
-        worst_mm = max(worst_mm, 1e3 * d)
-        if d > ABS_TOL_M:
-            failures.append(f"{k}: {1e3 * d:.2f} mm")
-    for k in RELATIVE:
-        a, b = run.get(k), ref.get(k)
-        if a is None or b is None:
-            if (a is None) != (b is None):
-                failures.append(f"{k}: {a} vs {b}")
-            continue
-        d = abs(a - b) / max(abs(b), 1e-9)
-        worst_rel = max(worst_rel, d)
-        if d > REL_TOL:
-            failures.append(f"{k}: {100 * d:.1f} %")
+        d = dev(a, b)
+        worst[kind] = max(worst[kind], d)
+        if d > tol:
+            failures.append(f"{key}: {d:.2f} mm" if unit else f"{key}: {100 * d:.1f} %")
     if run["fell"]:
         failures.append("fell")
-    return {"worst_length_dev_mm": worst_mm, "worst_rel_dev": worst_rel,
+    return {"worst_length_dev_mm": worst["mm"], "worst_rel_dev": worst["rel"],
             "passed": not failures, "failures": failures}
 
 

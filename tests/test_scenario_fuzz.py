@@ -24,12 +24,20 @@ SCALARS = (st.none() | st.booleans() | st.integers(-10**12, 10**12)
            | st.floats(allow_nan=True, allow_infinity=True)
            | st.text(string.printable, max_size=12)
            | st.sampled_from(["reduced", "multibody", "nan", "inf", "-1e308", "carpet"]))
-DOCS = st.recursive(
-    SCALARS,
-    lambda inner: st.lists(inner, max_size=4)
-    | st.dictionaries(st.sampled_from(KEYS) | st.text(string.ascii_letters, max_size=6),
-                      inner, max_size=5),
-    max_leaves=25)
+
+
+def _documents(keys):
+    """Random YAML trees: scalars, lists and mappings whose keys are drawn
+    from ``keys`` or are random letters."""
+    return st.recursive(
+        SCALARS,
+        lambda inner: st.lists(inner, max_size=4)
+        | st.dictionaries(st.sampled_from(keys) | st.text(string.ascii_letters, max_size=6),
+                          inner, max_size=5),
+        max_leaves=25)
+
+
+DOCS = _documents(KEYS)
 
 
 def _yaml(doc) -> str:
@@ -89,12 +97,7 @@ SWEEP_KEYS = ["base", "duration", "overrides", "grid", "runs", "record", "plots"
               "allow_long", "description", "load.mass_kg", "floor.slope_deg",
               "walk.step_length", "random_seed", "floor.kind", "load", "sensors.fsr.bias",
               "bogus.path", "grdi"]
-SWEEP_DOCS = st.recursive(
-    SCALARS,
-    lambda inner: st.lists(inner, max_size=4)
-    | st.dictionaries(st.sampled_from(SWEEP_KEYS) | st.text(string.ascii_letters, max_size=6),
-                      inner, max_size=5),
-    max_leaves=25)
+SWEEP_DOCS = _documents(SWEEP_KEYS)
 
 
 @settings(max_examples=500, deadline=None, suppress_health_check=[HealthCheck.too_slow])
