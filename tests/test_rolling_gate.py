@@ -20,7 +20,7 @@ from cartpush_drake.diagrams.control_stack import weight_product
 from cartpush_drake.robots import nao as N
 from cartpush_drake.scenario import ScenarioError, load_scenario, parse_scenario
 from cartpush_drake.simulation import simulate
-from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
+from cartpush_drake.systems.load_change_estimator import SEGMENT_SIZE, LoadChangeEstimator
 from cartpush_drake.systems.mass_estimator import MassEstimator, MassEstimatorConfig
 from cartpush_drake.systems.rolling_gate import RollingGate
 
@@ -263,7 +263,7 @@ def test_per_side_levels_keep_a_lopsided_walk_from_false_changes():
         cfg = MassEstimatorConfig(mode="changes", change_sigma_factor=5.0,
                                   change_per_side=per_side)
         dut = LoadChangeEstimator(cfg, STEPS)
-        seg, ref, out = np.zeros(9), np.array([math.nan, 0, 0, 0, 0, 0.0]), \
+        seg, ref, out = np.zeros(SEGMENT_SIZE), np.array([math.nan, 0, 0, 0, 0, 0.0]), \
             np.array([0.0, 0.0, 0.0, math.nan])
         changes = []
         for k, f in enumerate(means):

@@ -14,8 +14,14 @@ if TYPE_CHECKING:  # the config is the mass estimator's; no import at run time
     from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
 # Layout of the segment state: the whole steps since the last change, in the
-# step variable x (N before the empty-cart level is known, kg after).
-_N, _SUM_X, _FIRST_X, _TENTATIVE, _SIGN, _AGE, _SUM_X2, _N_ODD, _SUM_ODD = range(9)
+# step variable x (N before the empty-cart level is known, kg after), and the
+# last step that joined untested (its x, and its side while it is the latest
+# step: 1 even, 2 odd, 0 none), the walk's provisional first step (its x and
+# side while it is in the segment).
+(_N, _SUM_X, _FIRST_X, _TENTATIVE, _SIGN, _AGE, _SUM_X2, _N_ODD, _SUM_ODD,
+ _UNTESTED_X, _UNTESTED_LAST, _PROV_X, _PROV_SIDE) = range(13)
+#: Size of the segment state vector.
+SEGMENT_SIZE = 13
 # Layout of the reference state: the empty-cart push B [N], whether it is
 # known, and the pooled step scatter of finished segments (sum of squared
 # deviations [N²], degrees of freedom), and the last segment's odd-minus-even
@@ -53,7 +59,14 @@ class LoadChangeEstimator(LeafSystem):
       With ``change_per_side`` the scatter is taken about each side's own
       mean (a lopsided walk's left-right offset is not noise), and while
       that offset is not yet known a step of a side the level has no step
-      of yet is not tested: it joins the level.
+      of yet is not tested: it joins the level. If the very next step is a
+      change, that untested step is taken out of the level again (it may
+      have held the change in part: a load put on during it).
+    * With ``first_step_provisional`` the walk's first (used) step is in the
+      level only until a tested step of its own side joins it: the start-up
+      (the cart leaving rest, casters swinging round) pushes unlike the walk,
+      but when a change comes before that, the first step is the only level
+      there is (a load put on in the first steps).
     * **a continuation of the change**: the new segment still has only its
       first step, and this step lies beyond it, in the change's direction, by
       more than ``h/2``: the first step held the change only in part (a load
@@ -131,7 +144,7 @@ class LoadChangeEstimator(LeafSystem):
         self.sample_weight_input = self.DeclareVectorInputPort("sample_weight", 1)
         # the running step: [step index, sum w F, sum w ẍ, sum w, disturbed, count]
         self._acc_index = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
-        self._seg_index = self.DeclareDiscreteState(np.zeros(9))
+        self._seg_index = self.DeclareDiscreteState(np.zeros(SEGMENT_SIZE))
         b0 = baseline[0] if baseline is not None else np.nan
         self._ref_index = self.DeclareDiscreteState(
             np.array([b0, 0.0 if baseline is None else 1.0, 0.0, 0.0, 0.0, 0.0]))
@@ -217,7 +230,29 @@ class LoadChangeEstimator(LeafSystem):
     @staticmethod
     def _start(seg, x: float, tentative: float, sign: float, odd: bool) -> None:
         """A new segment of one step ``x``."""
-        seg[:] = [1, x, x, tentative, sign, 0.0, x * x, float(odd), x if odd else 0.0]
+        seg[:] = [1, x, x, tentative, sign, 0.0, x * x, float(odd), x if odd else 0.0,
+                  0.0, 0.0, 0.0, 0.0]
+
+    @staticmethod
+    def _remove(seg, ref, x: float, odd: bool) -> None:
+        """Takes one step ``x`` of side ``odd`` out of the segment's sums (the
+        side offset is forgotten unless both sides remain)."""
+        seg[_N] -= 1
+        seg[_SUM_X] -= x
+        seg[_SUM_X2] -= x * x
+        if odd:
+            seg[_N_ODD] -= 1
+            seg[_SUM_ODD] -= x
+        if seg[_N_ODD] == 0 or seg[_N_ODD] == seg[_N]:
+            ref[_SIDE], ref[_SIDE_KNOWN] = 0.0, 0.0
+
+    def _drop_untested(self, seg, ref) -> None:
+        """Takes the segment's latest step out of it when it joined untested."""
+        if seg[_UNTESTED_LAST] and seg[_N] >= 2:
+            if seg[_PROV_SIDE] and seg[_UNTESTED_LAST] == seg[_PROV_SIDE]:
+                seg[_PROV_SIDE] = 0.0  # the same step
+            self._remove(seg, ref, seg[_UNTESTED_X], seg[_UNTESTED_LAST] > 1.5)
+            seg[_UNTESTED_LAST] = 0.0
 
     def _level(self, seg, odd: bool | None = None, side: float = 0.0) -> float:
         """The segment's level: the mean of its steps of the parity ``odd``
@@ -265,6 +300,8 @@ class LoadChangeEstimator(LeafSystem):
             publish = known
             changed = known and abs(x) > h  # calibrated, and the cart is loaded
             self._start(seg, x, float(changed), math.copysign(1.0, x) if changed else 0.0, odd)
+            if self._c.first_step_provisional and step == self._c.skip_steps:
+                seg[_PROV_X], seg[_PROV_SIDE] = x, 2.0 if odd else 1.0
             if changed:
                 out[_CHANGES] += 1
                 out[_CHANGE_TIME] = t
@@ -279,6 +316,7 @@ class LoadChangeEstimator(LeafSystem):
             elif not untested and abs(x - level) > max(
                     h, self._scatter_threshold(seg, ref, known)):
                 sign = math.copysign(1.0, x - level)
+                self._drop_untested(seg, ref)
                 self._pool(seg, ref, known)
                 if not known:  # the level before the first change: the empty cart
                     ref[_B], ref[_KNOWN] = self._level(seg), 1.0
@@ -293,6 +331,12 @@ class LoadChangeEstimator(LeafSystem):
                 seg[_SUM_X2] += x * x
                 seg[_N_ODD] += float(odd)
                 seg[_SUM_ODD] += x if odd else 0.0
+                # 1: an untested even step, 2: an untested odd step; 0: tested
+                seg[_UNTESTED_X], seg[_UNTESTED_LAST] = x, (2.0 if odd else 1.0) * untested
+                if seg[_PROV_SIDE] == (2.0 if odd else 1.0) and not untested:
+                    # a tested step of its side replaces the provisional first step
+                    self._remove(seg, ref, seg[_PROV_X], odd)
+                    seg[_PROV_SIDE] = 0.0
                 self._side(seg, ref, known)
                 seg[_TENTATIVE] = 0.0
                 publish = known and seg[_N] <= self._c.window_steps

@@ -51,6 +51,11 @@ class MassEstimatorConfig:
             holds only while it rolls. Off: every sample weighs 1 (the paper).
         rolling_speed_low_mps, rolling_speed_high_mps: the gate's weight ramp,
             0 below the low and 1 above the high hand speed [m/s].
+        first_step_provisional: ``changes``: the walk's first step (after
+            ``skip_steps``) counts in the first level only until a step of
+            its own side that was tested against the level joins it (the
+            start-up pushes unlike the walk; a load put on before that step
+            has company still finds the empty cart's level there).
         min_step_weight: a step whose total sample weight is below this
             fraction of its samples is skipped (too little of it rolled) [-];
             with every weight 1 no step is skipped.
@@ -72,6 +77,7 @@ class MassEstimatorConfig:
     rolling_speed_low_mps: float = 0.002  # [m/s]
     rolling_speed_high_mps: float = 0.008  # [m/s]
     min_step_weight: float = 0.25  # [-]
+    first_step_provisional: bool = False
 
     def validate(self) -> None:
         if self.mode not in ("windows", "changes"):

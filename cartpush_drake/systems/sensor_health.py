@@ -60,6 +60,9 @@ class SensorHealthConfig:
             about 2.5 mrad/s over 1 s).
         gyro_confirm_ticks: ticks in a row beyond the tolerance before the
             gyrometer is flagged [-].
+        warmup: no frame is judged stale before this time [s]: the sensor
+            pipeline's first frames (its buffers filling, e.g. a latency of a
+            tick repeating the first reading) are not a dropout.
     """
 
     period: float = 0.01  # [s]
@@ -67,12 +70,15 @@ class SensorHealthConfig:
     gyro_window: float = 1.0  # [s]
     gyro_tolerance: float = 0.015  # [rad/s]
     gyro_confirm_ticks: int = 20  # [-]
+    warmup: float = 0.05  # [s]
 
     def validate(self) -> None:
         if not (self.period > 0 and self.hold_ticks >= 0 and self.gyro_window > self.period
-                and self.gyro_tolerance > 0 and self.gyro_confirm_ticks >= 1):
+                and self.gyro_tolerance > 0 and self.gyro_confirm_ticks >= 1
+                and self.warmup >= 0):
             raise ValueError("SensorHealthConfig: period > 0, hold_ticks >= 0, gyro_window "
-                             "> period, gyro_tolerance > 0, gyro_confirm_ticks >= 1 needed")
+                             "> period, gyro_tolerance > 0, gyro_confirm_ticks >= 1 and "
+                             "warmup >= 0 needed")
 
 
 class SensorHealthMonitor(LeafSystem):
@@ -136,6 +142,8 @@ class SensorHealthMonitor(LeafSystem):
         last = context.get_discrete_state(self._last).get_value()
         stale = np.array([np.array_equal(now[:N_FSR], last[:N_FSR]),
                           np.array_equal(now[N_FSR:], last[N_FSR:])], dtype=float)
+        if context.get_time() < cfg.warmup:
+            stale[:] = 0.0
         since = np.where(stale > 0, 0.0,
                          context.get_discrete_state(self._since).get_value() + 1.0)
         discrete_state.get_mutable_vector(self._last).SetFromVector(now)

@@ -11,7 +11,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantVectorSource, Sine
 
-from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
+from cartpush_drake.systems.load_change_estimator import SEGMENT_SIZE, LoadChangeEstimator
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
 MU_G = 0.07 * 9.81
@@ -20,7 +20,7 @@ STEPS = np.arange(0.0, 30.0, 0.75)
 
 def _states(dut):
     ref = np.array([math.nan, 0.0, 0.0, 0.0, 0.0, 0.0])
-    return np.zeros(9), ref, np.array([0.0, 0.0, 0.0, math.nan])
+    return np.zeros(SEGMENT_SIZE), ref, np.array([0.0, 0.0, 0.0, math.nan])
 
 
 def _classify(dut, means, disturbed=(), acc=None):
@@ -100,7 +100,7 @@ def test_calibration_gives_the_absolute_load_from_the_first_step():
     """With a calibration (F̄₀ known) the very first step of a loaded cart is a
     change and gives its absolute load."""
     dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS, baseline=(1.0, 0.1))
-    seg, ref, out = np.zeros(9), np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(4)
+    seg, ref, out = np.zeros(SEGMENT_SIZE), np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(4)
     dut.close_step(1.0 + 4 * MU_G, 0.0, 0.75, seg, ref, out)
     assert out[2] == 1 and out[0] == pytest.approx(4.0) and out[1] == 1
 
@@ -112,7 +112,8 @@ def test_the_planned_acceleration_enters_eq3():
     steps after it (no change between them), as eq. (3) with ẍ says."""
     dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), STEPS,
                               baseline=(1.4 * MU_G + 0.2, 0.0), cart_mass=1.4)
-    seg, ref, out = np.zeros(9), np.array([1.4 * MU_G + 0.2, 1.0, 0.0, 0.0, 0.0, 0.0]), np.zeros(4)
+    seg, out = np.zeros(SEGMENT_SIZE), np.zeros(4)
+    ref = np.array([1.4 * MU_G + 0.2, 1.0, 0.0, 0.0, 0.0, 0.0])
     for a in (0.07, 0.0, 0.0):
         dut.close_step(6.4 * (MU_G + a) + 0.2, a, 0.75, seg, ref, out)
         assert out[0] == pytest.approx(5.0)
@@ -203,3 +204,64 @@ def test_left_and_right_steps_are_compared_with_their_own_side():
     assert out[2] == 0
     assert out[0] == pytest.approx(0.5 * np.mean(odd))
     assert run([0] * 8)[2] >= 1
+
+
+def test_an_untested_first_side_step_before_a_change_leaves_the_baseline():
+    """Per side, without a calibration: the first step of the second side
+    joins the level untested. When the load came on during that step (here a
+    fifth of a 5 kg load's push) and the next step is the change, that step is
+    taken out of the empty-cart level again: the baseline is the one empty
+    step (1.0 N), and the load of the following steps is exact (5 kg)."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True,
+                                 change_threshold_kg=0.6)
+    dut = LoadChangeEstimator(config, STEPS)
+    full = 1.0 + 5.0 * MU_G
+    means = [1.0, 1.0 + 0.2 * 5.0 * MU_G] + [full] * 6
+    seg, ref, out = _states(dut)
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+    assert ref[0] == pytest.approx(1.0)
+    assert out[2] == 1
+    assert out[0] == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("provisional", [False, True])
+def test_a_provisional_first_step_leaves_the_level_once_its_side_has_another(provisional):
+    """The walk's first step pushes 0.4 kg of eq. 3 more than the walk (the
+    cart leaving rest), then 5 empty steps and 4 kg from step 6. Provisional,
+    the first step leaves the empty-cart level when the next even step joins
+    it: the baseline is the walk's 1.0 N and the load exact (4 kg); kept, the
+    baseline carries a third of the start-up (3 even steps, one of them the
+    start-up) and the load reads low."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True,
+                                 change_threshold_kg=0.6, first_step_provisional=provisional,
+                                 skip_steps=0)
+    dut = LoadChangeEstimator(config, STEPS)
+    means = [1.0 + 0.4 * MU_G] + [1.0] * 5 + [1.0 + 4.0 * MU_G] * 6
+    seg, ref, out = _states(dut)
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+    assert out[2] == 1
+    if provisional:
+        assert ref[0] == pytest.approx(1.0)
+        assert out[0] == pytest.approx(4.0)
+    else:
+        assert ref[0] == pytest.approx(1.0 + 0.5 * 0.4 * MU_G / 3)
+        assert out[0] < 3.95
+
+
+def test_a_provisional_first_step_is_the_level_when_the_load_comes_first():
+    """Provisional first step, per side: the load (5 kg) comes on during the
+    second step (a fifth of it) and is whole from the third: the change is
+    found at the third step against the first (the only empty step), the
+    second (untested) step leaves the level, and the load is exact."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True,
+                                 change_threshold_kg=0.6, first_step_provisional=True,
+                                 skip_steps=0)
+    dut = LoadChangeEstimator(config, STEPS)
+    means = [1.0, 1.0 + 0.2 * 5.0 * MU_G] + [1.0 + 5.0 * MU_G] * 6
+    seg, ref, out = _states(dut)
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+    assert ref[0] == pytest.approx(1.0)
+    assert out[2] == 1 and out[0] == pytest.approx(5.0)

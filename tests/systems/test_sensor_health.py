@@ -104,8 +104,21 @@ def test_a_drifting_gyro_is_flagged_after_its_rate_passes_the_tolerance():
     assert np.all(gyro[0][t >= on[0]] > 0.5)
 
 
+def test_frames_held_at_start_up_are_not_a_dropout():
+    """Every reading held from 0 to 0.03 s (a sensor pipeline whose buffers
+    are still filling, e.g. a one-tick latency repeating the first frame): no
+    stale tick and weight 1 before the 0.05 s warm-up; the same hold at 1 s is
+    a 3-tick stale burst."""
+    t, weight, stale, _ = run(1.5, dropouts=[(0.0, 0.03), (1.0, 0.03)])
+    assert not stale[:, t < 0.5].any()
+    assert weight[0, (t > 0.0) & (t < 0.5)].min() == 1.0
+    assert stale[0, (t > 0.9) & (t < 1.1)].sum() == 3
+
+
 def test_bad_config_is_refused():
-    """A negative hold or a window no longer than the period: ValueError."""
-    for bad in (SensorHealthConfig(hold_ticks=-1), SensorHealthConfig(gyro_window=0.01)):
+    """A negative hold or warm-up, or a window no longer than the period:
+    ValueError."""
+    for bad in (SensorHealthConfig(hold_ticks=-1), SensorHealthConfig(gyro_window=0.01),
+                SensorHealthConfig(warmup=-0.1)):
         with pytest.raises(ValueError):
             SensorHealthMonitor(bad)
