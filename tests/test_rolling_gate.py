@@ -251,9 +251,10 @@ def test_the_gate_agrees_with_the_true_cart_speed():
 
 def test_per_side_levels_keep_a_lopsided_walk_from_false_changes():
     """Whole steps that alternate 1.15 / 0.85 N (a lopsided walk, the play's),
-    then +2 kg from the 9th step. The default detector calls the 2nd step a
-    change (0.3 N from the 1st > 0.4 kg · mu g = 0.27 N), so the empty-cart
-    level rests on one step. With ``change_per_side`` the 2nd step joins
+    then +2 kg from the 9th step. The default detector restarts the level at
+    the 2nd step (0.3 N below the 1st > 0.4 kg · mu g = 0.27 N: taken for the
+    start-up) and calls the 3rd a change, so the empty-cart level rests on
+    one step. With ``change_per_side`` the 2nd step joins
     untested, each side is compared with its own mean, the only change is
     the load's, and the estimate is 2 kg (the balanced mean of both sides
     against the empty cart's 1.0 N) to rounding."""
@@ -270,7 +271,7 @@ def test_per_side_levels_keep_a_lopsided_walk_from_false_changes():
             dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
             changes.append(int(out[2]))
         results[per_side] = (changes, ref[0], out[0])
-    assert results[False][0][1] == 1  # the 2nd step: a false change
+    assert results[False][0][:3] == [0, 0, 1]  # the 3rd step: a false change
     changes, b, m = results[True]
     assert changes == [0] * 8 + [1] * 6
     assert b == pytest.approx(1.0, rel=1e-12)

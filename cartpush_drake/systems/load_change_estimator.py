@@ -56,6 +56,10 @@ class LoadChangeEstimator(LeafSystem):
       not make every unusual step a change). Without a
       calibration the level before the first change is the empty cart's ``B``.
       A new segment starts with this step; the change counter counts it.
+      Without a calibration, a step *below* the level before the first
+      change is not a change: the cart's empty push is the lowest level it
+      shows, so the steps so far were the start-up (the cart leaving rest)
+      or a load already on, and the level restarts with this step.
       With ``change_per_side`` the scatter is taken about each side's own
       mean (a lopsided walk's left-right offset is not noise), and while
       that offset is not yet known a step of a side the level has no step
@@ -316,6 +320,12 @@ class LoadChangeEstimator(LeafSystem):
             elif not untested and abs(x - level) > max(
                     h, self._scatter_threshold(seg, ref, known)):
                 sign = math.copysign(1.0, x - level)
+                if not known and sign < 0:
+                    # below the level taken for the empty cart: those steps were
+                    # the start-up (or a load already on); the level restarts
+                    self._start(seg, x, 0.0, 0.0, odd)
+                    ref[_SIDE], ref[_SIDE_KNOWN] = 0.0, 0.0
+                    return
                 self._drop_untested(seg, ref)
                 self._pool(seg, ref, known)
                 if not known:  # the level before the first change: the empty cart

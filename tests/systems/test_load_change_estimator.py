@@ -265,3 +265,21 @@ def test_a_provisional_first_step_is_the_level_when_the_load_comes_first():
         dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
     assert ref[0] == pytest.approx(1.0)
     assert out[2] == 1 and out[0] == pytest.approx(5.0)
+
+
+def test_a_step_below_the_uncalibrated_level_restarts_it():
+    """Without a calibration the cart starts empty, so its push cannot fall
+    below the empty cart's: two start-up steps 1 kg of eq. 3 above the walk,
+    then the walk (1.0 N) and 3 kg from step 8. The fall at the 3rd step is
+    no change (the change counter stays 0 until the load); the level restarts
+    there, the baseline is the walk's 1.0 N and the load exact."""
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes", skip_steps=0), STEPS)
+    means = [1.0 + MU_G] * 2 + [1.0] * 6 + [1.0 + 3.0 * MU_G] * 6
+    seg, ref, out = _states(dut)
+    changes = []
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+        changes.append(int(out[2]))
+    assert changes == [0] * 8 + [1] * 6
+    assert ref[0] == pytest.approx(1.0)
+    assert out[0] == pytest.approx(3.0)
