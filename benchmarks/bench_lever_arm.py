@@ -31,8 +31,8 @@ CASES = [
 
 
 def run_one(case) -> dict:
+    from cartpush_drake.evaluation.metrics import step_window, window_mean
     from cartpush_drake.gait import FootstepPlan
-    from cartpush_drake.metrics import step_window, window_mean
     from cartpush_drake.scenario import load_scenario
     from cartpush_drake.simulation import simulate
 

@@ -27,7 +27,7 @@ DEFAULT = ["walk_empty_cart", "fig5_load_added", "fig8_experiment", "fig8_experi
 
 
 def run_one(name: str) -> dict:
-    from cartpush_drake.metrics import walk_summary
+    from cartpush_drake.evaluation.metrics import walk_summary
     from cartpush_drake.scenario import load_scenario
     from cartpush_drake.simulation import simulate
 

@@ -7,7 +7,7 @@ the realtime factors are those of two parallel runs.
     .venv/bin/python benchmarks/bench_walk.py            # all cases
     .venv/bin/python benchmarks/bench_walk.py walk30_5kg shove
 
-Statistics (``cartpush_drake.metrics``): the local ZMP deviation
+Statistics (``cartpush_drake.evaluation.metrics``): the local ZMP deviation
 ``(ZMP_meas − S_meas) − (ZMP_plan − S_plan)`` (S the support point with the
 plan's foot weights; the measured soles for S_meas) averaged over 4 whole
 steps before the load and over 4 whole steps starting 1.5 s after it; the
@@ -84,7 +84,7 @@ def case_scenario(name: str):
 
 
 def run_case(name: str) -> dict:
-    from cartpush_drake.metrics import walk_summary, whole_steps_from, window_mean
+    from cartpush_drake.evaluation.metrics import walk_summary, whole_steps_from, window_mean
     from cartpush_drake.simulation import simulate
 
     c = _case(name)
@@ -131,7 +131,7 @@ def run_case(name: str) -> dict:
         off_f = [mean_in(d[k], final) for k in range(2)]
         out["zmp_offset_final_m"] = off_f
         out["final_minus_noload_x_m"] = off_f[0] - off_b[0]
-        from cartpush_drake.metrics import zmp_return_time
+        from cartpush_drake.evaluation.metrics import zmp_return_time
 
         out["zmp_return_time_s"] = zmp_return_time(
             t, d[0], b[b <= c["duration"] - 2.0], trigger_time=trig, baseline=off_b[0])

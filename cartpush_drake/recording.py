@@ -27,8 +27,7 @@ from pydrake.math import RigidTransform
 
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.loads import LoadEvent, load_mass_at
-from cartpush_drake.robots.nao import sole_corners
-from cartpush_drake.support_polygon import convex_hull
+from cartpush_drake.robots.nao import convex_hull, sole_corners
 
 #: Frames per second of the recordings.
 FPS = 32.0

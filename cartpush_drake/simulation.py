@@ -41,14 +41,14 @@ from pydrake.multibody.plant import ExternallyAppliedSpatialForce
 from pydrake.systems.analysis import Simulator
 
 from cartpush_drake.diagrams import BuiltDiagram, make_diagram
-from cartpush_drake.gait import FootstepPlan
-from cartpush_drake.metrics import (
+from cartpush_drake.evaluation.metrics import (
     clean_for_json,
     local_zmp_deviation,
     reduced_fall_time,
     run_metrics,
     support_points,
 )
+from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import place_cart, set_load_mass
 from cartpush_drake.robots.dropped_load import drop_load_onto_deck, park_drop_load
@@ -324,7 +324,7 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
     metrics = run_metrics(scenario, plan, s, trigger_time=trigger_time, fall_time=fall,
                           wall_time=wall)
     if built.model == "multibody" and metrics.get("mass_true_kg"):
-        from cartpush_drake.overload import cart_progress
+        from cartpush_drake.evaluation.events import cart_progress
 
         metrics.update(cart_progress(s["t"], s["cart_x"], plan, metrics["load_time_s"]))
         if metrics["cart_stalled"]:

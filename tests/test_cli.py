@@ -12,7 +12,7 @@ import pytest
 
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.cli import main
-from cartpush_drake.metrics import METRIC_KEYS
+from cartpush_drake.evaluation.metrics import METRIC_KEYS
 from cartpush_drake.preview import PreviewConfig, compute_preview_gains
 
 
@@ -27,7 +27,7 @@ def test_simulate_writes_metrics_and_plots(tmp_path):
     assert main(["simulate", str(DIAGRAMS_DIR / "fig4_model_validation.yaml"),
                  "--out", str(out)]) == 0
     m = json.loads((out / "metrics.json").read_text())
-    from cartpush_drake.metrics import METRIC_KEYS
+    from cartpush_drake.evaluation.metrics import METRIC_KEYS
     assert set(METRIC_KEYS) <= set(m)
     assert m["model"] == "reduced" and m["scenario"] == "fig4_model_validation"
     assert m["realtime_factor"] > 1

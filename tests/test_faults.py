@@ -15,8 +15,8 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
 
+from cartpush_drake.evaluation.metrics import faults_detected
 from cartpush_drake.gait import FootstepPlan, WalkConfig
-from cartpush_drake.metrics import faults_detected
 from cartpush_drake.robots import nao as N
 from cartpush_drake.scenario import ScenarioError, load_scenario, parse_scenario
 from cartpush_drake.systems.fsr_fault_detector import FsrFaultDetector

@@ -11,7 +11,10 @@ import cartpush_drake
 
 PACKAGE = Path(cartpush_drake.__file__).parent
 #: Modules allowed over the size limit, with the reason.
-LONG_MODULES: dict[str, str] = {}
+LONG_MODULES: dict[str, str] = {
+    "evaluation/metrics.py": "the metrics of a run with their support margin (one domain)",
+    "robots/nao.py": "the NAO model with its soles' support polygon (one domain)",
+}
 
 
 def test_import_linter_contracts_hold():

@@ -4,8 +4,8 @@ return time, checked by hand."""
 import numpy as np
 import pytest
 
+from cartpush_drake.evaluation.metrics import event_return_time
 from cartpush_drake.loads import LoadEvent, load_mass_at, validate_schedule
-from cartpush_drake.metrics import event_return_time
 
 
 def test_load_mass_at_steps_and_ramps():

@@ -42,7 +42,7 @@ def test_every_scenario_runs_briefly(name):
     """Each bundled scenario loads by name, builds and runs for 0.2 s: 20 control
     ticks of series, the model's metrics with every public key, and JSON-valid
     metrics (no NaN)."""
-    from cartpush_drake.metrics import METRIC_KEYS
+    from cartpush_drake.evaluation.metrics import METRIC_KEYS
 
     scenario = load_scenario(name)
     scenario.duration = 0.2
@@ -80,7 +80,8 @@ def test_readme_example_runs():
 def test_polygon_margin_and_hull_against_hand_computation():
     """The support-polygon margin: the hull of two squares and the signed
     distance of points inside (to the nearest edge) and outside (negative)."""
-    from cartpush_drake.support_polygon import convex_hull, polygon_margin
+    from cartpush_drake.evaluation.metrics import polygon_margin
+    from cartpush_drake.robots.nao import convex_hull
 
     sq = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
     hull = convex_hull(np.concatenate([sq, sq + [2.0, 0.5]]))
@@ -97,10 +98,10 @@ def test_support_margin_of_a_planned_zmp_on_the_planned_soles():
     polygon: the margin is positive and no larger than the sole's inner
     half-width (the lateral limit of a centred ZMP), and a ZMP moved 60 mm
     behind every sole gives a negative margin."""
+    from cartpush_drake.evaluation.metrics import support_margin
     from cartpush_drake.gait import FootstepPlan
     from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_INNER_Y
     from cartpush_drake.scenario import Scenario
-    from cartpush_drake.support_polygon import support_margin
 
     s = Scenario()
     plan = FootstepPlan(s.walk, 6.0)

@@ -20,7 +20,7 @@ from pydrake.systems.framework import DiagramBuilder
 from cartpush_drake.diagrams.control_stack import planned_slope_deg, with_planned_slope
 from cartpush_drake.diagrams.multibody import make_multibody_diagram
 from cartpush_drake.dynamics import GRAVITY, LeverArmConfig, observed_force, push_force, zmp_offset
-from cartpush_drake.metrics import window_mean
+from cartpush_drake.evaluation.metrics import window_mean
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.floor import FloorConfig, add_floor

@@ -148,6 +148,27 @@ def sole_corners(p, side: str) -> np.ndarray:
     return np.array([[x + SOLE_TOE_X, y + inner], [x + SOLE_TOE_X, y + outer],
                      [x + SOLE_HEEL_X, y + outer], [x + SOLE_HEEL_X, y + inner]])
 
+
+def convex_hull(points: np.ndarray) -> np.ndarray:
+    """Convex hull (monotone chain) of 2-D points (n, 2) [m], counter-clockwise:
+    the support polygon of the soles' corners (:func:`sole_corners`)."""
+    pts = sorted(map(tuple, points))
+
+    def cross(o, a, b):
+        return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+
+    lower, upper = [], []
+    for p in pts:
+        while len(lower) >= 2 and cross(lower[-2], lower[-1], p) <= 0:
+            lower.pop()
+        lower.append(p)
+    for p in reversed(pts):
+        while len(upper) >= 2 and cross(upper[-2], upper[-1], p) <= 0:
+            upper.pop()
+        upper.append(p)
+    return np.array(lower[:-1] + upper[:-1])
+
+
 #: Joints that get the ankle gains in :func:`add_nao`.
 ANKLE_JOINTS = ("LAnklePitch", "LAnkleRoll", "RAnklePitch", "RAnkleRoll")
 

@@ -15,8 +15,8 @@ from pathlib import Path
 import numpy as np
 
 from cartpush_drake.dynamics import push_force
+from cartpush_drake.evaluation.metrics import window_mean
 from cartpush_drake.gait import FootstepPlan
-from cartpush_drake.metrics import window_mean
 from cartpush_drake.scenario import Scenario, load_scenario
 from cartpush_drake.studies.common import (
     TARGET_SLOPE_REL,

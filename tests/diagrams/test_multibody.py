@@ -11,7 +11,7 @@ import pytest
 
 from cartpush_drake.diagrams.multibody import make_multibody_diagram, nominal_hand_height
 from cartpush_drake.diagrams.reduced import make_reduced_diagram
-from cartpush_drake.metrics import foot_slip_per_stance, walk_summary
+from cartpush_drake.evaluation.metrics import foot_slip_per_stance, walk_summary
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.scenario import load_scenario, parse_scenario
 from cartpush_drake.simulation import simulate

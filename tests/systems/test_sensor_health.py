@@ -10,7 +10,7 @@ from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import LogVectorOutput
 
-from cartpush_drake.fault_events import health_events
+from cartpush_drake.evaluation.events import health_events
 from cartpush_drake.systems.sensor_health import SensorHealthConfig, SensorHealthMonitor
 
 DT = 0.01

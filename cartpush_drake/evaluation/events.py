@@ -1,16 +1,20 @@
-"""The run's sensor faults, as the metrics report them (``faults_detected``).
+"""Events of a run, told from its logs: the sensor faults found and an overload.
 
-Read from the logs of the estimation side's detectors: the FSR fault
-detector's exclusions (``fsr_faults``) and the sensor-health monitor's stale
-frames and gyro flag (``sensor_stale``, ``gyro_fault``; see
-:mod:`cartpush_drake.systems.fsr_fault_detector` and
-:mod:`cartpush_drake.systems.sensor_health`).
+* **Sensor faults** (``faults_detected``): read from the logs of the
+  estimation side's detectors, the FSR fault detector's exclusions
+  (``fsr_faults``) and the sensor-health monitor's stale frames and gyro flag
+  (``sensor_stale``, ``gyro_fault``; see
+  :mod:`cartpush_drake.systems.fsr_fault_detector` and
+  :mod:`cartpush_drake.systems.sensor_health`).
+* **Overload** (``cart_stalled``): a load the robot cannot push, told from the
+  cart's own motion against the plan's (:func:`cart_progress`).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.robots.nao import FSR_NAMES
 
 #: The warning line of each kind of ``faults_detected`` entry.
@@ -62,3 +66,41 @@ def health_events(t: np.ndarray, stale: np.ndarray | None, gyro: np.ndarray | No
         out.append({"sensor": "imu_gyro", "kind": "drift",
                     "time_s": float(t[np.argmax(np.atleast_2d(gyro)[0] > 0.5)])})
     return out
+
+
+#: The cart "does not move" when, after the load, it rolls less than this
+#: share of the distance the plan walks over the same time ...
+STALL_SHARE = 0.5
+#: ... judged over at least this long a time [s], from this long after the
+#: load on (the load's own arrival jolts the cart) [s].
+STALL_MIN_WINDOW_S = 1.0
+STALL_SETTLE_S = 0.5
+
+
+def cart_progress(t: np.ndarray, cart_x: np.ndarray, plan: FootstepPlan,
+                  t_from: float) -> dict:
+    """How far the cart rolled from ``t_from`` + :data:`STALL_SETTLE_S` to the
+    end of the run (or the fall) against how far the plan walks in that time (the mean of the two
+    planned feet's x) [m], and whether it stalled (``cart_stalled``: it rolled
+    less than :data:`STALL_SHARE` of the plan over at least
+    :data:`STALL_MIN_WINDOW_S`; None when the window is shorter).
+
+    ``cart_x`` is the cart's true position (ground truth, for evaluation only).
+    """
+    t = np.asarray(t, float)
+    t_from = t_from + STALL_SETTLE_S
+    sel = t >= t_from
+    if not np.any(sel) or t[-1] - t_from < STALL_MIN_WINDOW_S:
+        return {"cart_distance_after_load_m": None, "planned_distance_after_load_m": None,
+                "cart_stalled": None}
+    i0 = int(np.argmax(sel))
+
+    def walk(ti):
+        f = plan.feet_positions(float(ti))
+        return 0.5 * (f["L"][0] + f["R"][0])
+
+    cart = float(cart_x[-1] - cart_x[i0])
+    planned = float(walk(t[-1]) - walk(t[i0]))
+    stalled = bool(planned > 0.0 and cart < STALL_SHARE * planned)
+    return {"cart_distance_after_load_m": cart, "planned_distance_after_load_m": planned,
+            "cart_stalled": stalled}

@@ -13,7 +13,7 @@ plan (4 steps = 3 s at the default 0.75 s period):
 Multibody runs also report ``zmp_margin_min_m`` (and its time
 ``zmp_margin_min_time_s``): the smallest distance of the measured ZMP inside
 the support polygon of the true soles (see
-:func:`cartpush_drake.support_polygon.support_margin`) [m];
+:func:`support_margin`) [m];
 negative when it left the polygon.
 """
 
@@ -23,11 +23,16 @@ import math
 import numpy as np
 
 from cartpush_drake.dynamics import zmp_offset
-from cartpush_drake.fault_events import FAULT_WARNINGS, faults_detected
+from cartpush_drake.evaluation.events import FAULT_WARNINGS, faults_detected
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.outputs import json_safe
-from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_INNER_Y, SOLE_TOE_X
-from cartpush_drake.support_polygon import support_margin
+from cartpush_drake.robots.nao import (
+    SOLE_HEEL_X,
+    SOLE_INNER_Y,
+    SOLE_TOE_X,
+    convex_hull,
+    sole_corners,
+)
 
 #: The public metric names, in the order they are written.
 METRIC_KEYS = (
@@ -53,6 +58,11 @@ METRIC_KEYS = (
     "zmp_offset_y_final_m",
     "zmp_rms_x_final_m",
 )
+
+#: The support-polygon margin ignores the first second (the settle) [s] and
+#: averages the measured ZMP over this many control ticks (sensor noise).
+MARGIN_SETTLE_S = 1.0
+MARGIN_SMOOTH_TICKS = 5
 
 
 def step_window(steps: np.ndarray, t_end: float, n_steps: int = 4, t_min: float = 0.0):
@@ -114,6 +124,51 @@ def run_windows(
     loaded = step_window(steps, loaded_end, n_steps, t_min=load_time)
     final = step_window(steps, t_end, n_steps)
     return Windows(before, loaded, final)
+
+
+def polygon_margin(point, polygon: np.ndarray) -> float:
+    """Signed distance of ``point`` (x, y) inside the convex, counter-clockwise
+    ``polygon`` (n, 2) to its nearest edge line [m]: positive inside, negative
+    outside (outside, a lower bound of the distance's magnitude)."""
+    a = polygon
+    b = np.roll(polygon, -1, axis=0)
+    e = b - a
+    n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1)[:, None]
+    return float(np.min(np.sum((np.asarray(point)[None, :] - a) * n, axis=1)))
+
+
+def support_margin(t, zmp, feet, plan: FootstepPlan, t_end: float | None = None
+                   ) -> tuple[float | None, float | None]:
+    """The smallest margin of the measured ZMP inside the support polygon.
+
+    The polygon is the stance sole in single support and the convex hull of
+    both soles in double support (phases from the plan), at the soles' true
+    positions ``feet`` (6, K: left then right sole origin, x y z) [m]; the ZMP
+    (2, K) [m] is averaged over :data:`MARGIN_SMOOTH_TICKS` ticks, the first
+    :data:`MARGIN_SETTLE_S` are skipped, and so is everything after
+    ``t_end`` (a fall).
+
+    Returns:
+        ``(margin [m], time [s])`` of the minimum, or ``(None, None)``.
+    """
+    k = MARGIN_SMOOTH_TICKS
+    kernel = np.ones(k) / k
+    zx = np.convolve(zmp[0], kernel, mode="same")
+    zy = np.convolve(zmp[1], kernel, mode="same")
+    best, when = None, None
+    for i in range(k, len(t) - k):
+        ti = float(t[i])
+        if ti < MARGIN_SETTLE_S or (t_end is not None and ti > t_end):
+            continue
+        phase, _ = plan.support_phase(ti)
+        soles = [sole_corners(feet[0:3, i], "L")] if phase == "L" else \
+            [sole_corners(feet[3:6, i], "R")] if phase == "R" else \
+            [sole_corners(feet[0:3, i], "L"), sole_corners(feet[3:6, i], "R")]
+        poly = convex_hull(np.concatenate(soles))
+        m = polygon_margin((zx[i], zy[i]), poly)
+        if best is None or m < best:
+            best, when = m, ti
+    return best, when
 
 
 def _finite_or_none(x):
