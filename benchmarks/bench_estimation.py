@@ -26,7 +26,7 @@ import numpy as np
 from _common import emit
 
 from cartpush_drake import studies
-from cartpush_drake.outputs import json_safe
+from cartpush_drake.reporting.outputs import json_safe
 from cartpush_drake.studies.common import (
     VARIANTS,
     StudyRun,

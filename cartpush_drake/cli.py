@@ -54,7 +54,7 @@ def _parse_masses(text: str):
 
 
 def _cmd_simulate(args) -> int:
-    from cartpush_drake.outputs import check_output_dir, write_run
+    from cartpush_drake.reporting.outputs import check_output_dir, write_run
     from cartpush_drake.scenario import load_scenario
     from cartpush_drake.simulation import simulate
 
@@ -78,8 +78,8 @@ def _cmd_simulate(args) -> int:
 
 
 def _cmd_gains(args) -> int:
-    from cartpush_drake.plotting import plot_gains
     from cartpush_drake.preview import GainTable, PreviewConfig, compute_preview_gains
+    from cartpush_drake.reporting.plotting import plot_gains
 
     config = PreviewConfig()
     if args.mass is not None:
@@ -104,7 +104,7 @@ def _cmd_gains(args) -> int:
 
 
 def _cmd_show_models(args) -> int:
-    from cartpush_drake.outputs import check_output_dir
+    from cartpush_drake.reporting.outputs import check_output_dir
     from cartpush_drake.studies.show_models import show_models
 
     if not args.duration > 0:
@@ -145,7 +145,7 @@ def _cmd_calibrate(args) -> int:
 
 def _cmd_study(args) -> int:
     from cartpush_drake import studies
-    from cartpush_drake.outputs import check_output_dir
+    from cartpush_drake.reporting.outputs import check_output_dir
 
     if args.name not in studies.STUDY_NAMES:
         raise CliError(f"unknown study {args.name!r}; one of {', '.join(studies.STUDY_NAMES)}")

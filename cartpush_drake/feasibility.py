@@ -201,7 +201,7 @@ def run(out_dir: str | Path, config: FeasibilityConfig | None = None, *,
                     cell.hi = i
     wall = time.perf_counter() - t0
     table = _table(config, base, cells, loads, wall, n_workers, n_runs)
-    from cartpush_drake.outputs import dumps
+    from cartpush_drake.reporting.outputs import dumps
 
     tmp = out / f".{JSON_NAME}.tmp"
     tmp.write_text(dumps(table))

@@ -288,7 +288,7 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         probes: extra signals to log (see :data:`cartpush_drake.diagrams.built.Probes`);
             they appear in ``series`` under their names.
     """
-    from cartpush_drake import recording
+    from cartpush_drake.reporting import recording
 
     meshcat = recording.make_meshcat() if record and scenario.model == "multibody" else None
     built = make_diagram(scenario, meshcat=meshcat, observer=observer, probes=probes)

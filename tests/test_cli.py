@@ -243,7 +243,7 @@ def test_resolved_scenario_and_versions_are_written(tmp_path):
     """Beside metrics.json a run writes scenario.yaml (every default filled in;
     loading it gives the scenario as it ran: a --duration cut before the loads
     leaves them out) and versions.json (package, drake, numpy, Python)."""
-    from cartpush_drake.outputs import as_run
+    from cartpush_drake.reporting.outputs import as_run
     from cartpush_drake.scenario import load_scenario
 
     out = tmp_path / "o"

@@ -7,7 +7,7 @@ import json
 import subprocess
 import sys
 
-from cartpush_drake.outputs import dumps
+from cartpush_drake.reporting.outputs import dumps
 from cartpush_drake.scenario import load_scenario
 from cartpush_drake.simulation import simulate
 
@@ -47,7 +47,7 @@ def test_two_runs_at_once_do_not_clash(tmp_path):
 
 def test_no_recording_no_meshcat(monkeypatch):
     """simulate(record=False) of a multibody scenario never creates a Meshcat."""
-    from cartpush_drake import recording
+    from cartpush_drake.reporting import recording
 
     def no_server():
         raise AssertionError("a Meshcat was started")

@@ -99,7 +99,7 @@ def test_events_plot_is_written(tmp_path):
     """A run with load events writes events.png (true, estimated and
     scheduled mass with the detection and trigger instants, the local ZMP x in
     mm) beside the other plots; a run without events does not."""
-    from cartpush_drake.outputs import write_run
+    from cartpush_drake.reporting.outputs import write_run
 
     written = write_run(_run(16.0, "[{time: 7.65, mass_kg: 5.0}]"), tmp_path / "a")
     assert (tmp_path / "a" / "events.png").stat().st_size > 20_000

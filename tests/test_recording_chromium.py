@@ -20,7 +20,7 @@ import time
 import pytest
 
 from cartpush_drake.loads import LoadEvent
-from cartpush_drake.recording import PANEL_ID, load_visibility
+from cartpush_drake.reporting.recording import PANEL_ID, load_visibility
 from cartpush_drake.scenario import load_scenario
 from cartpush_drake.simulation import simulate
 

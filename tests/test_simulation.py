@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.outputs import dumps
+from cartpush_drake.reporting.outputs import dumps
 from cartpush_drake.scenario import load_scenario
 from cartpush_drake.simulation import simulate
 
@@ -148,8 +148,8 @@ def test_run_figures_have_the_papers_panels(tmp_path, monkeypatch):
     deviation in mm; the local ZMP and its deviation in mm with the predicted
     shift drawn and the load marked; the estimates' force and mass panels;
     Fig. 6 the signed x gains, one curve per mass."""
-    from cartpush_drake import plotting
     from cartpush_drake.preview import GainTable, PreviewConfig
+    from cartpush_drake.reporting import plotting
 
     seen = {}
     real_save = plotting._save

@@ -25,7 +25,7 @@ import numpy as np
 from cartpush_drake.dynamics import zmp_offset
 from cartpush_drake.evaluation.events import FAULT_WARNINGS, faults_detected
 from cartpush_drake.gait import FootstepPlan
-from cartpush_drake.outputs import json_safe
+from cartpush_drake.reporting.outputs import json_safe
 from cartpush_drake.robots.nao import (
     SOLE_HEEL_X,
     SOLE_INNER_Y,

@@ -19,7 +19,7 @@ from pathlib import Path
 
 from cartpush_drake.calibration import Calibration, fitted_mu
 from cartpush_drake.evaluation.metrics import window_mean
-from cartpush_drake.outputs import dumps
+from cartpush_drake.reporting.outputs import dumps
 from cartpush_drake.scenario import Scenario
 from cartpush_drake.simulation import simulate
 

@@ -37,7 +37,7 @@ import numpy as np
 
 from cartpush_drake.dynamics import GRAVITY, LeverArmConfig
 from cartpush_drake.evaluation.metrics import step_window, whole_steps_from, window_mean
-from cartpush_drake.outputs import atomic_output_dir, dumps
+from cartpush_drake.reporting.outputs import atomic_output_dir, dumps
 from cartpush_drake.robots.nao import SOLE_TOE_X
 from cartpush_drake.scenario import Scenario, load_scenario
 from cartpush_drake.simulation import simulate

@@ -18,8 +18,8 @@ from pathlib import Path
 import numpy as np
 from pydrake.systems.analysis import Simulator
 
-from cartpush_drake.outputs import atomic_output_dir, dumps
-from cartpush_drake.recording import FPS, export_html, make_meshcat
+from cartpush_drake.reporting.outputs import atomic_output_dir, dumps
+from cartpush_drake.reporting.recording import FPS, export_html, make_meshcat
 
 
 def show_models(out_dir: str | Path, duration: float = 2.0, *, push_N: float = 0.0) -> dict:

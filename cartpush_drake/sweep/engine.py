@@ -328,6 +328,6 @@ def _record(key: str, overrides: dict, outcome: dict) -> dict:
 def _scenario_files(scenario: Scenario) -> dict[str, bytes]:
     from pydrake.common.yaml import yaml_dump_typed
 
-    from cartpush_drake.outputs import as_run
+    from cartpush_drake.reporting.outputs import as_run
 
     return {"scenario.yaml": yaml_dump_typed(as_run(scenario)).encode("utf-8")}

@@ -23,7 +23,7 @@ import json
 import os
 from pathlib import Path
 
-from cartpush_drake.outputs import atomic_output_dir, dumps
+from cartpush_drake.reporting.outputs import atomic_output_dir, dumps
 
 #: The sub-folder of the runs, the table and the file of a run's sweep data.
 RUNS_DIR = "runs"

@@ -46,7 +46,7 @@ def run_task(scenario: Scenario, record: bool, plots: bool, simulate_fn=None) ->
     """
     from pydrake.common.yaml import yaml_dump_typed
 
-    from cartpush_drake.outputs import as_run, dumps, versions
+    from cartpush_drake.reporting.outputs import as_run, dumps, versions
     from cartpush_drake.yaml_schema import resolve_annotations
 
     t0 = time.perf_counter()
@@ -60,7 +60,7 @@ def run_task(scenario: Scenario, record: bool, plots: bool, simulate_fn=None) ->
         result = simulate_fn(scenario, record=record)
         m = result.metrics
         if plots:
-            from cartpush_drake import plotting
+            from cartpush_drake.reporting import plotting
 
             with tempfile.TemporaryDirectory(prefix="cartpush-sweep-") as tmp:
                 for p in plotting.plot_run(result, Path(tmp)):

@@ -136,7 +136,7 @@ def write_run(result, out_dir: str | Path) -> list[Path]:
     ``out_dir``, atomically."""
     from pydrake.common.yaml import yaml_dump_typed
 
-    from cartpush_drake import plotting
+    from cartpush_drake.reporting import plotting
 
     with atomic_output_dir(out_dir) as (tmp, written):
         (tmp / "metrics.json").write_text(dumps(result.metrics))
