@@ -18,6 +18,7 @@ from pydrake.common.yaml import yaml_load_typed
 
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.calibration import fitted_mu, read_calibration
+from cartpush_drake.estimation import SensorFault
 from cartpush_drake.gait import WalkConfig
 from cartpush_drake.loads import LoadEvent, validate_schedule
 from cartpush_drake.preview import PreviewConfig
@@ -27,7 +28,6 @@ from cartpush_drake.robots.floor import FLOOR_KINDS, FloorConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
-from cartpush_drake.systems.fsr_fault_detector import SensorFault
 from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
 from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig

@@ -10,7 +10,8 @@ FSR against the others, the planned support phase (the swings of the
 swing left out at lift-off and touch-down, like the tare) and the planned
 body weight ``W = robot_mass · g`` (the normal load ``m g cos θ`` on an
 incline). The faults it is to find are injected by the sensor systems from
-the scenario's ``sensors.faults`` (:class:`SensorFault`, defined here):
+the scenario's ``sensors.faults``
+(:class:`~cartpush_drake.estimation.SensorFault`):
 
 * **in the air** (its foot in the middle of a planned swing, where every FSR
   of that foot must read 0 after the tare): the mean reading of an FSR over
@@ -64,7 +65,6 @@ otherwise excluded as a fault).
 from __future__ import annotations
 
 import dataclasses as dc
-import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -75,62 +75,6 @@ from cartpush_drake.dynamics import GRAVITY
 from cartpush_drake.robots import nao as nao_model
 
 N_FSR = 8  # 4 per foot, left first (``nao.FSR_NAMES``)
-
-
-#: What a sensor fault can name: an FSR, the gyrometer, or every sensor (dropout).
-FAULT_SENSORS = (*nao_model.FSR_NAMES, "imu_gyro", "all")
-#: The fault kinds (see :class:`SensorFault`).
-FAULT_KINDS = ("dead", "stuck", "drift", "dropout")
-
-
-@dc.dataclass
-class SensorFault:
-    """One entry of the scenario's ``sensors.faults`` (multibody): a fault
-    injected in the simulated sensor after its sensor model and before latency
-    and tare (:mod:`~cartpush_drake.systems.fsr_sensors`,
-    :mod:`~cartpush_drake.systems.imu`), which this detector is to find.
-
-    Args:
-        sensor: an FSR (``l_fsr_front_left`` … ``r_fsr_rear_right``, the
-            order of ``nao.FSR_NAMES``), ``imu_gyro`` (the angular velocity)
-            or ``all`` (every FSR and the whole IMU; dropout only).
-        kind: ``dead`` (reads 0 from ``start``), ``stuck`` (holds ``size``, or
-            without it the reading of the last tick before ``start``),
-            ``drift`` (a bias growing at ``size`` from ``start``), ``dropout``
-            (the readings are not updated, held, from ``start`` for ``size``
-            seconds).
-        start: when the fault begins [s].
-        size: stuck: the value held [N; gyro rad/s]; drift: the rate [N/s;
-            gyro rad/s per s, each axis]; dropout: the duration [s]; dead:
-            unused (leave it out).
-    """
-
-    sensor: str = ""
-    kind: str = "dead"
-    start: float = 0.0  # [s]
-    size: float | None = None  # [N] | [N/s] | [s] (see kind)
-
-    def validate(self, where: str = "fault") -> None:
-        """Raise ValueError (one line, naming ``where``) on an entry that
-        cannot be injected."""
-        s, k, size = self.sensor, self.kind, self.size
-        checks = (
-            (s in FAULT_SENSORS, f".sensor: unknown sensor {s!r} (one of: "
-                                 f"{', '.join(FAULT_SENSORS)})"),
-            (k in FAULT_KINDS, f".kind must be {'|'.join(FAULT_KINDS)}, got {k!r}"),
-            (s != "all" or k == "dropout", ": sensor 'all' needs kind: dropout"),
-            (0.0 <= self.start < math.inf, f".start must be >= 0 s, got {self.start}"),
-            (size is None or math.isfinite(size), ".size must be finite"),
-            (k != "dead" or size is None, ": a dead sensor takes no size"),
-            (k != "stuck" or size is None or size >= 0 or s == "imu_gyro",
-             ".size: a stuck FSR value must be >= 0 N"),
-            (k != "drift" or size is not None,
-             ": drift needs size, the rate [N/s] (gyro: rad/s per s)"),
-            (k != "dropout" or (size is not None and size > 0),
-             ": dropout needs size > 0, its duration [s]"))
-        for ok, message in checks:
-            if not ok:
-                raise ValueError(where + message)
 
 
 @dc.dataclass

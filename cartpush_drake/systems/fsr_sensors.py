@@ -53,6 +53,7 @@ from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
+from cartpush_drake.estimation import FAULT_KINDS
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.systems import fsr_models
 
@@ -66,7 +67,6 @@ SOLES = ("spheres", "plate")
 #: Output values per tick in the latency ring buffer: fsr_forces (8),
 #: cop_left, cop_right, zmp, foot_forces (2 each).
 _SLOT = 16
-FAULT_KINDS = ("dead", "stuck", "drift", "dropout")  # (the scenario's SensorFault)
 
 
 @dc.dataclass

@@ -49,14 +49,13 @@ from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
+from cartpush_drake.estimation import FAULT_KINDS
 from cartpush_drake.robots import nao as nao_model
 
 #: Initial outputs (angular_velocity, linear_acceleration, orientation wxyz,
 #: roll_pitch_yaw) and their number, one latency-ring slot.
 _INITIAL_OUTPUTS = np.array([0.0] * 6 + [1.0, 0.0, 0.0, 0.0] + [0.0] * 3)
 _SLOT = len(_INITIAL_OUTPUTS)
-#: Fault kinds of the gyrometer (``imu_gyro``; ``all`` supports dropout only).
-FAULT_KINDS = ("dead", "stuck", "drift", "dropout")
 
 
 def imu_faults(faults) -> list[tuple[slice, str, float, float | None]]:

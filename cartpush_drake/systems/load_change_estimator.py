@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from pydrake.systems.framework import LeafSystem
 
-from cartpush_drake.gait import step_index
+from cartpush_drake.estimation import WholeStepMeans, sample_weight
 
 if TYPE_CHECKING:  # the config is the mass estimator's; no import at run time
     from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
@@ -129,8 +129,10 @@ class LoadChangeEstimator(LeafSystem):
         self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
         self.compensating_input = self.DeclareVectorInputPort("compensating", 1)
         self.sample_weight_input = self.DeclareVectorInputPort("sample_weight", 1)
-        # the running step: [step index, sum w F, sum w ẍ, sum w, disturbed, count]
-        self._acc_index = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
+        # the running step's weighted sums of F and ẍ, flagged "disturbed" by a
+        # tick of compensation (see WholeStepMeans)
+        self._means = WholeStepMeans(self._steps, config.skip_steps, config.min_step_weight)
+        self._acc_index = self.DeclareDiscreteState(self._means.initial())
         self._seg_index = self.DeclareDiscreteState(np.zeros(9))
         b0 = baseline[0] if baseline is not None else np.nan
         self._ref_index = self.DeclareDiscreteState(
@@ -153,14 +155,6 @@ class LoadChangeEstimator(LeafSystem):
 
     def _out(self, context) -> np.ndarray:
         return context.get_discrete_state(self._out_index).get_value()
-
-    def _weight(self, context) -> float:
-        """This tick's sample weight: 1 with ``sample_weight`` unconnected (or
-        NaN), else its value clipped to [0, 1]."""
-        if not self.sample_weight_input.HasValue(context):
-            return 1.0
-        w = float(self.sample_weight_input.Eval(context)[0])
-        return 1.0 if math.isnan(w) else min(max(w, 0.0), 1.0)
 
     def _load(self, push: float, acc: float, ref) -> float:
         """Eq. (3) for a step of mean push ``push`` (less the cart's own
@@ -308,23 +302,14 @@ class LoadChangeEstimator(LeafSystem):
         seg = context.get_discrete_state(self._seg_index).get_value().copy()
         ref = context.get_discrete_state(self._ref_index).get_value().copy()
         out = self._out(context).copy()
-        k = step_index(self._steps, t)
-        if k != int(acc[0]):
-            done = int(acc[0])
-            if (0 <= done < len(self._steps) - 1 and acc[3] > 0
-                    and done >= self._c.skip_steps
-                    and acc[3] >= self._c.min_step_weight * acc[5]):
-                self.close_step(acc[1] / acc[3], acc[2] / acc[3], t, seg, ref, out,
-                                disturbed=acc[4] > 0, step=done)
-            acc[:] = [k, 0.0, 0.0, 0.0, 0.0, 0.0]
-        if 0 <= k < len(self._steps) - 1:
-            w = self._weight(context)
-            acc[1] += w * float(self.force_estimate_input.Eval(context)[0])
-            acc[2] += w * float(self.com_plan_input.Eval(context)[2])
-            acc[3] += w
-            acc[5] += 1
-            if self.compensating_input.Eval(context)[0] > 0.5:
-                acc[4] = 1.0
+        step = self._means.update(acc, t, lambda: (
+            sample_weight(self.sample_weight_input, context),
+            float(self.force_estimate_input.Eval(context)[0]),
+            float(self.com_plan_input.Eval(context)[2]),
+            self.compensating_input.Eval(context)[0] > 0.5))
+        if step is not None:  # a whole step of the walk finished
+            self.close_step(step.mean_f, step.mean_a, t, seg, ref, out,
+                            disturbed=step.flagged, step=step.index)
         discrete_state.set_value(self._acc_index, acc)
         discrete_state.set_value(self._seg_index, seg)
         discrete_state.set_value(self._ref_index, ref)

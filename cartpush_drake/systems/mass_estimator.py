@@ -8,7 +8,7 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from cartpush_drake.dynamics import GRAVITY
-from cartpush_drake.gait import step_index
+from cartpush_drake.estimation import WholeStepMeans, sample_weight
 
 
 @dc.dataclass
@@ -93,16 +93,6 @@ class MassEstimatorConfig:
             raise ValueError("estimator.min_step_weight must be in (0, 1]")
 
 
-def sample_weight(port, context) -> float:
-    """The weight of this tick's samples from the optional ``sample_weight``
-    input ``port``: 1.0 when it is not connected (or NaN), else its value
-    clipped to [0, 1] (a weight of 1 leaves a sum bit-identical to the unweighted one)."""
-    if not port.HasValue(context):
-        return 1.0
-    w = float(port.Eval(context)[0])
-    return 1.0 if math.isnan(w) else min(max(w, 0.0), 1.0)
-
-
 class MassEstimator(LeafSystem):
     """Eq. (3) over whole-step windows, against the empty-cart baseline.
 
@@ -162,8 +152,9 @@ class MassEstimator(LeafSystem):
         self.force_estimate_input = self.DeclareVectorInputPort("force_estimate", 2)
         self.com_acc_measured_input = self.DeclareVectorInputPort("com_acc_measured", 3)
         self.sample_weight_input = self.DeclareVectorInputPort("sample_weight", 1)
-        # accumulator of the running step: [step index, sum w F, sum w a, sum w, count]
-        self._acc_index = self.DeclareDiscreteState(np.array([-1.0, 0.0, 0.0, 0.0, 0.0]))
+        # the running step's weighted sums of F and a (see WholeStepMeans)
+        self._means = WholeStepMeans(self._steps, config.skip_steps, config.min_step_weight)
+        self._acc_index = self.DeclareDiscreteState(self._means.initial())
         # ring of the last n step means: F (n), a (n), then number filled
         self._ring_index = self.DeclareDiscreteState(np.zeros(2 * n + 1))
         # [baseline F, baseline a, latest window F, estimate, count]
@@ -198,39 +189,31 @@ class MassEstimator(LeafSystem):
         acc = context.get_discrete_state(self._acc_index).get_value().copy()
         ring = context.get_discrete_state(self._ring_index).get_value().copy()
         est = self._est(context).copy()
-        k = step_index(self._steps, t)
-        if k != int(acc[0]):
-            done = int(acc[0])
-            # close the finished step if it was a whole step of the walk
-            if (0 <= done < len(self._steps) - 1 and acc[3] > 0 and done >= c.skip_steps
-                    and acc[3] >= c.min_step_weight * acc[4]):
-                ring[:n] = np.roll(ring[:n], -1)
-                ring[n : 2 * n] = np.roll(ring[n : 2 * n], -1)
-                ring[n - 1] = acc[1] / acc[3]
-                ring[2 * n - 1] = acc[2] / acc[3]
-                ring[2 * n] = min(ring[2 * n] + 1, n)
-                if ring[2 * n] >= n:
-                    f_bar = float(np.mean(ring[:n]))
-                    a_bar = float(np.mean(ring[n : 2 * n]))
-                    if math.isnan(est[0]):
-                        est[0], est[1] = f_bar, a_bar
-                    else:
-                        th = math.radians(c.slope_deg)
-                        # ā − ā₀: the accelerometer/tilt bias cancels against
-                        # the baseline window (over whole steps the true ā ≈ 0)
-                        denom = (c.friction_coefficient * c.gravity * math.cos(th)
-                                 + c.gravity * math.sin(th) + (a_bar - est[1]))
-                        m = (f_bar - est[0]) / denom
-                        est[3] = min(max(m, c.min_mass_kg), c.max_mass_kg)
-                        est[4] += 1
-                    est[2] = f_bar
-            acc[:] = [k, 0.0, 0.0, 0.0, 0.0]
-        if 0 <= k < len(self._steps) - 1:
-            w = sample_weight(self.sample_weight_input, context)
-            acc[1] += w * float(self.force_estimate_input.Eval(context)[0])
-            acc[2] += w * float(self.com_acc_measured_input.Eval(context)[0])
-            acc[3] += w
-            acc[4] += 1
+        step = self._means.update(acc, t, lambda: (
+            sample_weight(self.sample_weight_input, context),
+            float(self.force_estimate_input.Eval(context)[0]),
+            float(self.com_acc_measured_input.Eval(context)[0]), False))
+        if step is not None:  # a whole step of the walk finished
+            ring[:n] = np.roll(ring[:n], -1)
+            ring[n : 2 * n] = np.roll(ring[n : 2 * n], -1)
+            ring[n - 1] = step.mean_f
+            ring[2 * n - 1] = step.mean_a
+            ring[2 * n] = min(ring[2 * n] + 1, n)
+            if ring[2 * n] >= n:
+                f_bar = float(np.mean(ring[:n]))
+                a_bar = float(np.mean(ring[n : 2 * n]))
+                if math.isnan(est[0]):
+                    est[0], est[1] = f_bar, a_bar
+                else:
+                    th = math.radians(c.slope_deg)
+                    # ā − ā₀: the accelerometer/tilt bias cancels against
+                    # the baseline window (over whole steps the true ā ≈ 0)
+                    denom = (c.friction_coefficient * c.gravity * math.cos(th)
+                             + c.gravity * math.sin(th) + (a_bar - est[1]))
+                    m = (f_bar - est[0]) / denom
+                    est[3] = min(max(m, c.min_mass_kg), c.max_mass_kg)
+                    est[4] += 1
+                est[2] = f_bar
         discrete_state.set_value(self._acc_index, acc)
         discrete_state.set_value(self._ring_index, ring)
         discrete_state.set_value(self._est_index, est)
