@@ -41,11 +41,9 @@ output *is* its input, bit for bit):
   missing force is put at the missing sensor's site, so the foot's total is
   ``W − F_other`` and its CoP comes from all four sites. This is what the
   weight tells; re-weighting the three remaining sensors instead (their CoP,
-  scaled to the foot's share) leaves the CoP biased towards them: on a healthy
-  Fig. 8 walk with one left FSR zeroed offline, the mean ZMP x over the
-  loaded window is off by 4.6–7.5 mm with the three-sensor CoP and by
-  0.2–0.7 mm with the reconstruction. With excluded FSRs in both feet the
-  weight cannot be shared out: they read 0 (no reconstruction).
+  scaled to the foot's share) leaves the CoP biased towards them. With
+  excluded FSRs in both feet the weight cannot be shared out: they read 0
+  (no reconstruction).
 * ``zmp``: the CoP of the corrected readings at the FSR sites on the soles
   (``nao.FSR_POSITIONS`` on the foot bodies' poses from ``body_poses``: the
   world frame of the FSR ZMP, which ``FsrSensors`` also builds from the
@@ -79,10 +77,8 @@ N_FSR = 8  # 4 per foot, left first (``nao.FSR_NAMES``)
 
 @dc.dataclass
 class FsrFaultDetectorConfig:
-    """Thresholds of the FSR fault detector (measured on the healthy Fig. 8
-    walk with realistic sensors: the FSR total is 51.7 ± 2.0 N, 52.2 ± 0.6 N in
-    mid single support, with touch-down peaks to 68 N; a tared FSR in mid swing
-    reads at most 1.3 N (0.3 N noise); a real FSR is never flat for 0.2 s).
+    """Thresholds of the FSR fault detector (the healthy walk's readings they
+    are set against are in ``benchmarks/RESULTS.md``, "Sensor faults").
 
     Args:
         period: update period [s] (the NAO's 10 ms).

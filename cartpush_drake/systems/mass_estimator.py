@@ -106,9 +106,7 @@ class MassEstimator(LeafSystem):
 
     clamped to ``[min_mass_kg, max_mass_kg]``. The mean acceleration enters
     against the baseline's, ``ā − ā₀``: a measured ā carries the
-    accelerometer and tilt biases (≈ 0.12 m/s², 17 % of mu g, with the default
-    sensor errors), which the difference cancels. (A per-window least-squares
-    fit on ``mu g + ẍ`` was worse in the estimation experiment.)
+    accelerometer and tilt biases, which the difference cancels.
 
     .. pydrake_system::
 
