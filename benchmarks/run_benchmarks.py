@@ -8,13 +8,16 @@ The speed figures are then gathered into ``benchmarks/results.json`` (one
 file, stable keys; see :data:`SPEED_KEYS`) and printed as a table: the keys of
 ``bench_speed.py`` (medians over its repetitions, with the machine and drake
 version), the largest passing plant step of ``bench_plant_step.py`` and the
-sweep throughput of ``bench_sweep.py``, from whichever of them ran.
+sweep throughput of ``bench_sweep.py``, from whichever of them ran. The other
+entries of ``results.json`` (the benchmark sections with their conditions) are
+kept; ``make bench`` then writes ``RESULTS.md`` with ``make_results.py``.
 """
 
 import argparse
 import json
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -35,7 +38,7 @@ SPEED_KEYS = (
 def gather(out: Path) -> dict:
     """``results.json``: the speed keys from the benchmark outputs in ``out``
     (keys of a benchmark that did not run keep their earlier value)."""
-    res = json.loads(RESULTS.read_text()) if RESULTS.exists() else {}
+    res = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
 
     def load(name):
         f = out / f"{name}.json"
@@ -46,6 +49,10 @@ def gather(out: Path) -> dict:
         res.update({k: v for k, v in speed.items()
                     if k in SPEED_KEYS or k.startswith("tick_us_")
                     or k in ("machine", "drake", "package", "repeats", "seconds")})
+        if isinstance(res.get("speed"), dict):  # the RESULTS.md section of these keys
+            res["speed"]["measured"] = (f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+                                        f"drake {speed.get('drake', '?')}")
+            res["speed"]["recorded"] = "make bench (benchmarks/bench_speed.py)"
     step = load("plant_step")
     if step is not None:
         res["largest_passing_plant_step_s"] = step.get("largest_passing_step_s")
@@ -56,9 +63,10 @@ def gather(out: Path) -> dict:
 
 
 def print_table(res: dict) -> None:
-    width = max(len(k) for k in res)
-    for k in sorted(res):
-        v = res[k]
+    flat = {k: v for k, v in res.items() if not (isinstance(v, dict) and "blocks" in v)}
+    width = max(len(k) for k in flat)
+    for k in sorted(flat):
+        v = flat[k]
         if isinstance(v, float):
             v = f"{v:.4g}"
         elif isinstance(v, dict):
@@ -87,9 +95,11 @@ def main() -> int:
         print(f"   -> {a.out / (name + '.json')}")
     res = gather(a.out)
     if res:
-        RESULTS.write_text(json.dumps(res, indent=1, sort_keys=True) + "\n")
+        RESULTS.write_text(json.dumps(res, indent=1, sort_keys=True, ensure_ascii=False) + "\n",
+                           encoding="utf-8")
         print(f"== {RESULTS}")
         print_table(res)
+        status |= subprocess.run([sys.executable, str(HERE / "make_results.py")]).returncode
     return status
 
 
