@@ -4,7 +4,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed
 
-.PHONY: setup demo test lint bench notebooks clean
+.PHONY: setup demo test lint bench docs notebooks clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PY) -m venv $(VENV)
@@ -32,12 +32,19 @@ demo: $(STAMP)
 	$(BIN)/cartpush-drake demo --out outputs/demo
 
 test: $(STAMP)
-	$(BIN)/python -m ruff check cartpush_drake tests benchmarks models
+	$(BIN)/python -m ruff check cartpush_drake tests benchmarks models docs
 	$(BIN)/lint-imports
 	$(BIN)/python -m pytest -q
+	$(MAKE) docs
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/run_benchmarks.py --out outputs/benchmarks
+	$(BIN)/python benchmarks/make_results.py
+
+# The Sphinx docs (docs/): user guide, scenario reference, API reference -> outputs/docs;
+# every warning is an error.
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -W --keep-going -b html docs outputs/docs
 
 # Every notebook with its full settings (the tests run them short), rendered with
 # its outputs to outputs/notebooks/*.html (figure files beside them).

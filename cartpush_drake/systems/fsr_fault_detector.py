@@ -146,12 +146,12 @@ class FsrFaultDetectorConfig:
         gravity: g [m/s²].
         phase_margin: fraction of each planned swing left out at both ends
             (lift-off, touch-down) by both rules [-].
-        load_tolerance: on the ground: |W − FSR total| beyond which a flat
+        load_tolerance: on the ground: ``|W − FSR total|`` beyond which a flat
             FSR of a planned-loaded foot is excluded [N].
         flat_tolerance: a reading within this of one value is flat [N].
         flat_ticks: ticks a reading must stay flat [-].
         confirm_ticks: consecutive ticks the on-the-ground rule must hold [-].
-        air_tolerance: mid swing: |mean reading| beyond which an FSR is
+        air_tolerance: mid swing: ``|mean reading|`` beyond which an FSR is
             excluded [N].
         air_ticks: mid-swing ticks that mean needs at least [-].
         min_load: the remaining FSRs of a foot with an excluded one read

@@ -127,7 +127,7 @@ class FsrSensorsConfig:
 
 
 def fsr_faults(faults) -> list[tuple[tuple[int, ...], str, float, float | None]]:
-    """``(FSR indices, kind, start, size)`` of the FSR ones among ``SensorFault``s."""
+    """``(FSR indices, kind, start, size)`` of the FSR ones among the ``SensorFault`` entries."""
     ks = {name: (k,) for k, name in enumerate(FSR_NAMES)} | {"all": tuple(range(len(FSR_NAMES)))}
     return [(ks[f.sensor], f.kind, float(f.start), None if f.size is None else float(f.size))
             for f in faults or ()

@@ -24,7 +24,7 @@ damping. A position-controlled joint absorbs a torque step ``Δτ`` as a
 velocity of at most ``Δτ/K_d``, so the loop ``ω_k → τ_k → ω_{k+1}`` is a
 contraction when ``F_c/(ω_ε K_d) < 1``: ω_ε = 0.2 rad/s with F_c = 0.1 N·m
 and K_d = 2 N·m·s/rad gives 0.25. The price of the regularisation: at rest
-(|ω| ≪ ω_ε) there is no stiction.
+(``|ω| ≪ ω_ε``) there is no stiction.
 """
 
 from __future__ import annotations

@@ -55,7 +55,7 @@ class SensorHealthConfig:
         period: update period [s] (the control period, 10 ms).
         hold_ticks: ticks after the last stale one with weight 0 [-].
         gyro_window: length of the gyro/orientation comparison [s].
-        gyro_tolerance: largest |mean gyro rate − orientation rate| over the
+        gyro_tolerance: largest ``|mean gyro rate − orientation rate|`` over the
             window, per axis [rad/s] (the orientation's 0.1° noise gives
             about 2.5 mrad/s over 1 s).
         gyro_confirm_ticks: ticks in a row beyond the tolerance before the
