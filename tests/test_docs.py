@@ -84,3 +84,67 @@ def test_results_json_keeps_the_speed_keys():
         assert key in results, key
         assert isinstance(results[key], (int, float)) or re.fullmatch(r"[0-9a-f]{40}",
                                                                       results[key]), key
+
+
+def test_readme_is_short_and_its_repository_links_exist():
+    """README.md has at most 150 lines, and every Markdown link or image of it
+    that points into the repository (not http(s), not an anchor) names a file or
+    folder that exists; it links RESULTS, the docs and the NAO model's README."""
+    text = README.read_text(encoding="utf-8")
+    assert len(text.splitlines()) <= 150
+    targets = re.findall(r"\]\(([^)\s]+)\)", text)
+    local = [t.split("#")[0] for t in targets
+             if not re.match(r"[a-z]+://", t) and not t.startswith("#")]
+    assert len(local) >= 10
+    missing = [t for t in local if not (ROOT / t).exists()]
+    assert missing == []
+    for needed in ("benchmarks/RESULTS.md", "docs/index.md", "models/nao/README.md"):
+        assert needed in local, needed
+
+
+def test_readme_figures_name_their_conditions():
+    """Every picture of the README is introduced, in the paragraph before it, by
+    its sensors, mass source and plant (the words 'sensors', 'mass' and 'model'
+    or 'plant' in bold)."""
+    text = README.read_text(encoding="utf-8")
+    paragraphs = text.split("\n\n")
+    images = [i for i, p in enumerate(paragraphs) if p.lstrip().startswith("![")]
+    assert len(images) >= 1
+    for i in images:
+        bold = " ".join(re.findall(r"\*\*(.+?)\*\*", paragraphs[i - 1], re.S))
+        assert "sensors" in bold and "mass" in bold, paragraphs[i - 1]
+        assert "model" in bold or "plant" in bold, paragraphs[i - 1]
+
+
+def test_scenario_reference_covers_every_field(scenario_reference):
+    """The generated scenario reference has one row per leaf field of the
+    Scenario dataclass tree (walked here independently with dataclasses.fields),
+    each with a non-empty description, and shows the defaults of two known keys
+    (`duration` 16.0 s, `multibody.time_step` 0.002 s)."""
+    import dataclasses as dc
+    import typing
+
+    def paths(cls, prefix=""):
+        hints = typing.get_type_hints(cls)
+        for f in dc.fields(cls):
+            tp, path = hints[f.name], f"{prefix}{f.name}"
+            args = typing.get_args(tp)
+            if dc.is_dataclass(tp):
+                yield from paths(tp, path + ".")
+            elif typing.get_origin(tp) is list and args and dc.is_dataclass(args[0]):
+                yield path
+                yield from paths(args[0], path + "[].")
+            else:
+                yield path
+
+    page = scenario_reference.render()
+    rows = {m.group(1): m.group(2) for m in
+            re.finditer(r"^\| `([^`]+)` \| .*? \| `[^`]*` \| (.*) \|$", page, re.M)}
+    expected = list(paths(scenario_reference.scenario_class()))
+    assert len(expected) >= 100
+    missing = [p for p in expected if p not in rows]
+    assert missing == []
+    undocumented = [p for p in expected if not rows[p].strip()]
+    assert undocumented == []
+    assert "| `duration` | `float` | `16.0` |" in page
+    assert "| `multibody.time_step` | `float` | `0.002` |" in page
