@@ -1,8 +1,9 @@
 """The one runner: every bundled scenario loads, builds and runs; the reduced
-scenarios reproduce their committed metrics byte for byte; a scenario is found
+scenarios reproduce their committed metrics (to 1e-12); a scenario is found
 by name; the README's example (your own force observer) runs as printed."""
 
 import json
+import math
 import re
 from pathlib import Path
 
@@ -22,19 +23,35 @@ SCENARIOS = sorted(str(p.relative_to(DIAGRAMS_DIR).with_suffix(""))
                    for p in DIAGRAMS_DIR.rglob("*.yaml"))
 
 
+def _same(a, b) -> bool:
+    """Equal JSON values: the same structure, keys, strings, flags and nulls,
+    numbers within 1e-12 (relative or absolute)."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, list) and isinstance(b, list):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    if isinstance(a, bool) or isinstance(b, bool) or a is None or b is None:
+        return a is b
+    if isinstance(a, int | float) and isinstance(b, int | float):
+        return math.isclose(a, b, rel_tol=1e-12, abs_tol=1e-12)
+    return a == b
+
+
 @pytest.mark.parametrize("name", sorted(p.stem for p in REFERENCES.glob("*.json")))
 def test_reduced_metrics_equal_the_reference(name):
-    """The reduced scenario's metrics.json text, restricted to the reference's
-    keys (later versions add keys, never rename them) and without the
-    wall-time fields, equals the committed reference byte for byte (references
-    written by the runner before the layout change)."""
-    reference = (REFERENCES / f"{name}.json").read_text()
+    """The reduced scenario's metrics.json, restricted to the reference's keys
+    (later versions add keys, never rename them) and without the wall-time
+    fields, has the committed reference's keys in its order and its values,
+    numbers to 1e-12 (the last bits of a float vary with the machine's BLAS
+    kernels: about 1e-15 m between two machines of this project)."""
+    reference = json.loads((REFERENCES / f"{name}.json").read_text())
     metrics = simulate(load_scenario(name)).metrics
-    assert list(metrics)[:len(json.loads(reference)) + 2] == [
-        k for k in metrics if k in json.loads(reference) or k in WALL_TIME_KEYS]
-    kept = {k: v for k, v in metrics.items()
-            if k in json.loads(reference) and k not in WALL_TIME_KEYS}
-    assert dumps(kept) == reference
+    assert list(metrics)[:len(reference) + 2] == [
+        k for k in metrics if k in reference or k in WALL_TIME_KEYS]
+    kept = json.loads(dumps({k: v for k, v in metrics.items()
+                             if k in reference and k not in WALL_TIME_KEYS}))
+    bad = [k for k in reference if not _same(kept[k], reference[k])]
+    assert not bad, {k: (kept[k], reference[k]) for k in bad}
 
 
 @pytest.mark.parametrize("name", SCENARIOS)
