@@ -10,7 +10,9 @@ file, stable keys; see :data:`SPEED_KEYS`) and printed as a table: the keys of
 version), the largest passing plant step of ``bench_plant_step.py`` and the
 sweep throughput of ``bench_sweep.py``, from whichever of them ran. The other
 entries of ``results.json`` (the benchmark sections with their conditions) are
-kept; ``make bench`` then writes ``RESULTS.md`` with ``make_results.py``.
+kept, except those that :mod:`sections` makes from this run's outputs (the
+events, the faults, the robustness study); ``make bench`` then writes
+``RESULTS.md`` with ``make_results.py``.
 """
 
 import argparse
@@ -19,6 +21,8 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+
+import sections
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results.json"
@@ -59,6 +63,15 @@ def gather(out: Path) -> dict:
     sweep = load("sweep")
     if sweep is not None:
         res.update({k: v for k, v in sweep.items() if k.startswith("sweep_")})
+    from importlib.metadata import version
+
+    drake = version("drake")
+    for name, key, make in (("events", "load_events", sections.events_section),
+                            ("faults", "faults", sections.faults_section),
+                            ("robustness", "robustness", sections.robustness_section)):
+        data = load(name)
+        if data is not None:  # the section made from the runs (replaces the old one)
+            res[key] = make(data, drake)
     return res
 
 

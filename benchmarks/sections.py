@@ -1,0 +1,157 @@
+"""RESULTS sections made from benchmark outputs (not a benchmark itself).
+
+Each function turns one benchmark's JSON output into the entry of
+``results.json`` that ``make_results.py`` renders: ``title``, ``order``,
+``measured``, ``recorded``, ``conditions`` and ``blocks`` (tables computed from
+the runs, never typed in). ``run_benchmarks.py`` calls them for the outputs
+that exist.
+"""
+
+from __future__ import annotations
+
+import datetime
+
+#: What every section of the default robot-side configuration says about it.
+DEFAULT_CONFIGURATION = ("the default robot-side configuration (`profile: default`: the "
+                         "change detector with the rolling gate, per-side scatter, a "
+                         "provisional first step, fault detection, the measured vertical "
+                         "load; the scheduler re-targeted on every change)")
+REALISTIC_SENSORS = ("realistic (the `nao` preset: FSR noise 0.3 N, one FSR +1 N, 0.025 N "
+                     "quantisation, in-air tare; IMU noise and tilt bias; 12-bit encoders)")
+
+
+def _measured(drake: str) -> str:
+    return f"{datetime.date.today().isoformat()}, drake {drake}"
+
+
+def _pct(x) -> str:
+    return "–" if x is None else f"{100 * x:+.1f} %".replace("-", "−")
+
+
+def _num(x, fmt="{:.2f}") -> str:
+    return "–" if x is None else fmt.format(x).replace("-", "−")
+
+
+def events_section(out: dict, drake: str) -> dict:
+    """``load_events`` from ``bench_events.py``'s output."""
+    rows = []
+    for name, r in out["scenarios"].items():
+        evs = r["events"] or [None]
+        for i, e in enumerate(evs):
+            first = i == 0
+            if e is None:
+                rows.append([f"`{name}`", "–", "–", "–", "–", "–", "–", "–",
+                             "yes" if r["fell"] else "no", _num(r["realtime_factor"])])
+                continue
+            m, est = e["mass_kg"], e["estimate_kg"]
+            err = ("–" if est is None else f"{est - m:+.2f} kg" if m == 0
+                   else _pct(est / m - 1.0))
+            rows.append([f"`{name}`" if first else "", f"{e['time_s']:g} s", f"{m:g}",
+                         _num(est, "{:.3f}"), err.replace("-", "−"),
+                         _num(e["detection_time_s"]), _num(e["trigger_time_s"]),
+                         _num(e["return_time_s"]),
+                         ("yes" if r["fell"] else "no") if first else "",
+                         _num(r["realtime_factor"]) if first else ""])
+    s = out["summary"]
+    text = (f"{s['n_events']} events: the local ZMP back within 3 mm of its no-load value "
+            f"{_num(s['return_time_s_median'])} s after the event at the median, at most "
+            f"{_num(s['return_time_s_max'])} s (never back: "
+            f"{', '.join(s['returns_never']) or 'none'}); every estimate within 8 % or "
+            f"0.25 kg: {'yes' if s['all_estimates_within_8pct_or_0.25kg'] else 'no'}; every "
+            f"event detected: {'yes' if s['detected_all'] else 'no'}; false triggers "
+            f"{s['false_triggers_total']} (the 60 s empty walk: {s['empty_walk_triggers']}); "
+            f"falls: {', '.join(s['falls']) or 'none'}.")
+    return {
+        "title": "Loads that come and go (`benchmarks/bench_events.py`, `diagrams/events/`)",
+        "order": 30, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_events.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS,
+                       "mass_source": "estimated (the change detector)",
+                       "plant": "the controller's own model (no `plant:` realism)",
+                       "configuration": DEFAULT_CONFIGURATION,
+                       "seeds": "each scenario's own random_seed"},
+        "blocks": [{"table": {"columns": ["scenario", "event", "load [kg]", "estimate [kg]",
+                                          "error", "detected [s]", "triggered [s]",
+                                          "return [s]", "fell", "RTF"], "rows": rows}},
+                   {"text": text}],
+    }
+
+
+def faults_section(out: dict, drake: str) -> dict:
+    """``faults`` from ``bench_faults.py``'s output."""
+    rows = []
+    for name, r in out["scenarios"].items():
+        e = (r["events"] or [{}])[0]
+        found = "; ".join(f"{f['sensor']} {f.get('kind', '')} at {f['time_s']:.2f} s"
+                          for f in (r["faults_detected"] or [])) or "—"
+        est, m = e.get("estimate_kg"), e.get("mass_kg")
+        rows.append([f"`{name}`", found, _num(e.get("detection_time_s")),
+                     "–" if est is None else f"{est:.2f} kg ({_pct(est / m - 1.0)})",
+                     _num(e.get("return_time_s")), str(r["false_triggers"]),
+                     "yes" if r["fell"] else "no"])
+    s = out["summary"]
+    text = (f"Every estimate within 10 %: {'yes' if s['all_within_10pct'] else 'no'}; "
+            f"every injected fault found: {'yes' if s['all_injected_found'] else 'no'}; "
+            f"false triggers {s['false_triggers_total']}; falls: "
+            f"{', '.join(s['falls']) or 'none'}. The return is the time from the load "
+            "until the local ZMP stays within 3 mm of its no-load value.")
+    return {
+        "title": "Sensor faults and the automatic Fig. 8 (`benchmarks/bench_faults.py`, "
+                 "`diagrams/faults/`, `fig8_auto`)",
+        "order": 70, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_faults.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS + ", with the faults of "
+                                  "diagrams/faults/*.yaml",
+                       "mass_source": "estimated (the change detector), 5 kg at 7.65 s",
+                       "plant": "the controller's own model (no `plant:` realism)",
+                       "configuration": DEFAULT_CONFIGURATION,
+                       "seeds": "each scenario's own random_seed"},
+        "blocks": [{"table": {"columns": ["scenario", "faults found", "load detected [s]",
+                                          "final estimate", "return [s]", "false triggers",
+                                          "fell"], "rows": rows}},
+                   {"text": text}],
+    }
+
+
+def robustness_section(out: dict, drake: str) -> dict:
+    """``robustness`` from ``bench_robustness.py``'s output (the study's JSON)."""
+    rows = []
+    for e in out["loads"]:
+        ret = e["return_time_s_median"]
+        rows.append([f"{e['mass_kg']:g} kg", str(e["n"]), str(e["falls"]),
+                     _pct(e["mass_error_rel_median"]).lstrip("+"),
+                     _pct(e["mass_error_rel_p90"]).lstrip("+"),
+                     _pct(e["mass_error_rel_worst"]).lstrip("+"),
+                     _num(e["final_offset_mm_median"]), _num(e["final_offset_mm_p90"]),
+                     _num(e["final_offset_mm_worst"]),
+                     f"{_num(ret)} s ({e['returned']} of {e['n']} back)",
+                     _num(e["shift_over_prediction_median"])])
+    t = out["targets"]
+    met = ", ".join(f"{k.replace('_', ' ')}: {'met' if v else 'NOT met'}" for k, v in t.items())
+    seeds = out["seeds"]
+    return {
+        "title": "Robustness on randomised plants (`cartpush-drake study robustness`)",
+        "order": 40, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_robustness.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS + ", FSR/IMU one tick late, FSR "
+                                  "non-linearity and hysteresis",
+                       "mass_source": "estimated, automatic trigger (the change detector), "
+                                      "the load at 7.65 s",
+                       "plant": "randomised per seed: the `realistic` plant preset (link "
+                                "masses ±10 % and CoMs ±5 mm, NAO servos with rotor inertia, "
+                                "friction and 0.5° leg gearbox play, plate soles, casters, a "
+                                "handle spring)",
+                       "configuration": DEFAULT_CONFIGURATION + "; 2 cm steps, ZMP 30 mm "
+                                        "ahead, hands 0.229 m high",
+                       "seeds": f"{seeds} per load: 1000–{999 + seeds} (2 kg), "
+                                f"1100–{1099 + seeds} (5 kg), 1200–{1199 + seeds} (8 kg)"},
+        "blocks": [{"table": {"columns": ["load", "n", "falls", "mass error median", "p90",
+                                          "worst", "final offset median [mm]", "p90",
+                                          "worst", "back within 3 mm, median",
+                                          "shift / hand-height prediction"],
+                              "rows": rows}},
+                   {"text": f"Figures are absolute values; the final offset is the last 4 "
+                            f"whole steps' local ZMP x against the run's own no-load value. "
+                            f"Targets: {met}."}],
+    }
+
