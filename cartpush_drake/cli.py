@@ -214,9 +214,9 @@ def _cmd_diagram(args) -> int:
 
 def _cmd_scenarios(args) -> int:
     from cartpush_drake import DIAGRAMS_DIR
-    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.scenario import bundled_scenarios, load_scenario
 
-    for path in sorted(DIAGRAMS_DIR.rglob("*.yaml")):
+    for path in bundled_scenarios():  # the bases of diagrams/base/ are not runnable
         name = str(path.relative_to(DIAGRAMS_DIR).with_suffix(""))
         s = load_scenario(path)
         print(f"{name:32s} {s.model:9s} {s.duration:5.1f} s  {s.description}")

@@ -89,7 +89,7 @@ class FeasibilityConfig:
 def cell_overrides(c_rr: float, slope_deg: float, step_length: float, load: float) -> dict:
     """The scenario overrides of one run of a cell."""
     return {"floor.rolling_coefficient": c_rr, "floor.slope_deg": slope_deg,
-            "preview.friction_coefficient": c_rr, "estimator.friction_coefficient": c_rr,
+            "robot.mu": c_rr,
             "walk.step_length": step_length, "load.mass_kg": float(load)}
 
 

@@ -10,6 +10,10 @@ from that model the way a real NAO and cart do, while the kinematic CoM, the
 walking IK, the observer and the estimator keep the nominal model. The sizes
 of :meth:`PlantConfig.realistic` and their sources are documented with each
 field's dataclass.
+
+The ``sensors:`` section (:class:`SensorsConfig`, the NAO's sensor models
+that the estimation side sees) lives here too, below the scenario tree and
+its presets (:mod:`cartpush_drake.presets`).
 """
 
 from __future__ import annotations
@@ -19,7 +23,10 @@ import dataclasses as dc
 from cartpush_drake.robots.cart_realism import CartRealismConfig
 from cartpush_drake.robots.mass_perturbation import MassPerturbationConfig
 from cartpush_drake.robots.servos import ServoConfig
+from cartpush_drake.systems.encoders import EncoderConfig
+from cartpush_drake.systems.fsr_fault_detector import SensorFault
 from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
+from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.imu import ImuConfig
 
 
@@ -79,6 +86,18 @@ class PlantConfig:
     sole: str = "spheres"
     cart: CartRealismConfig = dc.field(default_factory=CartRealismConfig)
 
+    @classmethod
+    def realistic(cls) -> PlantConfig:
+        """The realistic world of the robustness study: link masses ±10 % and
+        CoMs ±5 mm, the NAO's servos (:meth:`ServoConfig.nao`), one tick of
+        FSR and IMU latency, 5 % FSR non-linearity and 3 % hysteresis, plate
+        soles and the realistic cart (:meth:`CartRealismConfig.realistic`)."""
+        return cls(masses=MassPerturbationConfig(mass_rel=0.1, com_offset_m=0.005),
+                   servos=ServoConfig.nao(),
+                   sensors=PlantSensorsConfig(fsr_latency_ticks=1, imu_latency_ticks=1,
+                                              fsr_nonlinearity=0.05, fsr_hysteresis=0.03),
+                   sole="plate", cart=CartRealismConfig.realistic())
+
     def sensor_configs(self, fsr: FsrSensorsConfig, imu: ImuConfig
                        ) -> tuple[FsrSensorsConfig, ImuConfig]:
         """The FSR and IMU models of the scenario's ``sensors:`` with these
@@ -97,3 +116,53 @@ class PlantConfig:
         self.cart.validate()
         if self.sole not in ("spheres", "plate"):
             raise ValueError(f"plant.sole must be spheres|plate, got {self.sole!r}")
+
+
+@dc.dataclass
+class SensorsConfig:
+    """The NAO's sensors in the multibody model (the dataclass defaults are
+    ideal sensors; a scenario's default is the ``nao`` preset,
+    :func:`cartpush_drake.presets.nao_sensors`).
+
+    Args:
+        fsr: the 8 foot force sensors (noise, bias, gain errors, quantisation).
+        imu: the torso IMU (noise and biases).
+        encoders: the joint encoders (quantisation, offsets).
+        tare: the in-air FSR tare on the estimation side.
+        faults: sensor faults injected in the simulated sensors
+            (:class:`SensorFault`; none by default).
+        fault_detection: the FSR fault detector after the tare
+            (:mod:`~cartpush_drake.systems.fsr_fault_detector`).
+    """
+
+    fsr: FsrSensorsConfig = dc.field(default_factory=FsrSensorsConfig)
+    imu: ImuConfig = dc.field(default_factory=ImuConfig)
+    encoders: EncoderConfig = dc.field(default_factory=EncoderConfig)
+    tare: FsrTareConfig = dc.field(default_factory=FsrTareConfig)
+    faults: list[SensorFault] = dc.field(default_factory=list)
+    fault_detection: bool = False
+
+    def validate(self) -> None:
+        """Raise ValueError on a sensor model that cannot be simulated, or on a
+        plant effect written here instead of in ``plant:``."""
+        fsr, imu = self.fsr, self.imu
+        if not (len(fsr.bias) in (0, 8) and len(fsr.gain_error) in (0, 8)):
+            raise ValueError("sensors.fsr.bias and gain_error need 8 values (or none)")
+        if min(fsr.noise_std, fsr.quantization, fsr.gain_error_range) < 0:
+            raise ValueError("sensors.fsr: noise_std, quantization, gain_error_range >= 0")
+        if not (len(imu.gyro_bias) in (0, 3) and len(imu.accel_bias) in (0, 3)):
+            raise ValueError("sensors.imu.gyro_bias and accel_bias need 3 values (or none)")
+        if min(imu.gyro_noise_std, imu.accel_noise_std, imu.orientation_noise_std) < 0:
+            raise ValueError("sensors.imu noise std >= 0")
+        for name, where in (("latency_ticks", "plant.sensors.fsr_latency_ticks"),
+                            ("nonlinearity", "plant.sensors.fsr_nonlinearity"),
+                            ("hysteresis", "plant.sensors.fsr_hysteresis"),
+                            ("sole", "plant.sole")):
+            if getattr(fsr, name) != getattr(FsrSensorsConfig(), name):
+                raise ValueError(f"sensors.fsr.{name}: set it as {where} (the plant's realism)")
+        if imu.latency_ticks != 0:
+            raise ValueError("sensors.imu.latency_ticks: set it as "
+                             "plant.sensors.imu_latency_ticks")
+        self.tare.validate()
+        for i, fault in enumerate(self.faults):
+            fault.validate(f"sensors.faults[{i}]")

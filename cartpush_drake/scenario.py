@@ -12,6 +12,7 @@ the runner. :meth:`Scenario.validate` is the one validation entry point.
 
 import dataclasses as dc
 import math
+import typing
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
@@ -20,18 +21,15 @@ from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.calibration import fitted_mu, read_calibration
 from cartpush_drake.gait import WalkConfig
 from cartpush_drake.loads import LoadEvent, validate_schedule
+from cartpush_drake.presets import apply_presets, profile_sections
 from cartpush_drake.preview import PreviewConfig
-from cartpush_drake.realism import PlantConfig
+from cartpush_drake.realism import PlantConfig, SensorsConfig
+from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import CartConfig
 from cartpush_drake.robots.floor import FLOOR_KINDS, FloorConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
-from cartpush_drake.systems.encoders import EncoderConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
-from cartpush_drake.systems.fsr_fault_detector import SensorFault
-from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
-from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
-from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 from cartpush_drake.systems.walking_ik import WalkingIKConfig
 from cartpush_drake.yaml_schema import resolve_annotations, type_error, unknown_key, yaml_tree
@@ -136,6 +134,14 @@ class LoadConfig:
             return list(self.events)
         return [LoadEvent(self.time, self.mass_kg)] if self.mass_kg > 0 else []
 
+    def validate(self) -> None:
+        """Raise ValueError on a load that cannot be put on the cart."""
+        if self.mass_kg < 0:
+            raise ValueError(f"load.mass_kg must be >= 0, got {self.mass_kg}")
+        if self.time < 0:
+            raise ValueError(f"load.time must be >= 0 s, got {self.time}")
+        validate_schedule(self.events)
+
     def first(self) -> LoadEvent:
         """The first event (the single load; ``mass_kg`` 0 when there is none)."""
         events = self.schedule()
@@ -143,68 +149,94 @@ class LoadConfig:
 
 
 @dc.dataclass
-class SensorsConfig:
-    """The NAO's sensors in the multibody model (defaults: ideal).
+class RobotModelConfig:
+    """What the robot believes about itself and its world: the one source of
+    the robot-side copies in the systems' configs (:func:`resolve_robot`).
 
     Args:
-        fsr: the 8 foot force sensors (noise, bias, gain errors, quantisation).
-        imu: the torso IMU (noise and biases).
-        encoders: the joint encoders (quantisation, offsets).
-        tare: the in-air FSR tare on the estimation side (off by default).
-        faults: sensor faults injected in the simulated sensors
-            (:class:`SensorFault`; none by default).
-        fault_detection: the FSR fault detector after the tare (off by default;
-            :mod:`~cartpush_drake.systems.fsr_fault_detector`).
+        mass_kg: the robot's mass in the preview model, the observer and the
+            fault detector [kg] (the NAO's :data:`~cartpush_drake.robots.nao.TOTAL_MASS`
+            to the gram).
+        com_height_m: the CoM height of the cart-table preview model and of the
+            observer's moment balance [m].
+        control_period_s: the control period of the preview controller, the
+            observer, the scheduler and the estimator [s].
+        mu: the rolling coefficient of the cart the controller and the
+            estimator believe [-] (the flat floor's 0.07); replaced by the fit
+            of ``mu_file`` when one is named.
+        mu_file: an ``identify_mu.json`` of ``cartpush-drake study
+            identify-mu`` (relative to the scenario file): mu is its fit, as a
+            user does on a new floor (an ``estimator.calibration_file`` still
+            brings its own mu for the estimator).
+        mu_floor: the floor entry of ``mu_file`` (default ``floor.kind``).
+        slope_deg: the uniform slope the robot plans with [deg]; null: the
+            floor's, known when planned (``floor.slope_deg`` on a multibody
+            ``incline`` floor, else 0: a ``slope`` ramp leaves the robot level).
+        cart_mass_kg: the cart's own rolling mass the robot believes [kg];
+            null: the cart model's ``own_mass`` (multibody) or
+            ``reduced.cart_mass`` (reduced).
     """
 
-    fsr: FsrSensorsConfig = dc.field(default_factory=FsrSensorsConfig)
-    imu: ImuConfig = dc.field(default_factory=ImuConfig)
-    encoders: EncoderConfig = dc.field(default_factory=EncoderConfig)
-    tare: FsrTareConfig = dc.field(default_factory=FsrTareConfig)
-    faults: list[SensorFault] = dc.field(default_factory=list)
-    fault_detection: bool = False
+    mass_kg: float = round(nao_model.TOTAL_MASS, 3)  # [kg]
+    com_height_m: float = 0.26  # [m]
+    control_period_s: float = 0.01  # [s]
+    mu: float = 0.07  # [-]
+    mu_file: str = ""
+    mu_floor: str = ""
+    slope_deg: typing.Optional[float] = None  # [deg]  # noqa: UP045 (yaml_load_typed)
+    cart_mass_kg: typing.Optional[float] = None  # [kg]  # noqa: UP045
 
-    def validate_faults(self, model: str) -> None:
-        """Raise ValueError on a bad ``faults`` entry, or faults or the
-        detector on a model without these sensors."""
-        for i, fault in enumerate(self.faults):
-            fault.validate(f"sensors.faults[{i}]")
-        _check(model == "multibody" or not (self.faults or self.fault_detection),
-               "sensors.faults and sensors.fault_detection need model: multibody")
+    def validate(self) -> None:
+        """Raise ValueError on a belief the controller cannot use."""
+        if not (self.mass_kg > 0 and self.com_height_m > 0 and self.control_period_s > 0):
+            raise ValueError("robot: mass_kg, com_height_m, control_period_s > 0 needed")
+        if not self.mu >= 0:
+            raise ValueError(f"robot.mu must be >= 0, got {self.mu}")
+        if self.slope_deg is not None and not abs(self.slope_deg) < 30:
+            raise ValueError("robot.slope_deg must be within ±30°")
+        if self.cart_mass_kg is not None and not self.cart_mass_kg >= 0:
+            raise ValueError("robot.cart_mass_kg must be >= 0")
 
 
-@dc.dataclass
-class MuConfig:
-    """Where the controller's and the estimator's rolling coefficient come from.
+#: The robot-side copies in the systems' configs, each derived from one
+#: ``robot.`` key by :func:`resolve_robot` (a scenario file may not set them).
+DERIVED_KEYS = {
+    "preview.robot_mass": "robot.mass_kg", "observer.robot_mass": "robot.mass_kg",
+    "preview.com_height": "robot.com_height_m", "observer.com_height": "robot.com_height_m",
+    "preview.period": "robot.control_period_s",
+    "preview.friction_coefficient": "robot.mu", "estimator.friction_coefficient": "robot.mu",
+    "observer.slope_deg": "robot.slope_deg", "scheduler.slope_deg": "robot.slope_deg",
+    "estimator.slope_deg": "robot.slope_deg", "scheduler.cart_mass_kg": "robot.cart_mass_kg",
+}
 
-    Args:
-        source: "scenario": ``preview.friction_coefficient`` and
-            ``estimator.friction_coefficient`` as written (the bundled
-            scenarios give the nominal 0.07 of the flat floor); "identified":
-            both are replaced by the fit in ``file``, as a user does on a new
-            floor (an ``estimator.calibration_file`` still brings its own mu
-            for the estimator; ``calibrate --mu-from`` writes the same fit).
-        file: the ``identify_mu.json`` of ``cartpush-drake study identify-mu``
-            (relative to the scenario file).
-        floor: the floor entry of that file (default ``floor.kind``).
-    """
 
-    source: str = "scenario"
-    file: str = ""
-    floor: str = ""
+def _profile_field(name: str):
+    return dc.field(default_factory=lambda: profile_sections("default")[name])
 
 
 @dc.dataclass
 class Scenario:
     """One simulation: the model, the walk, the load and the four systems.
 
+    The defaults are what a user of the real robot gets: the multibody model,
+    the NAO's realistic sensors (the ``nao`` preset), the ``default`` profile
+    of the robot-side systems (:func:`cartpush_drake.presets.default_profile`),
+    3 cm steps with the ZMP reference 15 mm ahead of the ankle.
+
     Args:
         name: a short name (defaults to the file's stem).
         description: one line for humans.
-        model: "reduced" (the paper's Matlab study: CartLipmPlant) or
-            "multibody" (full physics: NAO + cart in a MultibodyPlant).
+        profile: the robot-side profile under the file's own keys: "default"
+            or "paper" (the paper's reproduction, Fig. 4–8)
+            (:data:`cartpush_drake.presets.PROFILES`).
+        model: "multibody" (full physics: NAO + cart in a MultibodyPlant) or
+            "reduced" (the paper's Matlab study: CartLipmPlant).
         duration: simulated time [s].
         random_seed: seed of every noise source (same seed, same run).
+        robot: what the robot believes about itself and its world (mass, CoM
+            height, control period, mu, slope, cart mass); the copies in
+            ``preview``, ``observer``, ``estimator`` and ``scheduler`` are
+            derived from it (:data:`DERIVED_KEYS`).
         load: the load and when it arrives.
         walk: the gait.
         preview: the preview controller and its gain table.
@@ -220,34 +252,51 @@ class Scenario:
             rolling coefficient (multibody).
         sensors: the FSR and IMU models (multibody).
         plant: how the simulated world differs from the controller's model
-            (multibody; everything off by default).
-        mu: where the controller's and the estimator's mu come from.
+            (multibody; everything off by default, ``preset: realistic``).
     """
 
     name: str = ""
     description: str = ""
-    model: str = "reduced"
+    profile: str = "default"
+    model: str = "multibody"
     duration: float = 16.0  # [s]
     random_seed: int = 0
+    robot: RobotModelConfig = dc.field(default_factory=RobotModelConfig)
     load: LoadConfig = dc.field(default_factory=LoadConfig)
-    walk: WalkConfig = dc.field(default_factory=WalkConfig)
-    preview: PreviewConfig = dc.field(default_factory=PreviewConfig)
-    scheduler: SchedulerConfig = dc.field(default_factory=SchedulerConfig)
-    observer: ForceObserverConfig = dc.field(default_factory=ForceObserverConfig)
-    estimator: MassEstimatorConfig = dc.field(default_factory=MassEstimatorConfig)
+    walk: WalkConfig = dc.field(
+        default_factory=lambda: WalkConfig(step_length=0.03, zmp_forward_offset=0.015))
+    preview: PreviewConfig = _profile_field("preview")
+    scheduler: SchedulerConfig = _profile_field("scheduler")
+    observer: ForceObserverConfig = _profile_field("observer")
+    estimator: MassEstimatorConfig = _profile_field("estimator")
     reduced: CartLipmConfig = dc.field(default_factory=CartLipmConfig)
     multibody: MultibodyConfig = dc.field(default_factory=MultibodyConfig)
     cart: CartConfig = dc.field(default_factory=CartConfig)
     floor: FloorConfig = dc.field(default_factory=FloorConfig)
-    sensors: SensorsConfig = dc.field(default_factory=SensorsConfig)
+    sensors: SensorsConfig = _profile_field("sensors")
     plant: PlantConfig = dc.field(default_factory=PlantConfig)
-    mu: MuConfig = dc.field(default_factory=MuConfig)
+
+    @classmethod
+    def for_profile(cls, profile: str) -> "Scenario":
+        """The default scenario with the robot-side sections of ``profile``.
+
+        Raises:
+            ScenarioError: an unknown profile (one line naming the known ones).
+        """
+        try:
+            sections = profile_sections(profile)
+        except ValueError as e:
+            raise ScenarioError(str(e)) from None
+        return cls(profile=profile, **sections)
 
     def validate(self, allow_long: bool = False) -> None:
         """Raise :class:`ScenarioError` on values that cannot be simulated (or,
         without ``allow_long``, beyond :data:`MAX_DURATION_S` and
-        :data:`MAX_LOAD_EVENTS`)."""
+        :data:`MAX_LOAD_EVENTS`). Each section checks itself; this checks what
+        crosses sections (the model against the sections, the run's limits,
+        the plant against the sensors)."""
         try:
+            self._validate_sections()
             _check(allow_long or self.duration <= MAX_DURATION_S,
                    f"duration {self.duration:g} s is over {MAX_DURATION_S:g} s; pass "
                    "--long-run (allow_long=True) if you mean it")
@@ -257,96 +306,75 @@ class Scenario:
             _check(self.model in ("reduced", "multibody"),
                    f"model must be 'reduced' or 'multibody', got {self.model!r}")
             _check(self.duration > 0, f"duration must be > 0 s, got {self.duration}")
-            _check(self.load.mass_kg >= 0, f"load.mass_kg must be >= 0, got {self.load.mass_kg}")
-            _check(self.load.time >= 0, f"load.time must be >= 0 s, got {self.load.time}")
-            validate_schedule(self.load.events)
-            _check(not any(e.drop for e in self.load.events) or self.model == "multibody",
+            multibody = self.model == "multibody"
+            _check(multibody or self.profile != "default",
+                   "model: reduced needs profile: paper (the default profile's robot side "
+                   "reads the multibody robot's sensors)")
+            _check(not any(e.drop for e in self.load.events) or multibody,
                    "load.events: a drop needs model: multibody")
-            w = self.walk
-            _check(0 < w.double_support < w.step_period,
-                   "walk: need 0 < double_support < step_period")
-            _check(w.step_length >= 0 and w.foot_width > 0 and w.initial_stand >= 0,
-                   "walk: step_length >= 0, foot_width > 0, initial_stand >= 0 needed")
-            p = self.preview
-            _check(p.period > 0 and p.horizon >= p.period, "preview: period > 0, horizon >= period")
-            _check(p.com_height > 0 and p.robot_mass > 0, "preview: com_height, robot_mass > 0")
-            _check(p.R > 0 and p.Qe > 0 and p.Qx >= 0, "preview: R > 0, Qe > 0, Qx >= 0")
-            _check(p.friction_coefficient >= 0, "preview.friction_coefficient must be >= 0")
-            p.lever_arm.validate("preview.lever_arm")
-            _check(p.lever_arm.source != "hand_height" or self.model == "multibody",
+            _check(self.preview.lever_arm.source != "hand_height" or multibody,
                    "preview.lever_arm.source: hand_height needs model: multibody")
-            r = self.reduced
-            _check(r.robot_mass > 0 and r.com_height > 0, "reduced: robot_mass, com_height > 0")
-            _check(r.friction_coefficient >= 0 and r.cart_mass >= 0,
-                   "reduced: friction_coefficient, cart_mass >= 0")
-            _check(min(r.zmp_noise, r.com_noise, r.acc_noise) >= 0, "reduced: noise std >= 0")
-            _check(abs(r.slope_deg) < 45, "reduced.slope_deg must be within ±45°")
-            r.lever_arm.validate("reduced.lever_arm")
-            _check(r.lever_arm.source != "hand_height",
-                   "reduced.lever_arm.source must be com_height or value (no hands)")
-            mb = self.multibody
-            _check(0 < mb.time_step <= self.preview.period,
-                   "multibody.time_step must be in (0, preview.period]")
-            _check(self.floor.kind in FLOOR_KINDS,
-                   f"floor.kind must be {'|'.join(FLOOR_KINDS)}, got {self.floor.kind!r}")
-            _check(self.floor.kind != "incline" or self.model == "multibody",
+            _check(0 < self.multibody.time_step <= self.preview.period,
+                   "multibody.time_step must be in (0, robot.control_period_s]")
+            _check(self.floor.kind != "incline" or multibody,
                    "floor.kind: incline needs model: multibody (reduced: reduced.slope_deg)")
-            if self.floor.kind == "incline":  # the stack sets them from the floor
-                for where, value in (("observer", self.observer.slope_deg),
-                                     ("scheduler", self.scheduler.slope_deg),
-                                     ("estimator", self.estimator.slope_deg)):
-                    _check(value in (0.0, self.floor.slope_deg),
-                           f"{where}.slope_deg: on an incline floor it is floor.slope_deg "
-                           f"(leave it out), got {value}")
-            _check(self.cart.chassis_mass > 0 and self.cart.load_mass >= 0,
-                   "cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
-            mb.validate()
-            fl = self.floor
-            _check(fl.rolling_coefficient >= 0 and fl.carpet_rolling_coefficient >= 0
-                   and fl.friction > 0, "floor: rolling coefficients >= 0, friction > 0")
-            _check(abs(fl.slope_deg) < 30, "floor.slope_deg must be within ±30°")
-            c = self.cart
-            _check(min(c.wheel_mass, c.wheel_radius, c.wheelbase, c.track) > 0,
-                   "cart: wheel_mass, wheel_radius, wheelbase, track > 0")
-            fsr, imu = self.sensors.fsr, self.sensors.imu
-            _check(len(fsr.bias) in (0, 8) and len(fsr.gain_error) in (0, 8),
-                   "sensors.fsr.bias and gain_error need 8 values (or none)")
-            _check(fsr.noise_std >= 0 and fsr.quantization >= 0 and fsr.gain_error_range >= 0,
-                   "sensors.fsr: noise_std, quantization, gain_error_range >= 0")
-            _check(len(imu.gyro_bias) in (0, 3) and len(imu.accel_bias) in (0, 3),
-                   "sensors.imu.gyro_bias and accel_bias need 3 values (or none)")
-            _check(min(imu.gyro_noise_std, imu.accel_noise_std, imu.orientation_noise_std) >= 0,
-                   "sensors.imu noise std >= 0")
-            self.scheduler.validate()
-            self.observer.validate()
-            _check(self.observer.vertical_load == "model" or self.model == "multibody",
+            _check(self.observer.vertical_load == "model" or multibody,
                    "observer.vertical_load: measured needs model: multibody (the FSRs)")
-            self.estimator.validate()
-            _check(not self.estimator.rolling_gate or self.model == "multibody",
+            _check(not self.estimator.rolling_gate or multibody,
                    "estimator.rolling_gate needs model: multibody (leg odometry, encoders)")
-            if self.estimator.calibration_file:
-                read_calibration(self.estimator.calibration_file)
-            self.sensors.tare.validate()
-            self.sensors.validate_faults(self.model)
-            self.plant.validate()
-            for name, where in (("latency_ticks", "plant.sensors.fsr_latency_ticks"),
-                                ("nonlinearity", "plant.sensors.fsr_nonlinearity"),
-                                ("hysteresis", "plant.sensors.fsr_hysteresis"),
-                                ("sole", "plant.sole")):
-                _check(getattr(fsr, name) == getattr(FsrSensorsConfig(), name),
-                       f"sensors.fsr.{name}: set it as {where} (the plant's realism)")
-            _check(imu.latency_ticks == 0,
-                   "sensors.imu.latency_ticks: set it as plant.sensors.imu_latency_ticks")
-            _check(self.model == "multibody" or self.plant == PlantConfig(),
+            _check(multibody or not (self.sensors.faults or self.sensors.fault_detection),
+                   "sensors.faults and sensors.fault_detection need model: multibody")
+            _check(multibody or self.plant == PlantConfig(),
                    "plant: the realism terms need model: multibody")
-            _check(self.mu.source in ("scenario", "identified"),
-                   f"mu.source must be scenario|identified, got {self.mu.source!r}")
-            _check(self.mu.source == "scenario" or bool(self.mu.file),
-                   "mu.source: identified needs mu.file (an identify_mu.json)")
             for name, value in _floats(self):
                 _check(not math.isnan(value), f"{name} must be a number, got {value}")
         except ValueError as e:
             raise ScenarioError(str(e)) from None
+
+    def _validate_sections(self) -> None:
+        """The checks of one section each (the sections of the systems and the
+        robot models that have no ``validate`` of their own are checked here)."""
+        self.robot.validate()
+        self.load.validate()
+        w = self.walk
+        _check(0 < w.double_support < w.step_period,
+               "walk: need 0 < double_support < step_period")
+        _check(w.step_length >= 0 and w.foot_width > 0 and w.initial_stand >= 0,
+               "walk: step_length >= 0, foot_width > 0, initial_stand >= 0 needed")
+        p = self.preview
+        _check(p.period > 0 and p.horizon >= p.period, "preview: period > 0, horizon >= period")
+        _check(p.com_height > 0 and p.robot_mass > 0, "preview: com_height, robot_mass > 0")
+        _check(p.R > 0 and p.Qe > 0 and p.Qx >= 0, "preview: R > 0, Qe > 0, Qx >= 0")
+        _check(p.friction_coefficient >= 0, "preview.friction_coefficient must be >= 0")
+        p.lever_arm.validate("preview.lever_arm")
+        r = self.reduced
+        _check(r.robot_mass > 0 and r.com_height > 0, "reduced: robot_mass, com_height > 0")
+        _check(r.friction_coefficient >= 0 and r.cart_mass >= 0,
+               "reduced: friction_coefficient, cart_mass >= 0")
+        _check(min(r.zmp_noise, r.com_noise, r.acc_noise) >= 0, "reduced: noise std >= 0")
+        _check(abs(r.slope_deg) < 45, "reduced.slope_deg must be within ±45°")
+        r.lever_arm.validate("reduced.lever_arm")
+        _check(r.lever_arm.source != "hand_height",
+               "reduced.lever_arm.source must be com_height or value (no hands)")
+        _check(self.floor.kind in FLOOR_KINDS,
+               f"floor.kind must be {'|'.join(FLOOR_KINDS)}, got {self.floor.kind!r}")
+        fl = self.floor
+        _check(fl.rolling_coefficient >= 0 and fl.carpet_rolling_coefficient >= 0
+               and fl.friction > 0, "floor: rolling coefficients >= 0, friction > 0")
+        _check(abs(fl.slope_deg) < 30, "floor.slope_deg must be within ±30°")
+        c = self.cart
+        _check(c.chassis_mass > 0 and c.load_mass >= 0,
+               "cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
+        _check(min(c.wheel_mass, c.wheel_radius, c.wheelbase, c.track) > 0,
+               "cart: wheel_mass, wheel_radius, wheelbase, track > 0")
+        self.multibody.validate()
+        self.scheduler.validate()
+        self.observer.validate()
+        self.estimator.validate()
+        if self.estimator.calibration_file:
+            read_calibration(self.estimator.calibration_file)
+        self.sensors.validate()
+        self.plant.validate()
 
 
 def _check(ok: bool, message: str) -> None:
@@ -367,6 +395,90 @@ def _floats(obj, prefix=""):
             yield prefix + f.name, v
 
 
+def robot_mu(scenario: Scenario) -> float:
+    """The rolling coefficient the robot believes: ``robot.mu``, or the fit of
+    ``robot.mu_file`` for ``robot.mu_floor`` (default ``floor.kind``).
+
+    Raises:
+        ScenarioError: the file has no such fit (one line).
+    """
+    r = scenario.robot
+    if not r.mu_file:
+        return r.mu
+    try:
+        return fitted_mu(r.mu_file, r.mu_floor or scenario.floor.kind)
+    except ValueError as e:
+        raise ScenarioError(f"robot.mu_file: {e}") from None
+
+
+def robot_slope_deg(scenario: Scenario) -> float:
+    """The uniform slope the robot plans with [deg]: ``robot.slope_deg``, or
+    by default ``floor.slope_deg`` on a multibody ``incline`` floor, else 0 (a
+    ``slope`` ramp leaves the robot on level ground)."""
+    if scenario.robot.slope_deg is not None:
+        return float(scenario.robot.slope_deg)
+    fl = scenario.floor
+    return float(fl.slope_deg) if scenario.model == "multibody" and fl.kind == "incline" \
+        else 0.0
+
+
+def robot_cart_mass(scenario: Scenario) -> float:
+    """The cart's own rolling mass the robot believes [kg]: ``robot.cart_mass_kg``,
+    or by default the cart model's (multibody) or the reduced plant's."""
+    if scenario.robot.cart_mass_kg is not None:
+        return float(scenario.robot.cart_mass_kg)
+    return float(scenario.cart.own_mass if scenario.model == "multibody"
+                 else scenario.reduced.cart_mass)
+
+
+def derived_values(scenario: Scenario) -> dict[str, float]:
+    """The value of each of :data:`DERIVED_KEYS` that ``scenario.robot`` gives
+    (``scheduler.cart_mass_kg`` is the cart's mass in the slope term of the ZMP
+    offset: 0 when the robot plans no slope)."""
+    r = scenario.robot
+    slope = robot_slope_deg(scenario)
+    by_robot_key = {"robot.mass_kg": r.mass_kg, "robot.com_height_m": r.com_height_m,
+                    "robot.control_period_s": r.control_period_s, "robot.mu": robot_mu(scenario),
+                    "robot.slope_deg": slope, "robot.cart_mass_kg": robot_cart_mass(scenario)}
+    values = {key: by_robot_key[robot_key] for key, robot_key in DERIVED_KEYS.items()}
+    if slope == 0.0:  # the scheduler's cart mass is its weight along a slope: none
+        values["scheduler.cart_mass_kg"] = 0.0
+    return values
+
+
+def resolve_robot(scenario: Scenario) -> Scenario:
+    """``scenario`` with every robot-side copy (:data:`DERIVED_KEYS`) set from
+    ``scenario.robot``: the one place they are derived. :func:`parse_scenario`
+    calls it, and so does :func:`~cartpush_drake.diagrams.make_diagram` for a
+    scenario built in Python (a copy set by hand there is overwritten: set the
+    ``robot.`` key). Returns a new scenario; ``scenario`` is not changed."""
+    values = derived_values(scenario)
+    sections = {}
+    for key, value in values.items():
+        section, field = key.split(".")
+        sections.setdefault(section, {})[field] = value
+    return dc.replace(scenario, **{name: dc.replace(getattr(scenario, name), **fields)
+                                   for name, fields in sections.items()})
+
+
+def derived_key_error(tree, scenario: Scenario) -> str | None:
+    """``x.y is derived from robot.z ...`` for the first key of :data:`DERIVED_KEYS`
+    the YAML tree ``tree`` sets to a value other than the one ``scenario.robot``
+    gives (a resolved dump, which repeats the derived values, loads again)."""
+    if not isinstance(tree, dict):
+        return None
+    values = None
+    for key, robot_key in DERIVED_KEYS.items():
+        section, field = key.split(".")
+        sub = tree.get(section)
+        if isinstance(sub, dict) and field in sub:
+            values = values or derived_values(scenario)
+            if sub[field] != values[key]:
+                return (f"{key} is derived from {robot_key}: set {robot_key} instead "
+                        f"(got {sub[field]!r}, {robot_key} gives {values[key]!r})")
+    return None
+
+
 def scenario_path(name_or_path: str | Path) -> Path:
     """The file of a scenario given by path, or by the name of a bundled one
     (``fig8_experiment``, ``fig8_experiment.yaml`` or ``events/two_loads`` in
@@ -385,6 +497,27 @@ def scenario_path(name_or_path: str | Path) -> Path:
                         "name; `ls diagrams/`)")
 
 
+#: The folder of ``diagrams/`` that holds bases only (named with ``base:``,
+#: not runnable scenarios of their own).
+BASES_DIR = "base"
+
+
+def bundled_scenarios() -> list[Path]:
+    """The runnable bundled scenario files: every ``diagrams/**/*.yaml`` but
+    the bases of ``diagrams/base/``, sorted."""
+    return sorted(p for p in DIAGRAMS_DIR.rglob("*.yaml")
+                  if p.relative_to(DIAGRAMS_DIR).parts[0] != BASES_DIR)
+
+
+def _read(path: Path) -> str:
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise ScenarioError(f"cannot read {path}: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise ScenarioError(f"{path}: not UTF-8 text (byte {e.start})") from None
+
+
 def load_scenario(path: str | Path, allow_long: bool = False) -> Scenario:
     """Load and validate a scenario file (a path, or a bundled scenario's name).
 
@@ -393,51 +526,114 @@ def load_scenario(path: str | Path, allow_long: bool = False) -> Scenario:
             or an invalid value; the message is a single line.
     """
     path = scenario_path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise ScenarioError(f"cannot read {path}: {e.strerror}") from None
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {e.start})") from None
-    scenario = parse_scenario(text, source=str(path), base_dir=path.parent,
+    scenario = parse_scenario(_read(path), source=str(path), base_dir=path.parent,
                               allow_long=allow_long)
     if not scenario.name:
         scenario.name = path.stem
     return scenario
 
 
+#: The key of a scenario file that names its base (not a :class:`Scenario` field).
+BASE_KEY = "base"
+
+
+def base_path(name: str, base_dir: Path | None, source: str) -> Path:
+    """The file a ``base: NAME`` names: a path relative to the naming file's
+    folder (``.yaml`` may be left out), else a bundled scenario's name.
+
+    Raises:
+        ScenarioError: neither exists (one line).
+    """
+    if not isinstance(name, str) or not name:
+        raise ScenarioError(f"{source}: base: expected a scenario name or path, got {name!r}")
+    if base_dir is not None:
+        for candidate in (base_dir / name, base_dir / f"{name}.yaml"):
+            if candidate.is_file():
+                return candidate.resolve()
+    try:
+        return scenario_path(name).resolve()
+    except ScenarioError:
+        raise ScenarioError(f"{source}: base {name!r} not found (a path relative to the "
+                            "file, or a bundled scenario's name)") from None
+
+
+def _chain(text: str, source: str, base_dir: Path | None, seen: tuple[str, ...]) -> list:
+    """The YAML trees of a scenario and its bases, the deepest base first, as
+    ``(tree, source, base_dir)``; relative file names made absolute."""
+    tree = yaml_tree(text, source, ScenarioError)
+    if tree is None:
+        tree = {}
+    if not isinstance(tree, dict):
+        raise ScenarioError(f"{source}: a scenario file is a mapping of keys")
+    _absolute_files(tree, base_dir)
+    chain = []
+    if BASE_KEY in tree:
+        path = base_path(tree.pop(BASE_KEY), base_dir, source)
+        if str(path) in seen:
+            raise ScenarioError(f"{source}: base cycle: "
+                                f"{' -> '.join(Path(p).name for p in (*seen, str(path)))}")
+        chain = _chain(_read(path), str(path), path.parent, (*seen, str(path)))
+    return [*chain, (tree, source, base_dir)]
+
+
+def _absolute_files(tree: dict, base_dir: Path | None) -> None:
+    """Make the file names of ``tree`` relative to ``base_dir`` absolute."""
+    if base_dir is None:
+        return
+    for section, key in (("estimator", "calibration_file"), ("robot", "mu_file")):
+        sub = tree.get(section)
+        if isinstance(sub, dict) and isinstance(sub.get(key), str) and sub[key] \
+                and not Path(sub[key]).is_absolute():
+            sub[key] = str((base_dir / sub[key]).resolve())
+
+
 def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = None,
                    allow_long: bool = False) -> Scenario:
     """Parse scenario YAML text (see :func:`load_scenario`); relative file
-    names in it (``estimator.calibration_file``) are relative to ``base_dir``
-    (default: the working directory)."""
-    resolve_annotations(Scenario)
-    if not text.strip():
-        text = "{}"
-    data = yaml_tree(text, source, ScenarioError)
-    try:
-        scenario = yaml_load_typed(schema=Scenario, data=text)
-    except Exception as e:  # yaml_load_typed raises RuntimeError/ValueError/YAMLError
-        msg = (unknown_key(data, Scenario) or type_error(data, Scenario)
-               or " ".join(str(e).split()) or type(e).__name__)
-        raise ScenarioError(f"{source}: {msg}") from None
-    cal = scenario.estimator.calibration_file
-    if cal and base_dir is not None and not Path(cal).is_absolute():
-        scenario.estimator.calibration_file = str((base_dir / cal).resolve())
-    mu = scenario.mu
-    if mu.file and base_dir is not None and not Path(mu.file).is_absolute():
-        mu.file = str((base_dir / mu.file).resolve())
-    scenario.validate(allow_long)
-    for event in scenario.load.schedule():
-        if event.time >= scenario.duration:
-            raise ScenarioError(f"{source}: a load at {event.time:g} s is at or after the end "
-                                f"of the run (duration {scenario.duration:g} s)")
-    if mu.source == "identified":
-        try:
-            value = fitted_mu(mu.file, mu.floor or scenario.floor.kind)
-        except ValueError as e:
-            raise ScenarioError(f"{source}: mu.file: {e}") from None
-        scenario.preview.friction_coefficient = value
-        scenario.estimator.friction_coefficient = value
-    return scenario
+    names in it (``estimator.calibration_file``, ``robot.mu_file``, ``base``)
+    are relative to ``base_dir`` (default: the working directory).
 
+    Resolution: the profile's scenario (:meth:`Scenario.for_profile`, the
+    last ``profile:`` of the base chain, else ``default``), then each file of
+    the chain from the deepest ``base:`` up: its sections' ``preset:``
+    substituted (:func:`cartpush_drake.presets.apply_presets`), then its own
+    keys on top (``yaml_load_typed(defaults=...)``: a list replaces the
+    default's as a whole); finally the robot-side copies derived from
+    ``robot`` (:func:`resolve_robot`).
+    """
+    import yaml
+
+    resolve_annotations(Scenario)
+    chain = _chain(text, source, base_dir, ())
+    profile = next((t["profile"] for t, _, _ in reversed(chain) if "profile" in t), "default")
+    if not isinstance(profile, str):
+        raise ScenarioError(f"{source}: profile: expected a string, got {profile!r}")
+    try:
+        scenario = Scenario.for_profile(profile)
+    except ScenarioError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+    for tree, src, _ in chain:
+        try:
+            scenario, rest = apply_presets(scenario, tree)
+        except ValueError as e:
+            raise ScenarioError(f"{src}: {e}") from None
+        try:
+            scenario = yaml_load_typed(schema=Scenario, data=yaml.safe_dump(rest),
+                                       defaults=scenario)
+        except Exception as e:  # yaml_load_typed raises RuntimeError/ValueError/YAMLError
+            msg = (unknown_key(rest, Scenario) or type_error(rest, Scenario)
+                   or " ".join(str(e).split()) or type(e).__name__)
+            raise ScenarioError(f"{src}: {msg}") from None
+    try:
+        resolved = resolve_robot(scenario)
+    except ScenarioError as e:
+        raise ScenarioError(f"{source}: {e}") from None
+    for tree, src, _ in chain:
+        if msg := derived_key_error(tree, resolved):
+            raise ScenarioError(f"{src}: {msg}")
+    resolved.validate(allow_long)
+    for event in resolved.load.schedule():
+        if event.time >= resolved.duration:
+            raise ScenarioError(f"{source}: a load at {event.time:g} s is at or after the end "
+                                f"of the run (duration {resolved.duration:g} s)")
+    return resolved

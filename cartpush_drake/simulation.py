@@ -53,7 +53,7 @@ from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import place_cart, set_load_mass
 from cartpush_drake.robots.dropped_load import drop_load_onto_deck, park_drop_load
 from cartpush_drake.robots.mass_perturbation import apply_links
-from cartpush_drake.scenario import Scenario
+from cartpush_drake.scenario import Scenario, resolve_robot
 
 #: Messages of this package (progress at INFO).
 log = logging.getLogger("cartpush_drake")
@@ -290,6 +290,7 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
     """
     from cartpush_drake import recording
 
+    scenario = resolve_robot(scenario)  # the robot-side copies from scenario.robot
     meshcat = recording.make_meshcat() if record and scenario.model == "multibody" else None
     built = make_diagram(scenario, meshcat=meshcat, observer=observer, probes=probes)
     simulator = Simulator(built.diagram)

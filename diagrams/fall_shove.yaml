@@ -2,8 +2,8 @@
 # The run must report fell: true with the fall time, and end cleanly with all
 # its outputs written.
 description: "Multibody: a 40 N lateral shove at 4 s makes the robot fall"
-model: multibody
 duration: 8.0
 load: {mass_kg: 0.0, time: 7.65}
-walk: {step_length: 0.03, zmp_forward_offset: 0.015}
 multibody: {shove_time: 4.0, shove_duration: 0.1, shove_force: [0.0, 40.0]}
+scheduler: {trigger: none}
+sensors: {preset: ideal}

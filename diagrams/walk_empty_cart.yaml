@@ -1,10 +1,9 @@
 # The NAO walks 30 s pushing the empty cart in full physics (the multibody
 # model): the baseline of the paper's experiment. The walking settings:
-# 3 cm steps of 0.75 s, the ZMP reference
-# 15 mm ahead of the ankle, stiff in-plant PD, hands following the CoM plan.
+# 3 cm steps of 0.75 s, the ZMP reference 15 mm ahead of the ankle, stiff
+# in-plant PD, hands following the CoM plan; ideal sensors, no compensation.
 description: "Multibody: 30 s walk pushing the empty cart"
-model: multibody
 duration: 30.0
 load: {mass_kg: 0.0, time: 7.65}
-walk: {step_length: 0.03, zmp_forward_offset: 0.015}
 scheduler: {trigger: none}
+sensors: {preset: ideal}

@@ -1,6 +1,7 @@
 """Every scenario file in diagrams/ loads into the typed Scenario and validates;
-the defaults are the paper's and the study scenario's sensor errors the
-documented ones."""
+the defaults are the real robot's (multibody, the NAO's sensors, the default
+profile), the study scenario's sensor errors the documented ones; bases,
+presets, profiles and the robot section resolve as documented."""
 
 import math
 
@@ -9,10 +10,17 @@ import pytest
 from helpers import STUDY
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.scenario import Scenario, ScenarioError, load_scenario, parse_scenario
+from cartpush_drake.scenario import (
+    Scenario,
+    ScenarioError,
+    bundled_scenarios,
+    load_scenario,
+    parse_scenario,
+)
 from cartpush_drake.systems.encoders import ENCODER_12BIT
 
-FILES = sorted(DIAGRAMS_DIR.rglob("*.yaml"))
+FILES = bundled_scenarios()
+BASES = sorted((DIAGRAMS_DIR / "base").glob("*.yaml"))
 
 
 def test_there_are_scenarios():
@@ -31,13 +39,38 @@ def test_scenario_loads(path):
     assert s.description
 
 
-def test_defaults_are_the_papers():
-    """Walking defaults: T = 10 ms, 0.75 s steps, 4 cm, Zc 0.26 m, Mc 5.305 kg, mu 0.07."""
+@pytest.mark.parametrize("path", BASES, ids=[f.stem for f in BASES])
+def test_bases_load_and_are_not_listed(path):
+    """Each base of diagrams/base/ loads and validates, and is not one of the
+    runnable bundled scenarios."""
+    assert isinstance(load_scenario(path), Scenario)
+    assert path not in FILES
+
+
+def test_defaults_are_the_real_robots():
+    """Defaults: multibody, T = 10 ms, 0.75 s steps of 3 cm with the ZMP 15 mm
+    ahead, Zc 0.26 m, Mc 5.305 kg, mu 0.07, the NAO's sensors, hand-height
+    lever arms and the default profile."""
     s = parse_scenario("{}")
+    assert s.model == "multibody" and s.profile == "default"
     assert s.preview.period == 0.01 and s.preview.n_preview == 150
-    assert s.walk.step_period == 0.75 and s.walk.step_length == 0.04
+    assert s.walk.step_period == 0.75 and s.walk.step_length == 0.03
+    assert s.walk.zmp_forward_offset == 0.015
     assert s.preview.com_height == 0.26 and s.preview.robot_mass == 5.305
     assert s.preview.friction_coefficient == 0.07 == s.reduced.friction_coefficient
+    assert s.sensors.fsr.noise_std == 0.3 and s.sensors.tare.enabled
+    assert s.preview.lever_arm.source == "hand_height" == s.observer.lever_arm.source
+    assert s.estimator.mode == "changes" and s.scheduler.trigger == "change"
+
+
+def test_reduced_needs_the_paper_profile():
+    """model: reduced with the default profile is a one-line error naming
+    profile: paper; with it, it loads."""
+    with pytest.raises(ScenarioError, match="profile: paper") as e:
+        parse_scenario("model: reduced")
+    assert "\n" not in str(e.value)
+    assert parse_scenario("model: reduced\nprofile: paper\nsensors: {preset: ideal}").model \
+        == "reduced"
 
 
 def test_validation_messages_are_one_line():
@@ -71,8 +104,10 @@ def test_a_load_after_the_end_is_an_error_in_a_file_and_a_warning_in_a_cut(tmp_p
     from cartpush_drake.simulation import simulate
 
     with pytest.raises(ScenarioError, match="at or after the end of the run"):
-        parse_scenario("model: reduced\nduration: 3.0\nload: {mass_kg: 2.0, time: 4.0}\n")
-    s = parse_scenario("model: reduced\nduration: 6.0\nload: {mass_kg: 2.0, time: 4.0}\n")
+        parse_scenario("model: reduced\nprofile: paper\nduration: 3.0\n"
+                       "load: {mass_kg: 2.0, time: 4.0}\n")
+    s = parse_scenario("model: reduced\nprofile: paper\nduration: 6.0\n"
+                       "load: {mass_kg: 2.0, time: 4.0}\n")
     s.duration = 2.0
     warnings = simulate(s).metrics["warnings"]
     assert any("4 s come after the end of the run (2 s)" in w for w in warnings)

@@ -15,11 +15,14 @@ LeafSystem with input ports named from ``zmp_measured`` (2, m),
 the push on the hands, world x, y) that the mass estimator averages;
 ``force_estimate`` (2, N) is logged when present.
 
-On an ``incline`` floor (multibody) the robot knows the slope from the
-scenario (a planned, known slope): :func:`with_planned_slope` gives
-``floor.slope_deg`` to the observer's moment balance, the scheduler's ZMP
-offset (with the cart's own mass) and the estimator's eq. (3), and the
-controller starts with its CoM on the offset reference (leaning uphill).
+What the robot believes about itself (mass, CoM height, period, mu, the
+slope it plans with, the cart's own mass) reaches the systems' configs
+through the scenario's ``robot:`` section only
+(:func:`~cartpush_drake.scenario.resolve_robot`, called by the parser and by
+:func:`~cartpush_drake.diagrams.make_diagram`): on an ``incline`` floor the
+observer's moment balance, the scheduler's ZMP offset and the estimator's
+eq. (3) use the planned slope, and the controller starts with its CoM on the
+offset reference (leaning uphill).
 """
 
 from __future__ import annotations
@@ -37,7 +40,7 @@ from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 from cartpush_drake.calibration import read_calibration
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.preview import GainTable, PreviewConfig
-from cartpush_drake.scenario import Scenario
+from cartpush_drake.scenario import Scenario, robot_cart_mass
 from cartpush_drake.systems.force_observer import ForceObserver
 from cartpush_drake.systems.gain_scheduler import GainScheduler
 from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
@@ -106,29 +109,6 @@ class ControlStack:
     weight_factors: dict[str, OutputPort] = dc.field(default_factory=dict)
 
 
-def planned_slope_deg(scenario: Scenario) -> float:
-    """The uniform slope the robot's side plans with [deg]: ``floor.slope_deg``
-    on a multibody ``incline`` floor, else 0 (a ``slope`` ramp leaves the robot
-    on level ground)."""
-    fl = scenario.floor
-    return float(fl.slope_deg) if scenario.model == "multibody" and fl.kind == "incline" \
-        else 0.0
-
-
-def with_planned_slope(scenario: Scenario) -> Scenario:
-    """``scenario`` with the planned slope in the observer, scheduler and
-    estimator configs (``slope_deg``; the scheduler also gets the cart's own
-    mass); ``scenario`` itself when the robot is on level ground."""
-    th = planned_slope_deg(scenario)
-    if th == 0.0:
-        return scenario
-    return dc.replace(
-        scenario, observer=dc.replace(scenario.observer, slope_deg=th),
-        scheduler=dc.replace(scenario.scheduler, slope_deg=th,
-                             cart_mass_kg=scenario.cart.own_mass),
-        estimator=dc.replace(scenario.estimator, slope_deg=th))
-
-
 def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Measured, *,
                       preview: PreviewConfig | None = None,
                       plan: FootstepPlan | None = None,
@@ -152,7 +132,6 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
         caller (the reduced plant or the walking IK).
     """
     preview = preview or scenario.preview
-    scenario = with_planned_slope(scenario)
     T = preview.period
     plan = plan or FootstepPlan(scenario.walk, scenario.duration)
     table = table or GainTable(preview)
@@ -237,7 +216,8 @@ def weight_product(builder: DiagramBuilder, ports: list[OutputPort]) -> OutputPo
 
 def make_estimator(scenario: Scenario, plan: FootstepPlan, period: float):
     """The mass estimator of ``scenario.estimator.mode``, with the baseline and
-    the mu of its calibration file when it names one."""
+    the mu of its calibration file when it names one (the change detector
+    knows the cart's own rolling mass, ``robot.cart_mass_kg``)."""
     config = scenario.estimator
     baseline = None
     if config.calibration_file:
@@ -245,12 +225,8 @@ def make_estimator(scenario: Scenario, plan: FootstepPlan, period: float):
         baseline = (cal.baseline_force_N, cal.baseline_acc_mps2)
         config = dc.replace(config, friction_coefficient=cal.friction_coefficient)
     if config.mode == "changes":
-        # the cart's own rolling mass is known (multibody: the cart model's;
-        # reduced: the plant's, 0 in the paper's form)
-        m_c = scenario.cart.own_mass if scenario.model == "multibody" \
-            else scenario.reduced.cart_mass
         return LoadChangeEstimator(config, plan.step_boundaries(), period,
-                                   baseline=baseline, cart_mass=m_c)
+                                   baseline=baseline, cart_mass=robot_cart_mass(scenario))
     return MassEstimator(config, plan.step_boundaries(), period, baseline=baseline)
 
 

@@ -58,7 +58,7 @@ from cartpush_drake.robots.servos import (
     backlash_widths,
     coulomb_friction,
 )
-from cartpush_drake.scenario import Scenario
+from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
 from cartpush_drake.systems.encoders import JointEncoders
@@ -172,6 +172,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
             :mod:`cartpush_drake.diagrams.control_stack`).
         probes: extra signals to log (see :data:`~cartpush_drake.diagrams.built.Probes`).
     """
+    scenario = resolve_robot(scenario)  # the robot-side copies from scenario.robot
     mb = scenario.multibody
     T = scenario.preview.period
     plan = FootstepPlan(scenario.walk, scenario.duration)

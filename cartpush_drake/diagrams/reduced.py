@@ -17,7 +17,7 @@ from cartpush_drake.diagrams.control_stack import (
     stack_signals,
 )
 from cartpush_drake.preview import GainTable
-from cartpush_drake.scenario import Scenario
+from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.cart_lipm_plant import CartLipmPlant
 
 
@@ -33,6 +33,7 @@ def make_reduced_diagram(scenario: Scenario, *, table: GainTable | None = None,
             :mod:`cartpush_drake.diagrams.control_stack`).
         probes: extra signals to log (see :data:`~cartpush_drake.diagrams.built.Probes`).
     """
+    scenario = resolve_robot(scenario)  # the robot-side copies from scenario.robot
     T = scenario.preview.period
     builder = DiagramBuilder()
     # 1. The plant: CoM follows the plan, ZMP from eq. (4) with the true load.

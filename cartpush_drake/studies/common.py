@@ -39,7 +39,7 @@ from cartpush_drake.dynamics import GRAVITY, LeverArmConfig
 from cartpush_drake.metrics import step_window, whole_steps_from, window_mean
 from cartpush_drake.outputs import atomic_output_dir, dumps
 from cartpush_drake.robots.nao import SOLE_TOE_X
-from cartpush_drake.scenario import Scenario, load_scenario
+from cartpush_drake.scenario import Scenario, load_scenario, resolve_robot
 from cartpush_drake.simulation import simulate
 
 #: Observer designs compared in every run (see the mass-accuracy study).
@@ -111,8 +111,9 @@ def study_scenario(run: StudyRun) -> Scenario:
     if run.quick:
         _shorten(s)
     s.load.mass_kg = run.load_kg
-    s.estimator.friction_coefficient = s.floor.c_rr()
+    s.robot.mu = s.floor.c_rr()
     s.name = f"{s.name}_{run.label}"
+    s = resolve_robot(s)
     s.validate()
     return s
 

@@ -20,7 +20,14 @@ import itertools
 import math
 from pathlib import Path
 
-from cartpush_drake.scenario import Scenario, ScenarioError, load_scenario, scenario_path
+from cartpush_drake.scenario import (
+    Scenario,
+    ScenarioError,
+    derived_key_error,
+    load_scenario,
+    resolve_robot,
+    scenario_path,
+)
 from cartpush_drake.yaml_schema import resolve_annotations, type_error, unknown_key, yaml_tree
 
 #: Most runs a sweep may have without ``allow_long`` (a typo in a grid must not
@@ -194,7 +201,7 @@ def apply_overrides(base: Scenario, overrides: dict, *, allow_long: bool = False
                     base_dir: str | Path | None = None) -> Scenario:
     """A copy of ``base`` with ``overrides`` (``{dotted path: value}``, later
     winning), read by ``yaml_load_typed`` on top of it, then validated; relative
-    ``estimator.calibration_file`` / ``mu.file`` values are relative to ``base_dir``.
+    ``estimator.calibration_file`` / ``robot.mu_file`` values are relative to ``base_dir``.
 
     Raises:
         SweepError: an unknown path, a wrong type, an invalid scenario.
@@ -211,11 +218,15 @@ def apply_overrides(base: Scenario, overrides: dict, *, allow_long: bool = False
         raise SweepError(" ".join(str(e).split()) or type(e).__name__) from None
     if base_dir is not None:
         for obj, attr, path in ((scenario.estimator, "calibration_file",
-                                 "estimator.calibration_file"), (scenario.mu, "file", "mu.file")):
+                                 "estimator.calibration_file"),
+                                (scenario.robot, "mu_file", "robot.mu_file")):
             value = getattr(obj, attr)
             if path in overrides and value and not Path(value).is_absolute():
                 setattr(obj, attr, str((Path(base_dir) / value).resolve()))
     try:
+        scenario = resolve_robot(scenario)
+        if msg := derived_key_error(_nest(overrides), scenario):
+            raise ScenarioError(msg)
         scenario.validate(allow_long=allow_long)
     except ScenarioError as e:
         raise SweepError(str(e)) from None

@@ -13,7 +13,7 @@
 
 # The base scenario: a bundled name (diagrams/<name>.yaml) or a YAML path,
 # relative to this file's folder, else to the working directory.
-base: fig8_experiment
+base: fig8_auto
 description: "Fig. 8 walk, 14 s: load x rolling coefficient x seed, and four more"
 
 # Simulated time of every run [s] (shorthand for overrides: {duration: ...}).
@@ -22,7 +22,6 @@ duration: 14.0
 # Applied to every run, before the grid point or the explicit run.
 overrides:
   load.time: 6.15               # [s] the load, after the 4-step baseline (5.4 s)
-  scheduler.trigger_time: 11.15  # [s] the controller takes the estimate 5 s later
 
 # The cartesian product (the last axis varies fastest): 2 x 2 x 2 = 8 runs.
 grid:
