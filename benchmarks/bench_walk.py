@@ -63,7 +63,8 @@ def case_scenario(name: str):
     from cartpush_drake.scenario import parse_scenario
 
     c = _case(name)
-    s = parse_scenario("model: multibody", name)
+    s = parse_scenario("profile: paper\nsensors: {preset: ideal}\n"
+                       "walk: {step_length: 0.04, zmp_forward_offset: 0.0}", name)
     s.duration = c["duration"]
     s.walk.step_length, s.walk.zmp_forward_offset = c["step"], c["zmp_off"]
     mb = s.multibody

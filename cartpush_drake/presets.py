@@ -172,7 +172,7 @@ def _preset(current, name, where: str):
         sections = sorted({_section_name(k) for k in PRESETS})
         raise ValueError(f"{where}.preset: {where} has no presets (sections with presets: "
                          f"{', '.join(sections)})")
-    if name not in known:
+    if not isinstance(name, str) or name not in known:
         raise ValueError(f"{where}.preset: unknown preset {name!r} (one of: "
                          f"{', '.join(known)})")
     value = known[name]()

@@ -546,13 +546,13 @@ def base_path(name: str, base_dir: Path | None, source: str) -> Path:
     """
     if not isinstance(name, str) or not name:
         raise ScenarioError(f"{source}: base: expected a scenario name or path, got {name!r}")
-    if base_dir is not None:
-        for candidate in (base_dir / name, base_dir / f"{name}.yaml"):
-            if candidate.is_file():
-                return candidate.resolve()
     try:
+        if base_dir is not None:
+            for candidate in (base_dir / name, base_dir / f"{name}.yaml"):
+                if candidate.is_file():
+                    return candidate.resolve()
         return scenario_path(name).resolve()
-    except ScenarioError:
+    except (ScenarioError, ValueError, OSError):
         raise ScenarioError(f"{source}: base {name!r} not found (a path relative to the "
                             "file, or a bundled scenario's name)") from None
 

@@ -155,7 +155,7 @@ def test_fault_entries_load_and_bad_ones_fail_in_one_line():
             parse_scenario(f"model: multibody\nsensors: {{faults: [{entry}]}}")
         assert "\n" not in str(e.value) and "sensors.faults[0]" in str(e.value)
     with pytest.raises(ScenarioError, match="need model: multibody"):
-        parse_scenario("sensors: {fault_detection: true}")
+        parse_scenario("model: reduced\nprofile: paper\nsensors: {fault_detection: true}")
 
 
 def test_faults_detected_metric_from_the_log():

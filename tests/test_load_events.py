@@ -9,7 +9,7 @@ from cartpush_drake.scenario import ScenarioError, parse_scenario
 from cartpush_drake.simulation import simulate
 
 REDUCED = """
-model: reduced
+base: base/reduced
 duration: {duration}
 reduced: {{zmp_noise: 0.002, com_noise: 0.001, acc_noise: 0.05}}
 scheduler: {{mode: interpolate, trigger: change, mass_source: estimate,

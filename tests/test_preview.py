@@ -96,7 +96,7 @@ def test_com_plan_matches_drake_zmp_planner():
     """Our preview CoM plan equals Drake's ZmpPlanner (Tedrake 2015) on the same
     footstep ZMP reference to within 0.5 mm (the two are independent optimal
     tracking laws of the same LIPM)."""
-    scenario = parse_scenario("duration: 10\nload: {mass_kg: 0}")
+    scenario = parse_scenario("base: base/reduced\nduration: 10\nload: {mass_kg: 0}")
     run = run_reduced(scenario)
     t = np.arange(0.0, 14.0, 0.01)
     zmp = PiecewisePolynomial.FirstOrderHold(t, run.plan.zmp_reference(t).T)

@@ -58,7 +58,7 @@ def test_ports_ramp_and_config(nao_plant):
     with pytest.raises(ValueError, match="min_step_weight"):
         MassEstimatorConfig(min_step_weight=0.0).validate()
     with pytest.raises(ScenarioError, match="rolling_gate needs model: multibody") as e:
-        parse_scenario("model: reduced\nestimator: {rolling_gate: true}\n")
+        parse_scenario("model: reduced\nprofile: paper\nestimator: {rolling_gate: true}\n")
     assert "\n" not in str(e.value)
 
 
@@ -204,7 +204,7 @@ def test_weight_factors_multiply_and_the_study_wires_the_gate():
     key = (est, est.sample_weight_input.get_index())
     src = conns[key]
     assert src[0].get_name() == "rolling_gate"
-    plain = make_diagram(parse_scenario("model: multibody\nduration: 1.0\n"))
+    plain = make_diagram(parse_scenario("profile: paper\nduration: 1.0\n"))
     e2 = plain.stack.estimator
     assert (e2, e2.sample_weight_input.get_index()) not in plain.diagram.connection_map()
 

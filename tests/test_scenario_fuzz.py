@@ -19,7 +19,8 @@ from cartpush_drake.scenario import (
 KEYS = ["model", "duration", "random_seed", "load", "walk", "preview", "scheduler",
         "observer", "estimator", "reduced", "multibody", "cart", "floor", "sensors",
         "mass_kg", "time", "events", "step_length", "kind", "bias", "lever_arm", "source",
-        "value", "mode", "trigger", "ramp", "drop", "duraton", "bogus"]
+        "value", "mode", "trigger", "ramp", "drop", "duraton", "bogus", "robot", "profile",
+        "base", "preset", "plant", "mu", "mu_file", "slope_deg", "cart_mass_kg"]
 SCALARS = (st.none() | st.booleans() | st.integers(-10**12, 10**12)
            | st.floats(allow_nan=True, allow_infinity=True)
            | st.text(string.printable, max_size=12)
@@ -61,7 +62,8 @@ def test_random_documents_load_or_fail_in_one_line(doc):
     """500 random documents (wrong types, out-of-range values, unknown and
     misspelt keys, deep nesting, huge numbers, NaN/inf): a Scenario or a
     one-line ScenarioError, nothing else."""
-    s = _load(_yaml({"model": "reduced", **doc} if isinstance(doc, dict) else doc))
+    s = _load(_yaml({"model": "reduced", "profile": "paper", **doc} if isinstance(doc, dict)
+                    else doc))
     assert s is None or isinstance(s, Scenario)
 
 

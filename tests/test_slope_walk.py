@@ -17,14 +17,19 @@ import pytest
 from pydrake.multibody.plant import AddMultibodyPlantSceneGraph
 from pydrake.systems.framework import DiagramBuilder
 
-from cartpush_drake.diagrams.control_stack import planned_slope_deg, with_planned_slope
 from cartpush_drake.diagrams.multibody import make_multibody_diagram
 from cartpush_drake.dynamics import GRAVITY, LeverArmConfig, observed_force, push_force, zmp_offset
 from cartpush_drake.metrics import window_mean
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.floor import FloorConfig, add_floor
-from cartpush_drake.scenario import ScenarioError, load_scenario, parse_scenario
+from cartpush_drake.scenario import (
+    ScenarioError,
+    load_scenario,
+    parse_scenario,
+    resolve_robot,
+    robot_slope_deg,
+)
 from cartpush_drake.simulation import simulate
 from cartpush_drake.systems.force_observer import ForceObserver, ForceObserverConfig
 from cartpush_drake.systems.gain_scheduler import GainScheduler, SchedulerConfig
@@ -124,8 +129,8 @@ def test_level_ground_arithmetic_is_unchanged():
     """At θ = 0 the observer's force is bit-identical to the level formula
     M[g(c − p) − c_z c̈]/z_h, zmp_offset is mu m z_h/M_c exactly, the scheduler's
     offset and initial offset are the level ones, the kinematic CoM's default
-    gravity is (0, 0, −g), and a flat scenario passes through
-    with_planned_slope unchanged."""
+    gravity is (0, 0, −g), and a flat scenario (or a ramp ahead) leaves the
+    robot's planned slope and the scheduler's cart mass at 0."""
     f = ForceObserver(ForceObserverConfig()).instantaneous_force(P, C, CDD, ZH)
     assert f[0] == M * (GRAVITY * (C[0] - P[0]) - C[2] * CDD[0]) / ZH
     assert f[1] == M * (GRAVITY * (C[1] - P[1]) - C[2] * CDD[1]) / ZH
@@ -137,9 +142,9 @@ def test_level_ground_arithmetic_is_unchanged():
     assert sch.initial_offset_x == zmp_offset(2.0, 0.07, M, 0.26)
     assert GainScheduler(table, SchedulerConfig()).initial_offset_x == 0.0
     flat = load_scenario("walk_empty_cart")
-    assert with_planned_slope(flat) is flat and planned_slope_deg(flat) == 0.0
-    ramp = dc.replace(flat, floor=FloorConfig(kind="slope", slope_deg=5.0))
-    assert planned_slope_deg(ramp) == 0.0  # the ramp leaves the robot level
+    assert robot_slope_deg(flat) == 0.0 and flat.scheduler.cart_mass_kg == 0.0
+    ramp = resolve_robot(dc.replace(flat, floor=FloorConfig(kind="slope", slope_deg=5.0)))
+    assert robot_slope_deg(ramp) == 0.0 == ramp.observer.slope_deg  # the ramp: level robot
 
 
 def test_scheduler_offset_carries_the_slope():
@@ -189,7 +194,8 @@ def test_incline_scenario_wiring_and_validation():
     """incline_up_5deg: the plant's gravity is tilted by 5°, the observer, the
     estimator and the scheduler get θ (the scheduler also the cart's own mass),
     the kinematic CoM the tilted gravity, and the plan starts with the CoM
-    leaning uphill by the initial offset (Z_c tan θ + m_cart z tan θ / M_c);
+    leaning uphill by the initial offset (Z_c tan θ + m_cart z_h tan θ / M_c,
+    z_h the controller's lever arm);
     an incline needs the multibody model, and a different slope in a config
     is refused."""
     s = load_scenario("incline_up_5deg")
@@ -199,7 +205,9 @@ def test_incline_scenario_wiring_and_validation():
     st = built.stack
     assert st.observer._c.slope_deg == 5.0
     assert st.estimator._c.slope_deg == 5.0
-    off = 0.26 * math.tan(TH) * (1 + s.cart.own_mass / M)
+    z_h = st.table.config.lever  # the default profile: the nominal hand height
+    assert 0.2 < z_h < 0.26
+    off = 0.26 * math.tan(TH) + s.cart.own_mass * z_h * math.tan(TH) / M
     assert st.scheduler.initial_offset_x == pytest.approx(off, rel=1e-9)
     c0 = built.plan.zmp_reference(0.0)
     assert st.initial_com[0] - c0[0] == pytest.approx(off, rel=1e-9)
@@ -207,7 +215,7 @@ def test_incline_scenario_wiring_and_validation():
     com0 = built.parts["walking_ik"].whole_body_com(built.parts["q0_nao"])
     assert com0[0] == pytest.approx(st.initial_com[0], abs=1e-5)
     with pytest.raises(ScenarioError, match="incline needs model: multibody"):
-        parse_scenario("floor: {kind: incline, slope_deg: 5.0}")
+        parse_scenario("model: reduced\nprofile: paper\nfloor: {kind: incline, slope_deg: 5.0}")
     with pytest.raises(ScenarioError, match="observer.slope_deg"):
         parse_scenario("model: multibody\nfloor: {kind: incline, slope_deg: 5.0}\n"
                        "observer: {slope_deg: 3.0}")

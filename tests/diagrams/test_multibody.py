@@ -19,7 +19,8 @@ from cartpush_drake.systems.kinematic_com import KinematicCom
 
 DURATION = 5.0  # [s]: 1.5 s stand, then 4 steps
 SHORT_WALK = f"""
-model: multibody
+profile: paper
+sensors: {{preset: ideal}}
 duration: {DURATION}
 walk: {{step_length: 0.03, zmp_forward_offset: 0.015}}
 """

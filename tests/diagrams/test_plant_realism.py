@@ -53,7 +53,8 @@ def test_off_by_default():
     ("model: multibody\nsensors: {fsr: {latency_ticks: 2}}", "plant.sensors.fsr_latency_ticks"),
     ("model: multibody\nsensors: {fsr: {sole: plate}}", "plant.sole"),
     ("model: multibody\nplant: {sole: box}", "plant.sole must be"),
-    ("model: reduced\nplant: {masses: {mass_rel: 0.1}}", "need model: multibody"),
+    ("model: reduced\nprofile: paper\nplant: {masses: {mass_rel: 0.1}}",
+     "need model: multibody"),
 ])
 def test_realism_lives_in_the_plant_section(text, message):
     """The plant's effects are set in ``plant:`` only (one place), and only

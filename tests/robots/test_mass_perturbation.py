@@ -10,7 +10,8 @@ from cartpush_drake.scenario import parse_scenario
 from cartpush_drake.simulation import initialize_multibody
 
 _TEXT = """
-model: multibody
+profile: paper
+sensors: {preset: ideal}
 duration: 1.0
 random_seed: 3
 load: {mass_kg: 0.0}

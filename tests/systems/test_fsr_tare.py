@@ -127,11 +127,12 @@ def test_tare_in_the_multibody_walk():
     from cartpush_drake.simulation import initialize_multibody
 
     s = parse_scenario("""
-model: multibody
+profile: paper
 duration: 4.5
 walk: {step_length: 0.02, zmp_forward_offset: 0.03}
 multibody: {shoulder_pitch: 1.2}
 sensors:
+  preset: ideal
   fsr: {noise_std: 0.3, bias: [1.0, 0, 0, 0, 0, 0, 0, 0]}
   tare: {enabled: true}
 """)
