@@ -3,4 +3,5 @@
 # moves back by mu·m·Zc/Mc.
 base: base/reduced
 description: "Fig. 4: reduced model, 5 kg at 4 s, no compensation"
+load: {mass_kg: 5.0, time: 4.0}
 scheduler: {trigger: none}

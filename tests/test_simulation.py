@@ -11,15 +11,14 @@ import pytest
 
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.outputs import dumps
-from cartpush_drake.scenario import load_scenario
+from cartpush_drake.scenario import bundled_scenarios, load_scenario
 from cartpush_drake.simulation import simulate
 
 REFERENCES = Path(__file__).parent / "data" / "reference_metrics"
 README = Path(__file__).resolve().parents[1] / "README.md"
 #: Metrics that measure the machine, not the run.
 WALL_TIME_KEYS = ("wall_time_s", "realtime_factor")
-SCENARIOS = sorted(str(p.relative_to(DIAGRAMS_DIR).with_suffix(""))
-                   for p in DIAGRAMS_DIR.rglob("*.yaml"))
+SCENARIOS = [str(p.relative_to(DIAGRAMS_DIR).with_suffix("")) for p in bundled_scenarios()]
 
 
 @pytest.mark.parametrize("name", sorted(p.stem for p in REFERENCES.glob("*.json")))
@@ -97,13 +96,11 @@ def test_support_margin_of_a_planned_zmp_on_the_planned_soles():
     polygon: the margin is positive and no larger than the sole's inner
     half-width (the lateral limit of a centred ZMP), and a ZMP moved 60 mm
     behind every sole gives a negative margin."""
-    from cartpush_drake.gait import FootstepPlan
+    from cartpush_drake.gait import FootstepPlan, WalkConfig
     from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_INNER_Y
-    from cartpush_drake.scenario import Scenario
     from cartpush_drake.support_polygon import support_margin
 
-    s = Scenario()
-    plan = FootstepPlan(s.walk, 6.0)
+    plan = FootstepPlan(WalkConfig(), 6.0)  # the paper's walk: the ZMP under the ankle
     t = np.arange(0.01, 6.0, 0.01)
     zmp = np.array([plan.zmp_reference(float(ti))[:2] for ti in t]).T
     feet = np.zeros((6, len(t)))
