@@ -2,7 +2,7 @@
 
 Runs ``fig5_load_added``, ``fig8_experiment`` and ``fig8_8kg`` (their full
 durations, recording off, two runs at a time) at each plant step of
-``--steps`` (default 1, 2, 3, 4, 5 ms; ``multibody.time_step``) and compares
+``--steps`` (default 1, 2, 3, 4, 5 ms; ``multibody.plant.time_step``) and compares
 every public figure of each run with the 1 ms run of the same scenario:
 
 * the ZMP offsets and the hand height (``*_m``) within 0.5 mm;
@@ -41,7 +41,7 @@ def run_one(case: tuple[str, float]) -> dict:
 
     name, step = case
     s = load_scenario(name)
-    s.multibody.time_step = step
+    s.multibody.plant.time_step = step
     s.validate()
     m = simulate(s).metrics
     keep = {k: m.get(k) for k in (*LENGTHS, *RELATIVE)}

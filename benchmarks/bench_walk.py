@@ -68,7 +68,7 @@ def case_scenario(name: str):
     s.duration = c["duration"]
     s.walk.step_length, s.walk.zmp_forward_offset = c["step"], c["zmp_off"]
     mb = s.multibody
-    mb.time_step, mb.fdc_gain = c["dt"], c["fdc"]
+    mb.plant.time_step, mb.fdc_gain = c["dt"], c["fdc"]
     mb.shoulder_pitch, mb.hands_follow_com = c["shoulder_pitch"], c["hands_follow"]
     if c["shove"] is not None:
         mb.shove_time, mb.shove_duration, f = c["shove"]

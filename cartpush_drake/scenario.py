@@ -16,6 +16,7 @@ import typing
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
+from pydrake.multibody.plant import MultibodyPlantConfig
 
 from cartpush_drake import DIAGRAMS_DIR
 from cartpush_drake.calibration import fitted_mu, read_calibration
@@ -57,7 +58,9 @@ class MultibodyConfig(WalkingIKConfig):
     the hands 0.249 m high, 1.2 0.229 m).
 
     Args:
-        time_step: plant step [s].
+        plant: Drake's plant settings, as ``AddMultibodyPlant`` reads them
+            (``time_step``: the plant step [s], 2 ms; point contact with the
+            lagged discrete approximation).
         kp: PD stiffness of all non-ankle joints [N·m/rad].
         kd: PD damping of all non-ankle joints [N·m·s/rad].
         ankle_kp: PD stiffness of the ankle pitch/roll joints [N·m/rad].
@@ -77,7 +80,8 @@ class MultibodyConfig(WalkingIKConfig):
             [rad] (0: none; the arms push on one gear flank and get none).
     """
 
-    time_step: float = 0.002  # [s]
+    plant: MultibodyPlantConfig = dc.field(default_factory=lambda: MultibodyPlantConfig(
+        time_step=0.002, contact_model="point", discrete_contact_approximation="lagged"))
     kp: float = 1000.0  # [N·m/rad]
     kd: float = 6.3  # [N·m·s/rad]
     ankle_kp: float = 300.0  # [N·m/rad]
@@ -94,8 +98,9 @@ class MultibodyConfig(WalkingIKConfig):
 
     def validate(self) -> None:
         """Raise ValueError on a setting that cannot work."""
-        if not 0.0 < self.time_step <= 0.005:
-            raise ValueError(f"multibody.time_step must be in (0, 5 ms], got {self.time_step}")
+        step = self.plant.time_step
+        if not 0.0 < step <= 0.005:
+            raise ValueError(f"multibody.plant.time_step must be in (0, 5 ms], got {step}")
         if min(self.kp, self.kd, self.ankle_kp, self.ankle_kd) <= 0.0:
             raise ValueError("multibody PD gains must be > 0")
         if self.com_iterations < 0 or self.fdc_gain < 0 or self.fdc_leak <= 0:
@@ -104,6 +109,30 @@ class MultibodyConfig(WalkingIKConfig):
             raise ValueError("multibody.backlash_compensation_rad must be in [0, 0.1] rad")
         if len(self.shove_force) != 2:
             raise ValueError("multibody.shove_force needs 2 values (x, y) [N]")
+
+    def __eq__(self, other) -> bool:
+        """Field by field; Drake's ``MultibodyPlantConfig`` by its values."""
+        if type(other) is not type(self):
+            return NotImplemented
+        return all(repr(getattr(self, f.name)) == repr(getattr(other, f.name))
+                   if f.name == "plant" else getattr(self, f.name) == getattr(other, f.name)
+                   for f in dc.fields(self))
+
+    __hash__ = None
+
+    def __getstate__(self) -> dict:
+        """Pickle support (the sweep's workers): Drake's ``MultibodyPlantConfig``
+        does not pickle, its fields do."""
+        state = dict(self.__dict__)
+        state["plant"] = {f.name: getattr(self.plant, f.name)
+                          for f in MultibodyPlantConfig.__fields__}
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        """The inverse of :meth:`__getstate__`."""
+        state = dict(state)
+        state["plant"] = MultibodyPlantConfig(**state["plant"])
+        self.__dict__.update(state)
 
     def walking_ik_config(self) -> WalkingIKConfig:
         """The :class:`WalkingIKConfig` part of these settings."""
@@ -314,8 +343,8 @@ class Scenario:
                    "load.events: a drop needs model: multibody")
             _check(self.preview.lever_arm.source != "hand_height" or multibody,
                    "preview.lever_arm.source: hand_height needs model: multibody")
-            _check(0 < self.multibody.time_step <= self.preview.period,
-                   "multibody.time_step must be in (0, robot.control_period_s]")
+            _check(0 < self.multibody.plant.time_step <= self.preview.period,
+                   "multibody.plant.time_step must be in (0, robot.control_period_s]")
             _check(self.floor.kind != "incline" or multibody,
                    "floor.kind: incline needs model: multibody (reduced: reduced.slope_deg)")
             _check(self.observer.vertical_load == "model" or multibody,

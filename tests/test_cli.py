@@ -71,7 +71,7 @@ def test_gains_table_and_fig6(tmp_path):
         ("load: [1, 2\n", ""),
         ("model: multibody\nsensors: {fsr: {bias: [1.0, 2.0]}}\n", "8 values"),
         ("model: multibody\nfloor: {kind: ice}\n", "floor.kind"),
-        ("model: multibody\nmultibody: {time_step: 0.05}\n", "time_step"),
+        ("model: multibody\nmultibody: {plant: {time_step: 0.05}}\n", "time_step"),
     ],
 )
 def test_bad_scenarios_give_one_line_and_status_2(tmp_path, yaml_text, needle):

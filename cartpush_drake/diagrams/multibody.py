@@ -33,7 +33,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
@@ -121,9 +121,7 @@ def add_physics(builder: DiagramBuilder, scenario: Scenario) -> Physics:
     held by the hands at the arm pose, the box of a dropped load. The
     multibody factory builds on it; so does the physics-only benchmark."""
     mb = scenario.multibody
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=mb.time_step, contact_model="point",
-                             discrete_contact_approximation="lagged"), builder)
+    plant, scene_graph = AddMultibodyPlant(mb.plant, builder)
     realism = scenario.plant
     nao = nao_model.add_nao(plant, kp=mb.kp, kd=mb.kd, ankle_kp=mb.ankle_kp,
                             ankle_kd=mb.ankle_kd, foot_friction=mb.foot_friction,

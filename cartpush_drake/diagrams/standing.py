@@ -9,6 +9,7 @@ true hand forces, and optionally a constant horizontal push on the chassis.
 
 from __future__ import annotations
 
+import copy
 import dataclasses as dc
 
 import numpy as np
@@ -20,7 +21,6 @@ from pydrake.multibody.plant import (
     AddMultibodyPlant,
     ExternallyAppliedSpatialForce,
     MultibodyPlant,
-    MultibodyPlantConfig,
 )
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import DiagramBuilder
@@ -39,6 +39,7 @@ from cartpush_drake.robots.cart import (
     place_cart,
 )
 from cartpush_drake.robots.floor import FloorConfig, add_floor
+from cartpush_drake.scenario import MultibodyConfig
 from cartpush_drake.systems.fsr_sensors import FsrSensors
 from cartpush_drake.systems.hand_force import HandForceSensor
 from cartpush_drake.systems.rolling_resistance import (
@@ -115,7 +116,8 @@ def build_standing_scene(
             table-top height, from t = 0) [N].
         floor: The floor; default flat.
         cart_config: Cart geometry; ``handle_height`` is overwritten.
-        time_step: Plant time step [s].
+        time_step: Plant time step [s] (the scenario's plant settings,
+            ``MultibodyConfig().plant``, otherwise).
         kp: NAO joint PD stiffness (ankles use nao's defaults) [N·m/rad].
         kd: NAO joint PD damping [N·m·s/rad].
         shoulder_pitch: Arm pose [rad] (0.8: hands ≈ 0.247 m high).
@@ -132,9 +134,9 @@ def build_standing_scene(
     cfg = dc.replace(cart_config or CartConfig(),
                      handle_height=float(np.mean(p_W_hands[:, 2])))
     builder = DiagramBuilder()
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=time_step, contact_model="point",
-                             discrete_contact_approximation="lagged"), builder)
+    plant_config = copy.copy(MultibodyConfig().plant)
+    plant_config.time_step = time_step
+    plant, scene_graph = AddMultibodyPlant(plant_config, builder)
     add_floor(plant, floor)
     nao = nao_model.add_nao(plant, kp=kp, kd=kd)
     cart = add_cart(plant, cfg)

@@ -175,9 +175,10 @@ def override_paths() -> tuple[str, ...]:
     resolve_annotations(Scenario)
 
     def walk(cls, prefix):
-        for f in dc.fields(cls):
+        fields = dc.fields(cls) if dc.is_dataclass(cls) else cls.__fields__  # a Drake struct
+        for f in fields:
             yield prefix + f.name
-            if dc.is_dataclass(f.type):
+            if dc.is_dataclass(f.type) or hasattr(f.type, "__fields__"):
                 yield from walk(f.type, prefix + f.name + ".")
 
     return tuple(walk(Scenario, ""))

@@ -117,7 +117,16 @@ multibody:
   fdc_gain: 0.0002
   fdc_leak: 0.1
   fdc_limit: 0.005
-  time_step: 0.002
+  plant:
+    time_step: 0.002
+    use_sampled_output_ports: true
+    penetration_allowance: 0.001
+    stiction_tolerance: 0.0001
+    contact_model: point
+    discrete_contact_approximation: lagged
+    sap_near_rigid_threshold: 1.0
+    contact_surface_representation: polygon
+    adjacent_bodies_collision_filters: true
   kp: 1000.0
   kd: 6.3
   ankle_kp: 300.0
