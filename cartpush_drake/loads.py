@@ -75,3 +75,40 @@ def load_mass_at(events: list[LoadEvent], t: float) -> float:
             return m + (e.mass_kg - m) * (t - e.time) / e.ramp
         m = e.mass_kg
     return m
+
+
+@dc.dataclass
+class LoadConfig:
+    """The unknown load on the cart: one load (``mass_kg`` at ``time``) or a
+    schedule of ``events``.
+
+    Args:
+        mass_kg: the load [kg] (0: the cart stays empty); ignored with ``events``.
+        time: when it is put on the cart [s]; ignored with ``events``.
+        events: the schedule (:class:`~cartpush_drake.loads.LoadEvent`: each
+            gives the total mass on the cart from its time on, at once, ramped
+            or dropped); empty: the single load above.
+    """
+
+    mass_kg: float = 0.0  # [kg]
+    time: float = 4.0  # [s]
+    events: list[LoadEvent] = dc.field(default_factory=list)
+
+    def schedule(self) -> list[LoadEvent]:
+        """The load events of the run, in time order."""
+        if self.events:
+            return list(self.events)
+        return [LoadEvent(self.time, self.mass_kg)] if self.mass_kg > 0 else []
+
+    def validate(self) -> None:
+        """Raise ValueError on a load that cannot be put on the cart."""
+        if self.mass_kg < 0:
+            raise ValueError(f"load.mass_kg must be >= 0, got {self.mass_kg}")
+        if self.time < 0:
+            raise ValueError(f"load.time must be >= 0 s, got {self.time}")
+        validate_schedule(self.events)
+
+    def first(self) -> LoadEvent:
+        """The first event (the single load; ``mass_kg`` 0 when there is none)."""
+        events = self.schedule()
+        return events[0] if events else LoadEvent(self.time, 0.0)

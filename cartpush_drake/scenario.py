@@ -4,6 +4,13 @@ A scenario is one YAML file in ``diagrams/``; every key is optional and falls
 back to the documented default, unknown keys and wrong types are errors. Units
 are SI (m, s, kg, N) unless a field name says otherwise (``_deg``).
 
+Composition: a file may name a ``base:`` (a bundled scenario or a path
+relative to it) and, in a section, a typed ``preset:``
+(:mod:`cartpush_drake.presets`); the top-level ``profile:`` gives the
+robot-side sections their defaults; the ``robot:`` section
+(:mod:`cartpush_drake.robot_side`) is the one source of the systems'
+robot-side copies. See :func:`parse_scenario` for the order.
+
 This module is a leaf of the package: it imports only the config dataclasses
 of the systems, the robot models and the maths, never a diagram factory or
 the runner. :meth:`Scenario.validate` is the one validation entry point.
@@ -12,32 +19,51 @@ the runner. :meth:`Scenario.validate` is the one validation entry point.
 
 import dataclasses as dc
 import math
-import typing
 from pathlib import Path
 
 from pydrake.common.yaml import yaml_load_typed
-from pydrake.multibody.plant import MultibodyPlantConfig
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.calibration import fitted_mu, read_calibration
+from cartpush_drake.calibration import read_calibration
 from cartpush_drake.gait import WalkConfig
-from cartpush_drake.loads import LoadEvent, validate_schedule
+from cartpush_drake.loads import LoadConfig
 from cartpush_drake.presets import apply_presets, profile_sections
 from cartpush_drake.preview import PreviewConfig
 from cartpush_drake.realism import PlantConfig, SensorsConfig
-from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.robot_side import (
+    DERIVED_KEYS,
+    RobotModelConfig,
+    derived_key_error,
+    derived_values,
+    resolve_robot,
+    robot_cart_mass,
+    robot_mu,
+    robot_slope_deg,
+)
 from cartpush_drake.robots.cart import CartConfig
 from cartpush_drake.robots.floor import FLOOR_KINDS, FloorConfig
+from cartpush_drake.sections import MultibodyConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
-from cartpush_drake.systems.walking_ik import WalkingIKConfig
-from cartpush_drake.yaml_schema import resolve_annotations, type_error, unknown_key, yaml_tree
+from cartpush_drake.yaml_schema import (
+    ScenarioError,
+    resolve_annotations,
+    type_error,
+    unknown_key,
+    yaml_tree,
+)
 
-
-class ScenarioError(ValueError):
-    """A scenario that cannot be loaded or run; its message is one line."""
+#: Re-exported: the scenario's sections and the robot-side derivation live in
+#: their own modules and are part of this module's interface.
+__all__ = [
+    "DERIVED_KEYS", "MAX_DURATION_S", "MAX_LOAD_EVENTS", "LoadConfig", "MultibodyConfig",
+    "PlantConfig", "RobotModelConfig", "Scenario", "ScenarioError", "SensorsConfig",
+    "bundled_scenarios", "derived_key_error", "derived_values", "load_scenario",
+    "parse_scenario", "resolve_robot", "robot_cart_mass", "robot_mu", "robot_slope_deg",
+    "scenario_path",
+]
 
 
 #: Longest simulated time [s] and most load events a scenario may ask for
@@ -45,198 +71,6 @@ class ScenarioError(ValueError):
 #: run of days.
 MAX_DURATION_S = 600.0
 MAX_LOAD_EVENTS = 100
-
-
-@dc.dataclass
-class MultibodyConfig(WalkingIKConfig):
-    """Settings of the multibody NAO + cart simulation (plain types for YAML).
-
-    The walking-pattern fields (torso height, CoM iterations, the arm pose
-    ``shoulder_pitch`` …, ``hands_follow_com``, the FDC gains) are inherited
-    from :class:`~cartpush_drake.systems.walking_ik.WalkingIKConfig` and
-    documented there (with the elbows bent 0.7 rad, ShoulderPitch 0.95 puts
-    the hands 0.249 m high, 1.2 0.229 m).
-
-    Args:
-        plant: Drake's plant settings, as ``AddMultibodyPlant`` reads them
-            (``time_step``: the plant step [s], 2 ms; point contact with the
-            lagged discrete approximation).
-        kp: PD stiffness of all non-ankle joints [N·m/rad].
-        kd: PD damping of all non-ankle joints [N·m·s/rad].
-        ankle_kp: PD stiffness of the ankle pitch/roll joints [N·m/rad].
-        ankle_kd: PD damping of the ankle joints [N·m·s/rad].
-        foot_friction: Coulomb friction of the sole spheres [-].
-        with_cart: add the cart and hold its handle (False: walk alone).
-        rolling_omega_eps: tanh regularisation of the wheel drag [rad/s].
-        fall_height: the run stops as fallen when the torso origin is lower
-            than this above the floor [m].
-        fall_tilt_deg: ...or the torso tilts more than this [deg].
-        shove_time: start of a horizontal shove on the torso [s] (< 0: none).
-        shove_duration: its duration [s].
-        shove_force: its force (x, y) in world [N].
-        backlash_compensation_rad: the walking controller's estimate of the
-            legs' gearbox play, compensated by a dead-band inverse
-            (:class:`~cartpush_drake.systems.backlash_compensation.BacklashCompensation`)
-            [rad] (0: none; the arms push on one gear flank and get none).
-    """
-
-    plant: MultibodyPlantConfig = dc.field(default_factory=lambda: MultibodyPlantConfig(
-        time_step=0.002, contact_model="point", discrete_contact_approximation="lagged"))
-    kp: float = 1000.0  # [N·m/rad]
-    kd: float = 6.3  # [N·m·s/rad]
-    ankle_kp: float = 300.0  # [N·m/rad]
-    ankle_kd: float = 3.0  # [N·m·s/rad]
-    foot_friction: float = 1.0  # [-]
-    with_cart: bool = True
-    rolling_omega_eps: float = 0.05  # [rad/s]
-    fall_height: float = 0.2  # [m]
-    fall_tilt_deg: float = 30.0  # [deg]
-    shove_time: float = -1.0  # [s]
-    shove_duration: float = 0.1  # [s]
-    shove_force: list[float] = dc.field(default_factory=lambda: [0.0, 0.0])  # [N]
-    backlash_compensation_rad: float = 0.0  # [rad]
-
-    def validate(self) -> None:
-        """Raise ValueError on a setting that cannot work."""
-        step = self.plant.time_step
-        if not 0.0 < step <= 0.005:
-            raise ValueError(f"multibody.plant.time_step must be in (0, 5 ms], got {step}")
-        if min(self.kp, self.kd, self.ankle_kp, self.ankle_kd) <= 0.0:
-            raise ValueError("multibody PD gains must be > 0")
-        if self.com_iterations < 0 or self.fdc_gain < 0 or self.fdc_leak <= 0:
-            raise ValueError("com_iterations >= 0, fdc_gain >= 0 and fdc_leak > 0 needed")
-        if not 0.0 <= self.backlash_compensation_rad <= 0.1:
-            raise ValueError("multibody.backlash_compensation_rad must be in [0, 0.1] rad")
-        if len(self.shove_force) != 2:
-            raise ValueError("multibody.shove_force needs 2 values (x, y) [N]")
-
-    def __eq__(self, other) -> bool:
-        """Field by field; Drake's ``MultibodyPlantConfig`` by its values."""
-        if type(other) is not type(self):
-            return NotImplemented
-        return all(repr(getattr(self, f.name)) == repr(getattr(other, f.name))
-                   if f.name == "plant" else getattr(self, f.name) == getattr(other, f.name)
-                   for f in dc.fields(self))
-
-    __hash__ = None
-
-    def __getstate__(self) -> dict:
-        """Pickle support (the sweep's workers): Drake's ``MultibodyPlantConfig``
-        does not pickle, its fields do."""
-        state = dict(self.__dict__)
-        state["plant"] = {f.name: getattr(self.plant, f.name)
-                          for f in MultibodyPlantConfig.__fields__}
-        return state
-
-    def __setstate__(self, state: dict) -> None:
-        """The inverse of :meth:`__getstate__`."""
-        state = dict(state)
-        state["plant"] = MultibodyPlantConfig(**state["plant"])
-        self.__dict__.update(state)
-
-    def walking_ik_config(self) -> WalkingIKConfig:
-        """The :class:`WalkingIKConfig` part of these settings."""
-        return WalkingIKConfig(**{f.name: getattr(self, f.name)
-                                  for f in dc.fields(WalkingIKConfig)})
-
-
-@dc.dataclass
-class LoadConfig:
-    """The unknown load on the cart: one load (``mass_kg`` at ``time``) or a
-    schedule of ``events``.
-
-    Args:
-        mass_kg: the load [kg] (0: the cart stays empty); ignored with ``events``.
-        time: when it is put on the cart [s]; ignored with ``events``.
-        events: the schedule (:class:`~cartpush_drake.loads.LoadEvent`: each
-            gives the total mass on the cart from its time on, at once, ramped
-            or dropped); empty: the single load above.
-    """
-
-    mass_kg: float = 0.0  # [kg]
-    time: float = 4.0  # [s]
-    events: list[LoadEvent] = dc.field(default_factory=list)
-
-    def schedule(self) -> list[LoadEvent]:
-        """The load events of the run, in time order."""
-        if self.events:
-            return list(self.events)
-        return [LoadEvent(self.time, self.mass_kg)] if self.mass_kg > 0 else []
-
-    def validate(self) -> None:
-        """Raise ValueError on a load that cannot be put on the cart."""
-        if self.mass_kg < 0:
-            raise ValueError(f"load.mass_kg must be >= 0, got {self.mass_kg}")
-        if self.time < 0:
-            raise ValueError(f"load.time must be >= 0 s, got {self.time}")
-        validate_schedule(self.events)
-
-    def first(self) -> LoadEvent:
-        """The first event (the single load; ``mass_kg`` 0 when there is none)."""
-        events = self.schedule()
-        return events[0] if events else LoadEvent(self.time, 0.0)
-
-
-@dc.dataclass
-class RobotModelConfig:
-    """What the robot believes about itself and its world: the one source of
-    the robot-side copies in the systems' configs (:func:`resolve_robot`).
-
-    Args:
-        mass_kg: the robot's mass in the preview model, the observer and the
-            fault detector [kg] (the NAO's :data:`~cartpush_drake.robots.nao.TOTAL_MASS`
-            to the gram).
-        com_height_m: the CoM height of the cart-table preview model and of the
-            observer's moment balance [m].
-        control_period_s: the control period of the preview controller, the
-            observer, the scheduler and the estimator [s].
-        mu: the rolling coefficient of the cart the controller and the
-            estimator believe [-] (the flat floor's 0.07); replaced by the fit
-            of ``mu_file`` when one is named.
-        mu_file: an ``identify_mu.json`` of ``cartpush-drake study
-            identify-mu`` (relative to the scenario file): mu is its fit, as a
-            user does on a new floor (an ``estimator.calibration_file`` still
-            brings its own mu for the estimator).
-        mu_floor: the floor entry of ``mu_file`` (default ``floor.kind``).
-        slope_deg: the uniform slope the robot plans with [deg]; null: the
-            floor's, known when planned (``floor.slope_deg`` on a multibody
-            ``incline`` floor, else 0: a ``slope`` ramp leaves the robot level).
-        cart_mass_kg: the cart's own rolling mass the robot believes [kg];
-            null: the cart model's ``own_mass`` (multibody) or
-            ``reduced.cart_mass`` (reduced).
-    """
-
-    mass_kg: float = round(nao_model.TOTAL_MASS, 3)  # [kg]
-    com_height_m: float = 0.26  # [m]
-    control_period_s: float = 0.01  # [s]
-    mu: float = 0.07  # [-]
-    mu_file: str = ""
-    mu_floor: str = ""
-    slope_deg: typing.Optional[float] = None  # [deg]  # noqa: UP045 (yaml_load_typed)
-    cart_mass_kg: typing.Optional[float] = None  # [kg]  # noqa: UP045
-
-    def validate(self) -> None:
-        """Raise ValueError on a belief the controller cannot use."""
-        if not (self.mass_kg > 0 and self.com_height_m > 0 and self.control_period_s > 0):
-            raise ValueError("robot: mass_kg, com_height_m, control_period_s > 0 needed")
-        if not self.mu >= 0:
-            raise ValueError(f"robot.mu must be >= 0, got {self.mu}")
-        if self.slope_deg is not None and not abs(self.slope_deg) < 30:
-            raise ValueError("robot.slope_deg must be within ±30°")
-        if self.cart_mass_kg is not None and not self.cart_mass_kg >= 0:
-            raise ValueError("robot.cart_mass_kg must be >= 0")
-
-
-#: The robot-side copies in the systems' configs, each derived from one
-#: ``robot.`` key by :func:`resolve_robot` (a scenario file may not set them).
-DERIVED_KEYS = {
-    "preview.robot_mass": "robot.mass_kg", "observer.robot_mass": "robot.mass_kg",
-    "preview.com_height": "robot.com_height_m", "observer.com_height": "robot.com_height_m",
-    "preview.period": "robot.control_period_s",
-    "preview.friction_coefficient": "robot.mu", "estimator.friction_coefficient": "robot.mu",
-    "observer.slope_deg": "robot.slope_deg", "scheduler.slope_deg": "robot.slope_deg",
-    "estimator.slope_deg": "robot.slope_deg", "scheduler.cart_mass_kg": "robot.cart_mass_kg",
-}
 
 
 def _profile_field(name: str):
@@ -422,90 +256,6 @@ def _floats(obj, prefix=""):
                     yield from _floats(item, f"{prefix}{f.name}[{i}].")
         elif isinstance(v, float):
             yield prefix + f.name, v
-
-
-def robot_mu(scenario: Scenario) -> float:
-    """The rolling coefficient the robot believes: ``robot.mu``, or the fit of
-    ``robot.mu_file`` for ``robot.mu_floor`` (default ``floor.kind``).
-
-    Raises:
-        ScenarioError: the file has no such fit (one line).
-    """
-    r = scenario.robot
-    if not r.mu_file:
-        return r.mu
-    try:
-        return fitted_mu(r.mu_file, r.mu_floor or scenario.floor.kind)
-    except ValueError as e:
-        raise ScenarioError(f"robot.mu_file: {e}") from None
-
-
-def robot_slope_deg(scenario: Scenario) -> float:
-    """The uniform slope the robot plans with [deg]: ``robot.slope_deg``, or
-    by default ``floor.slope_deg`` on a multibody ``incline`` floor, else 0 (a
-    ``slope`` ramp leaves the robot on level ground)."""
-    if scenario.robot.slope_deg is not None:
-        return float(scenario.robot.slope_deg)
-    fl = scenario.floor
-    return float(fl.slope_deg) if scenario.model == "multibody" and fl.kind == "incline" \
-        else 0.0
-
-
-def robot_cart_mass(scenario: Scenario) -> float:
-    """The cart's own rolling mass the robot believes [kg]: ``robot.cart_mass_kg``,
-    or by default the cart model's (multibody) or the reduced plant's."""
-    if scenario.robot.cart_mass_kg is not None:
-        return float(scenario.robot.cart_mass_kg)
-    return float(scenario.cart.own_mass if scenario.model == "multibody"
-                 else scenario.reduced.cart_mass)
-
-
-def derived_values(scenario: Scenario) -> dict[str, float]:
-    """The value of each of :data:`DERIVED_KEYS` that ``scenario.robot`` gives
-    (``scheduler.cart_mass_kg`` is the cart's mass in the slope term of the ZMP
-    offset: 0 when the robot plans no slope)."""
-    r = scenario.robot
-    slope = robot_slope_deg(scenario)
-    by_robot_key = {"robot.mass_kg": r.mass_kg, "robot.com_height_m": r.com_height_m,
-                    "robot.control_period_s": r.control_period_s, "robot.mu": robot_mu(scenario),
-                    "robot.slope_deg": slope, "robot.cart_mass_kg": robot_cart_mass(scenario)}
-    values = {key: by_robot_key[robot_key] for key, robot_key in DERIVED_KEYS.items()}
-    if slope == 0.0:  # the scheduler's cart mass is its weight along a slope: none
-        values["scheduler.cart_mass_kg"] = 0.0
-    return values
-
-
-def resolve_robot(scenario: Scenario) -> Scenario:
-    """``scenario`` with every robot-side copy (:data:`DERIVED_KEYS`) set from
-    ``scenario.robot``: the one place they are derived. :func:`parse_scenario`
-    calls it, and so does :func:`~cartpush_drake.diagrams.make_diagram` for a
-    scenario built in Python (a copy set by hand there is overwritten: set the
-    ``robot.`` key). Returns a new scenario; ``scenario`` is not changed."""
-    values = derived_values(scenario)
-    sections = {}
-    for key, value in values.items():
-        section, field = key.split(".")
-        sections.setdefault(section, {})[field] = value
-    return dc.replace(scenario, **{name: dc.replace(getattr(scenario, name), **fields)
-                                   for name, fields in sections.items()})
-
-
-def derived_key_error(tree, scenario: Scenario) -> str | None:
-    """``x.y is derived from robot.z ...`` for the first key of :data:`DERIVED_KEYS`
-    the YAML tree ``tree`` sets to a value other than the one ``scenario.robot``
-    gives (a resolved dump, which repeats the derived values, loads again)."""
-    if not isinstance(tree, dict):
-        return None
-    values = None
-    for key, robot_key in DERIVED_KEYS.items():
-        section, field = key.split(".")
-        sub = tree.get(section)
-        if isinstance(sub, dict) and field in sub:
-            values = values or derived_values(scenario)
-            if sub[field] != values[key]:
-                return (f"{key} is derived from {robot_key}: set {robot_key} instead "
-                        f"(got {sub[field]!r}, {robot_key} gives {values[key]!r})")
-    return None
 
 
 def scenario_path(name_or_path: str | Path) -> Path:

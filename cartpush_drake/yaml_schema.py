@@ -10,6 +10,10 @@ import dataclasses as dc
 import typing
 
 
+class ScenarioError(ValueError):
+    """A scenario that cannot be loaded or run; its message is one line."""
+
+
 def resolve_annotations(cls, seen=None) -> None:
     """Turn string annotations (``from __future__ import annotations``) of a
     dataclass tree into types, as ``yaml_load_typed`` reads ``field.type``."""
