@@ -40,6 +40,13 @@ class WalkConfig:
     zmp_forward_offset: float = 0.0  # [m]
     foot_lift: float = 0.018  # [m]
 
+    def validate(self) -> None:
+        """Raise ValueError on a gait that cannot be planned."""
+        if not 0 < self.double_support < self.step_period:
+            raise ValueError("walk: need 0 < double_support < step_period")
+        if not (self.step_length >= 0 and self.foot_width > 0 and self.initial_stand >= 0):
+            raise ValueError("walk: step_length >= 0, foot_width > 0, initial_stand >= 0 needed")
+
 
 @dc.dataclass(frozen=True)
 class Footstep:

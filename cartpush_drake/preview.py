@@ -66,6 +66,18 @@ class PreviewConfig:
     lever_arm: LeverArmConfig = dc.field(default_factory=LeverArmConfig)
     friction_coefficient: float = 0.07  # [-]
 
+    def validate(self) -> None:
+        """Raise ValueError on settings the preview design cannot use."""
+        if not (self.period > 0 and self.horizon >= self.period):
+            raise ValueError("preview: period > 0, horizon >= period")
+        if not (self.com_height > 0 and self.robot_mass > 0):
+            raise ValueError("preview: com_height, robot_mass > 0")
+        if not (self.R > 0 and self.Qe > 0 and self.Qx >= 0):
+            raise ValueError("preview: R > 0, Qe > 0, Qx >= 0")
+        if not self.friction_coefficient >= 0:
+            raise ValueError("preview.friction_coefficient must be >= 0")
+        self.lever_arm.validate("preview.lever_arm")
+
     @property
     def n_preview(self) -> int:
         return int(round(self.horizon / self.period))

@@ -41,7 +41,7 @@ from cartpush_drake.robot_side import (
     robot_slope_deg,
 )
 from cartpush_drake.robots.cart import CartConfig
-from cartpush_drake.robots.floor import FLOOR_KINDS, FloorConfig
+from cartpush_drake.robots.floor import FloorConfig
 from cartpush_drake.sections import MultibodyConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
@@ -195,49 +195,13 @@ class Scenario:
             raise ScenarioError(str(e)) from None
 
     def _validate_sections(self) -> None:
-        """The checks of one section each (the sections of the systems and the
-        robot models that have no ``validate`` of their own are checked here)."""
-        self.robot.validate()
-        self.load.validate()
-        w = self.walk
-        _check(0 < w.double_support < w.step_period,
-               "walk: need 0 < double_support < step_period")
-        _check(w.step_length >= 0 and w.foot_width > 0 and w.initial_stand >= 0,
-               "walk: step_length >= 0, foot_width > 0, initial_stand >= 0 needed")
-        p = self.preview
-        _check(p.period > 0 and p.horizon >= p.period, "preview: period > 0, horizon >= period")
-        _check(p.com_height > 0 and p.robot_mass > 0, "preview: com_height, robot_mass > 0")
-        _check(p.R > 0 and p.Qe > 0 and p.Qx >= 0, "preview: R > 0, Qe > 0, Qx >= 0")
-        _check(p.friction_coefficient >= 0, "preview.friction_coefficient must be >= 0")
-        p.lever_arm.validate("preview.lever_arm")
-        r = self.reduced
-        _check(r.robot_mass > 0 and r.com_height > 0, "reduced: robot_mass, com_height > 0")
-        _check(r.friction_coefficient >= 0 and r.cart_mass >= 0,
-               "reduced: friction_coefficient, cart_mass >= 0")
-        _check(min(r.zmp_noise, r.com_noise, r.acc_noise) >= 0, "reduced: noise std >= 0")
-        _check(abs(r.slope_deg) < 45, "reduced.slope_deg must be within ±45°")
-        r.lever_arm.validate("reduced.lever_arm")
-        _check(r.lever_arm.source != "hand_height",
-               "reduced.lever_arm.source must be com_height or value (no hands)")
-        _check(self.floor.kind in FLOOR_KINDS,
-               f"floor.kind must be {'|'.join(FLOOR_KINDS)}, got {self.floor.kind!r}")
-        fl = self.floor
-        _check(fl.rolling_coefficient >= 0 and fl.carpet_rolling_coefficient >= 0
-               and fl.friction > 0, "floor: rolling coefficients >= 0, friction > 0")
-        _check(abs(fl.slope_deg) < 30, "floor.slope_deg must be within ±30°")
-        c = self.cart
-        _check(c.chassis_mass > 0 and c.load_mass >= 0,
-               "cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
-        _check(min(c.wheel_mass, c.wheel_radius, c.wheelbase, c.track) > 0,
-               "cart: wheel_mass, wheel_radius, wheelbase, track > 0")
-        self.multibody.validate()
-        self.scheduler.validate()
-        self.observer.validate()
-        self.estimator.validate()
+        """Each section's own checks (its ``validate``)."""
+        for section in (self.robot, self.load, self.walk, self.preview, self.reduced,
+                        self.floor, self.cart, self.multibody, self.scheduler, self.observer,
+                        self.estimator, self.sensors, self.plant):
+            section.validate()
         if self.estimator.calibration_file:
             read_calibration(self.estimator.calibration_file)
-        self.sensors.validate()
-        self.plant.validate()
 
 
 def _check(ok: bool, message: str) -> None:

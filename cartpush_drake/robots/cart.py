@@ -111,6 +111,13 @@ class CartConfig:
     load_mass: float = 0.0  # [kg]
     wheel_friction: float = 1.0  # [-]
 
+    def validate(self) -> None:
+        """Raise ValueError on a cart that cannot be built."""
+        if not (self.chassis_mass > 0 and self.load_mass >= 0):
+            raise ValueError("cart.chassis_mass > 0 and cart.load_mass >= 0 needed")
+        if not min(self.wheel_mass, self.wheel_radius, self.wheelbase, self.track) > 0:
+            raise ValueError("cart: wheel_mass, wheel_radius, wheelbase, track > 0")
+
     @property
     def own_mass(self) -> float:
         """Mass of the cart without load: chassis, four wheels, handle [kg]."""

@@ -86,6 +86,16 @@ class FloorConfig:
     slope_deg: float = 0.0  # [deg]
     slope_start_x: float = 0.6  # [m]
 
+    def validate(self) -> None:
+        """Raise ValueError on a floor that cannot be built."""
+        if self.kind not in FLOOR_KINDS:
+            raise ValueError(f"floor.kind must be {'|'.join(FLOOR_KINDS)}, got {self.kind!r}")
+        if not (self.rolling_coefficient >= 0 and self.carpet_rolling_coefficient >= 0
+                and self.friction > 0):
+            raise ValueError("floor: rolling coefficients >= 0, friction > 0")
+        if not abs(self.slope_deg) < 30:
+            raise ValueError("floor.slope_deg must be within ±30°")
+
     def c_rr(self) -> float:
         """The rolling-resistance coefficient in force on this floor [-]."""
         if self.kind == "carpet":

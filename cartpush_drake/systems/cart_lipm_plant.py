@@ -41,6 +41,20 @@ class CartLipmConfig:
     acc_noise: float = 0.0  # [m/s²]
     gravity: float = GRAVITY  # [m/s²]
 
+    def validate(self) -> None:
+        """Raise ValueError on truth parameters the plant cannot simulate."""
+        if not (self.robot_mass > 0 and self.com_height > 0):
+            raise ValueError("reduced: robot_mass, com_height > 0")
+        if not (self.friction_coefficient >= 0 and self.cart_mass >= 0):
+            raise ValueError("reduced: friction_coefficient, cart_mass >= 0")
+        if not min(self.zmp_noise, self.com_noise, self.acc_noise) >= 0:
+            raise ValueError("reduced: noise std >= 0")
+        if not abs(self.slope_deg) < 45:
+            raise ValueError("reduced.slope_deg must be within ±45°")
+        self.lever_arm.validate("reduced.lever_arm")
+        if self.lever_arm.source == "hand_height":
+            raise ValueError("reduced.lever_arm.source must be com_height or value (no hands)")
+
 
 class CartLipmPlant(LeafSystem):
     """The robot follows the planned CoM exactly; its ZMP comes from eq. (4)
