@@ -188,8 +188,9 @@ def test_weight_one_is_bit_identical_to_unweighted(mode):
 def test_weight_factors_multiply_and_the_study_wires_the_gate():
     """Two weight factors (0.5, 0.4) give 0.2 through the Multiplexer →
     SymbolicVectorSystem product; one factor is passed through. The
-    robustness study's scenario builds the rolling gate into the estimator's
-    sample_weight; a default multibody scenario leaves the input unconnected."""
+    robustness study's scenario builds the rolling gate (times the sensor-health
+    weight of the fault detection) into the estimator's sample_weight; a paper
+    profile scenario leaves the input unconnected."""
     b = DiagramBuilder()
     srcs = [b.AddSystem(ConstantVectorSource([x])) for x in (0.5, 0.4)]
     prod = weight_product(b, [s.get_output_port() for s in srcs])
@@ -202,8 +203,13 @@ def test_weight_factors_multiply_and_the_study_wires_the_gate():
     conns = study.diagram.connection_map()
     est = study.stack.estimator
     key = (est, est.sample_weight_input.get_index())
-    src = conns[key]
-    assert src[0].get_name() == "rolling_gate"
+    src = conns[key]  # the gate times the sensor-health weight (fault detection on)
+    assert src[0].get_name() == "sample_weight_product"
+    mux = study.diagram.GetSubsystemByName("sample_weight_mux")
+    feeding = {conns[(mux, mux.get_input_port(k).get_index())][0].get_name()
+               for k in range(mux.num_input_ports())}
+    assert "rolling_gate" in feeding and set(study.stack.weight_factors) == {
+        "rolling_weight", "sensor_weight"}
     plain = make_diagram(parse_scenario("profile: paper\nduration: 1.0\n"))
     e2 = plain.stack.estimator
     assert (e2, e2.sample_weight_input.get_index()) not in plain.diagram.connection_map()
