@@ -342,7 +342,11 @@ def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = 
     substituted (:func:`cartpush_drake.presets.apply_presets`), then its own
     keys on top (``yaml_load_typed(defaults=...)``: a list replaces the
     default's as a whole); finally the robot-side copies derived from
-    ``robot`` (:func:`resolve_robot`).
+    ``robot`` (:func:`resolve_robot`). A file that writes one of those copies
+    (:data:`DERIVED_KEYS`) with another value than ``robot`` gives is an error
+    naming the ``robot.`` key; the same value is accepted, so that the
+    resolved dump a run writes (``scenario.yaml``, every copy included)
+    loads again.
     """
     import yaml
 
