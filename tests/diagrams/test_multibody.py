@@ -125,13 +125,18 @@ def test_wiring_uses_measured_signals_only():
 
 def test_wiring_with_realistic_sensors_uses_measured_signals_only():
     """The study scenario (FSR noise and bias, IMU noise, bias and tilt bias,
-    12-bit encoders, in-air FSR tare): the controllers and estimators still read
-    only sensors, the encoder quantiser and the tare, never the plant."""
+    12-bit encoders, in-air FSR tare; the default profile's fault detection,
+    FSR total and rolling gate): the controllers and estimators still read only
+    sensors and what is computed from them, never the plant."""
     scenario = load_scenario("study_mass_accuracy")
     assert scenario.sensors.tare.enabled and scenario.sensors.encoders.resolution > 0
     diagram = make_multibody_diagram(scenario).diagram
-    allowed = _ALLOWED_SOURCES | {"encoder_quantizer", "fsr_tare"}
-    _check_wiring(diagram, allowed, _CONTROL + ("encoder_quantizer", "fsr_tare"))
+    derived = ("encoder_quantizer", "fsr_tare", "sensor_health", "fsr_total", "rolling_gate",
+               "sample_weight_mux", "sample_weight_product")
+    # the fault detector is sensor-side like fsr_sensors: it places the FSR
+    # sites on the feet's poses, as the sensors do, so its inputs are not checked
+    allowed = _ALLOWED_SOURCES | set(derived) | {"fsr_fault_detector"}
+    _check_wiring(diagram, allowed, _CONTROL + derived)
     names = {src.get_name() for (src, _) in diagram.connection_map().values()}
     assert {"encoder_quantizer", "fsr_tare"} <= names
 
