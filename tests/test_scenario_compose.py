@@ -154,3 +154,18 @@ def test_the_resolved_dump_loads_again(name):
     s = load_scenario(name)
     again = parse_scenario(yaml_dump_typed(s))
     assert yaml_dump_typed(again) == yaml_dump_typed(s)
+
+
+def test_sweep_overrides_go_through_the_robot_section():
+    """A sweep override of robot.mu reaches both copies; an override of a
+    derived copy is a one-line SweepError naming the robot. key; Drake's plant
+    settings are override paths too."""
+    from cartpush_drake.sweep.spec import SweepError, apply_overrides
+
+    base = load_scenario("fig8_experiment")
+    s = apply_overrides(base, {"robot.mu": 0.1, "multibody.plant.time_step": 0.001})
+    assert s.preview.friction_coefficient == 0.1 == s.estimator.friction_coefficient
+    assert s.multibody.plant.time_step == 0.001 and base.multibody.plant.time_step == 0.002
+    with pytest.raises(SweepError, match="set robot.mass_kg instead") as e:
+        apply_overrides(base, {"preview.robot_mass": 5.0})
+    assert "\n" not in str(e.value)
