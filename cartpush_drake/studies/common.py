@@ -154,7 +154,9 @@ def variants_probe(scenario: Scenario):
     """Probes (:data:`cartpush_drake.diagrams.built.Probes`) that add the
     comparison observers to the multibody diagram, all on the measured signals:
     the paper's Z_c form (``observer_zc``) and, when the tare is on, the
-    project's observer on the untared FSRs (a second ``KinematicCom``)."""
+    project's observer on the untared FSRs (a second ``KinematicCom``); both
+    balance moments with the model's weight M g (``vertical_load: model``; the
+    measured FSR total is the ``fsr_weight`` variant)."""
     from cartpush_drake.systems.force_observer import ForceObserver
     from cartpush_drake.systems.kinematic_com import KinematicCom
 
@@ -170,7 +172,7 @@ def variants_probe(scenario: Scenario):
 
     def probes(builder, m, stack):
         zc = dc.replace(scenario.observer, lever_arm=LeverArmConfig("com_height"),
-                        use_measured_height=False, estimate="lowpass")
+                        use_measured_height=False, estimate="lowpass", vertical_load="model")
         obs_zc = observer(builder, "observer_zc", zc, m.com, m.lever_arm, m.zmp, m.com_acc)
         out = {"force_paper_zc": obs_zc.force_raw_output,
                "force_default": stack.observer.GetOutputPort("force_raw"),
@@ -186,7 +188,8 @@ def variants_probe(scenario: Scenario):
             builder.Connect(m.extra["fsr_forces_raw"], kraw.fsr_forces_input)
             builder.Connect(m.zmp, kraw.zmp_measured_input)
             obs_raw = observer(builder, "observer_raw", dc.replace(
-                scenario.observer, estimate="lowpass"), kraw.com_measured_output,
+                scenario.observer, estimate="lowpass", vertical_load="model"),
+                kraw.com_measured_output,
                 kraw.hand_height_output, m.zmp, m.com_acc)
             out["force_no_tare"] = obs_raw.force_raw_output
         return out
