@@ -10,7 +10,7 @@ file, stable keys; see :data:`SPEED_KEYS`) and printed as a table: the keys of
 version), the largest passing plant step of ``bench_plant_step.py`` and the
 sweep throughput of ``bench_sweep.py``, from whichever of them ran. The other
 entries of ``results.json`` (the benchmark sections with their conditions) are
-kept, except those that :mod:`sections` makes from this run's outputs (the
+kept, except those that :mod:`results_sections` makes from this run's outputs (the
 events, the faults, the robustness study); ``make bench`` then writes
 ``RESULTS.md`` with ``make_results.py``.
 """
@@ -21,8 +21,6 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-
-import sections
 
 HERE = Path(__file__).resolve().parent
 RESULTS = HERE / "results.json"
@@ -64,6 +62,9 @@ def gather(out: Path) -> dict:
     if sweep is not None:
         res.update({k: v for k, v in sweep.items() if k.startswith("sweep_")})
     from importlib.metadata import version
+
+    sys.path.insert(0, str(HERE))
+    import results_sections as sections
 
     drake = version("drake")
     for name, key, make in (("events", "load_events", sections.events_section),

@@ -120,7 +120,8 @@ def test_scenario_reference_covers_every_field(scenario_reference):
     """The generated scenario reference has one row per leaf field of the
     Scenario dataclass tree (walked here independently with dataclasses.fields),
     each with a non-empty description, and shows the defaults of two known keys
-    (`duration` 16.0 s, `multibody.time_step` 0.002 s)."""
+    (`duration` 16.0 s; Drake's `MultibodyPlantConfig` as `multibody.plant`
+    with its 2 ms `time_step`)."""
     import dataclasses as dc
     import typing
 
@@ -147,4 +148,5 @@ def test_scenario_reference_covers_every_field(scenario_reference):
     undocumented = [p for p in expected if not rows[p].strip()]
     assert undocumented == []
     assert "| `duration` | `float` | `16.0` |" in page
-    assert "| `multibody.time_step` | `float` | `0.002` |" in page
+    assert re.search(r"^\| `multibody.plant` \| `MultibodyPlantConfig` \| "
+                     r"`MultibodyPlantConfig\(time_step=0.002,", page, re.M)

@@ -29,8 +29,6 @@ SATELLITES: dict[str, str] = {
     "cartpush_drake.studies.show_models": "one study per module; the CLI dispatches",
     "cartpush_drake.sweep.worker": "what a Dask worker process imports, kept apart from the "
                                    "client-side engine",
-    "cartpush_drake.realism": "the scenario's plant: section, a config of its own (the "
-                              "scenario's other sections live with their systems)",
 }
 
 

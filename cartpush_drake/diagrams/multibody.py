@@ -33,7 +33,7 @@ import dataclasses as dc
 import numpy as np
 from pydrake.geometry import MeshcatVisualizer, MeshcatVisualizerParams
 from pydrake.math import RigidTransform
-from pydrake.multibody.plant import AddMultibodyPlant, MultibodyPlantConfig
+from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
@@ -58,7 +58,7 @@ from cartpush_drake.robots.servos import (
     backlash_widths,
     coulomb_friction,
 )
-from cartpush_drake.scenario import Scenario
+from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
 from cartpush_drake.systems.encoders import JointEncoders
@@ -121,9 +121,7 @@ def add_physics(builder: DiagramBuilder, scenario: Scenario) -> Physics:
     held by the hands at the arm pose, the box of a dropped load. The
     multibody factory builds on it; so does the physics-only benchmark."""
     mb = scenario.multibody
-    plant, scene_graph = AddMultibodyPlant(
-        MultibodyPlantConfig(time_step=mb.time_step, contact_model="point",
-                             discrete_contact_approximation="lagged"), builder)
+    plant, scene_graph = AddMultibodyPlant(mb.plant, builder)
     realism = scenario.plant
     nao = nao_model.add_nao(plant, kp=mb.kp, kd=mb.kd, ankle_kp=mb.ankle_kp,
                             ankle_kd=mb.ankle_kd, foot_friction=mb.foot_friction,
@@ -172,6 +170,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
             :mod:`cartpush_drake.diagrams.control_stack`).
         probes: extra signals to log (see :data:`~cartpush_drake.diagrams.built.Probes`).
     """
+    scenario = resolve_robot(scenario)  # the robot-side copies from scenario.robot
     mb = scenario.multibody
     T = scenario.preview.period
     plan = FootstepPlan(scenario.walk, scenario.duration)

@@ -131,7 +131,7 @@ def test_fsr_faults_are_injected_after_the_sensor_model():
     reading before its start for its size (0.2 s) and then follows again; the
     faults of other sensors are ignored, and without faults no state is added
     (the default Context unchanged)."""
-    from cartpush_drake.scenario import SensorFault
+    from cartpush_drake.estimation import SensorFault
 
     faults = [SensorFault("l_fsr_front_left", "dead", 0.2),
               SensorFault("l_fsr_front_right", "stuck", 0.2),
@@ -164,7 +164,7 @@ def test_fsr_fault_entries_are_parsed_and_checked():
     start, size) (a dropout of ``all``: every FSR; the gyro's are skipped);
     an unknown kind is a one-line ValueError of FsrSensors, and the scenario's
     SensorFault.validate names a bad entry in one line."""
-    from cartpush_drake.scenario import SensorFault
+    from cartpush_drake.estimation import SensorFault
     from cartpush_drake.systems.fsr_sensors import fsr_faults
 
     assert fsr_faults([SensorFault("all", "dropout", 1.0, 0.5), SensorFault("imu_gyro", "dead"),

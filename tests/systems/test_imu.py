@@ -130,7 +130,7 @@ def test_imu_faults_are_injected_before_the_latency():
     from pydrake.systems.framework import DiagramBuilder
     from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
 
-    from cartpush_drake.scenario import SensorFault
+    from cartpush_drake.estimation import SensorFault
 
     _, plant, _, nao = plant_and_builder()
     n = plant.num_bodies()
