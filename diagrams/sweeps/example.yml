@@ -6,7 +6,8 @@
 # Every key but `base` is optional. Overrides name any field of the scenario
 # tree by its dotted path (see cartpush_drake/scenario.py: `load.mass_kg`,
 # `floor.rolling_coefficient`, `floor.slope_deg`, `walk.step_length`,
-# `random_seed`, `duration`, ...); each value is checked against the field's
+# `random_seed`, `duration`, `robot.mu` (what the robot believes of the
+# floor), ...); each value is checked against the field's
 # type, and every resulting scenario must validate, before anything runs.
 #
 # 12 multibody runs of 14 s of walking each.
@@ -26,7 +27,7 @@ overrides:
 # The cartesian product (the last axis varies fastest): 2 x 2 x 2 = 8 runs.
 grid:
   load.mass_kg: [2.0, 5.0]                  # [kg]
-  floor.rolling_coefficient: [0.05, 0.09]   # [-]
+  floor.rolling_coefficient: [0.05, 0.09]   # [-] the floor; the robot keeps its robot.mu
   random_seed: [1, 2]
 
 # Explicit runs, after the grid's: each a mapping of dotted paths to values
