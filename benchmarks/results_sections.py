@@ -155,3 +155,47 @@ def robustness_section(out: dict, drake: str) -> dict:
                             f"Targets: {met}."}],
     }
 
+
+
+def _mm(x) -> str:
+    return _num(None if x is None else 1e3 * x)
+
+
+def scenarios_section(out: dict, drake: str) -> dict:
+    """``scenario_files`` from ``bench_scenarios.py``'s output."""
+    from cartpush_drake.scenario import load_scenario
+
+    rows = []
+    for name, r in out.items():
+        m = r["metrics"]
+        s = load_scenario(name)
+        rows.append([f"`{name}`", s.profile, "ideal" if s.sensors.fsr.noise_std == 0 else
+                     "realistic", "yes" if m["fell"] else "no", _num(m.get("fall_time_s")),
+                     _num(r["walked_m"], "{:.3f}"), _num(r["torso_tilt_max_deg"]),
+                     _mm(r.get("shift_x_m")), _mm(m.get("predicted_zmp_offset_x_hand_m")),
+                     _mm(r.get("final_minus_before_x_m")), _num(m.get("trigger_time_s")),
+                     _num(r.get("zmp_return_time_s")), _num(m.get("mass_estimate_kg")),
+                     _num(m.get("realtime_factor"))])
+    return {
+        "title": "Scenario files (`benchmarks/bench_scenarios.py`)",
+        "order": 10, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_scenarios.py (make bench)",
+        "conditions": {"sensors": "per row (realistic: " + REALISTIC_SENSORS + ")",
+                       "mass_source": "estimated in every compensated run",
+                       "plant": "the controller's own model (no `plant:` realism)",
+                       "configuration": "per row: `profile: paper` (the paper's Fig. 8 "
+                                        "protocol, the manual trigger at T0 + 5 s) or "
+                                        + DEFAULT_CONFIGURATION,
+                       "seeds": "each scenario's own random_seed"},
+        "blocks": [{"table": {"columns": ["scenario", "profile", "sensors", "fell", "at [s]",
+                                          "walked [m]", "tilt max [°]", "shift x [mm]",
+                                          "pred. z_hand [mm]", "final − before [mm]",
+                                          "triggered [s]", "return [s]", "mass est. [kg]",
+                                          "RTF"], "rows": rows}},
+                   {"text": "\"shift\" = the local ZMP x over the loaded steps before the "
+                            "trigger minus its no-load value; \"pred. z_hand\" = "
+                            "−mu·m·z_hand/M_c; \"final − before\" = the last 4 whole steps "
+                            "against the no-load value; \"return\" = from the trigger until "
+                            "the mean local ZMP x of every whole step stays within 3 mm of "
+                            "the no-load value."}],
+    }

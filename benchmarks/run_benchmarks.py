@@ -69,7 +69,8 @@ def gather(out: Path) -> dict:
     drake = version("drake")
     for name, key, make in (("events", "load_events", sections.events_section),
                             ("faults", "faults", sections.faults_section),
-                            ("robustness", "robustness", sections.robustness_section)):
+                            ("robustness", "robustness", sections.robustness_section),
+                            ("scenarios", "scenario_files", sections.scenarios_section)):
         data = load(name)
         if data is not None:  # the section made from the runs (replaces the old one)
             res[key] = make(data, drake)

@@ -198,9 +198,11 @@ def stuck_run():
     return _simulate("faults/fsr_stuck")
 
 
-def _estimate_at_trigger(result) -> float:
+def _estimate_at(result, t: float = 12.65) -> float:
+    """The published estimate just before ``t`` [s] (default T0 + 5 s, the
+    paper's trigger time) [kg]."""
     s = result.series
-    return float(s["mass_estimate"][np.searchsorted(s["t"], 12.65) - 1])
+    return float(s["mass_estimate"][np.searchsorted(s["t"], t) - 1])
 
 
 @pytest.mark.slow
@@ -208,18 +210,17 @@ def _estimate_at_trigger(result) -> float:
                                                 ("stuck_run", "l_fsr_rear_right", 5.6)])
 def test_a_dead_or_stuck_fsr_is_detected_and_survived(request, run, sensor, start):
     """Dead (from 5 s) / stuck (from 5.6 s) left FSR, realistic sensors, the
-    estimated 5 kg at 7.65 s, triggered at 12.65 s: the faulty FSR, and only
+    estimated 5 kg at 7.65 s, the default robot side: the faulty FSR, and only
     it, is excluded within 1 s of its start (``faults_detected`` and a line in
-    ``warnings``); the 5 kg estimate at the trigger and at 20 s is within
+    ``warnings``); the 5 kg estimate at 12.65 s (T0 + 5 s) and at 20 s is within
     10 %; the robot does not fall and its local ZMP comes back within 3 mm
-    of the no-load offset after the compensation. (Without the detector the
-    same runs estimate 2.95 / 4.65 kg at the trigger.)"""
+    of the no-load offset after the compensation."""
     m = request.getfixturevalue(run).metrics
     assert [f["sensor"] for f in m["faults_detected"]] == [sensor]
     assert start < m["faults_detected"][0]["time_s"] <= start + 1.0
     assert any(sensor in w for w in m["warnings"])
     assert m["mass_estimate_kg"] == pytest.approx(5.0, rel=0.10)
-    assert _estimate_at_trigger(request.getfixturevalue(run)) == pytest.approx(5.0, rel=0.10)
+    assert _estimate_at(request.getfixturevalue(run)) == pytest.approx(5.0, rel=0.10)
     assert m["fell"] is False
     assert m["zmp_return_time_s"] is not None
 
@@ -257,11 +258,11 @@ def test_a_drifting_gyro_is_flagged_and_changes_nothing_else():
 @pytest.mark.slow
 def test_a_dropout_is_detected_and_left_out_of_the_estimate():
     """faults/dropout (every FSR and the IMU held 0.5 s at 10 s and 0.3 s at
-    11.5 s, inside the loaded window before the 12.65 s trigger): four stale
+    11.5 s, in the loaded steps the estimator averages): four stale
     bursts in ``faults_detected`` (fsr and imu, each at its first tick, with
     its length) and their warnings; their ticks weigh 0 in the estimator, so
-    the 5 kg estimate at the trigger and at 20 s is within 5 % (without the
-    weight: +24 % at the trigger); no fall, the local ZMP back within 3 mm."""
+    the 5 kg estimate at 12.65 s and at 20 s is within 5 %; no fall, the
+    local ZMP back within 3 mm."""
     r = _simulate("faults/dropout")
     m = r.metrics
     got = [(f["sensor"], f["kind"], round(f["duration_s"], 2)) for f in m["faults_detected"]]
@@ -270,7 +271,7 @@ def test_a_dropout_is_detected_and_left_out_of_the_estimate():
     assert 10.0 < m["faults_detected"][0]["time_s"] <= 10.05
     assert 11.5 < m["faults_detected"][2]["time_s"] <= 11.55
     assert sum("stale" in w for w in m["warnings"]) == 4
-    assert _estimate_at_trigger(r) == pytest.approx(5.0, rel=0.05)
+    assert _estimate_at(r) == pytest.approx(5.0, rel=0.05)
     assert m["mass_estimate_kg"] == pytest.approx(5.0, rel=0.05)
     assert m["fell"] is False and m["zmp_return_time_s"] is not None
     w = np.atleast_2d(r.series["sensor_weight"])[0]
