@@ -301,8 +301,8 @@ def test_downhill_robot_holds_the_cart_back(downhill):
 def test_3kg_estimated_on_a_5deg_uphill():
     """incline_up_5deg_3kg (realistic sensors, the estimated mass, the default
     robot side: the change detector re-targets the scheduler): no fall; the
-    scheduler's last target and the final estimate are within 10 % of 3 kg; the compensated local ZMP returns to
-    within 3 mm of its no-load value."""
+    scheduler's last target and the final estimate are within 10 % of 3 kg;
+    the compensated local ZMP returns to within 3 mm of its no-load value."""
     run = simulate(load_scenario("incline_up_5deg_3kg"))
     m, se = run.metrics, run.series
     assert not m["fell"]
