@@ -12,3 +12,22 @@ def emit(result: dict, out: Path | None, **json_kwargs) -> dict:
         out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(text + "\n")
     return result
+
+
+def scenario_set_main(argv, description: str, names: list[str], run_one, summary) -> dict:
+    """The command line of a scenario-set benchmark: ``[NAME ...] [--out FILE]``;
+    ``run_one(name) -> {name: figures}`` two at a time, then
+    ``{"scenarios": ..., "summary": summary(scenarios)}`` emitted."""
+    import argparse
+    from concurrent.futures import ProcessPoolExecutor
+
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("names", nargs="*", default=names)
+    p.add_argument("--out", type=Path, default=None)
+    a = p.parse_args(argv)
+    results: dict = {}
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        for r in pool.map(run_one, a.names):
+            results.update(r)
+    return emit({"scenarios": results, "summary": summary(results)}, a.out, indent=1,
+                default=float)

@@ -11,13 +11,10 @@ for a removal), the triggers per event and the triggers of the empty walk.
     python benchmarks/bench_events.py [NAME ...] [--out FILE]
 """
 
-import argparse
 import statistics
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
-from _common import emit
+from _common import scenario_set_main
 
 from cartpush_drake import DIAGRAMS_DIR
 
@@ -69,16 +66,7 @@ def summary(results: dict) -> dict:
 
 
 def main(argv=None) -> dict:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("names", nargs="*", default=NAMES)
-    p.add_argument("--out", type=Path, default=None)
-    a = p.parse_args(argv)
-    results: dict = {}
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        for r in pool.map(run_one, a.names):
-            results.update(r)
-    return emit({"scenarios": results, "summary": summary(results)}, a.out, indent=1,
-                default=float)
+    return scenario_set_main(argv, __doc__.splitlines()[0], NAMES, run_one, summary)
 
 
 if __name__ == "__main__":

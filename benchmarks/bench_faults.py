@@ -10,12 +10,9 @@ no fall, every injected fault found).
     python benchmarks/bench_faults.py [NAME ...] [--out FILE]
 """
 
-import argparse
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
-from _common import emit
+from _common import scenario_set_main
 
 from cartpush_drake import DIAGRAMS_DIR
 
@@ -51,16 +48,7 @@ def summary(results: dict) -> dict:
 
 
 def main(argv=None) -> dict:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("names", nargs="*", default=NAMES)
-    p.add_argument("--out", type=Path, default=None)
-    a = p.parse_args(argv)
-    results: dict = {}
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        for r in pool.map(run_one, a.names):
-            results.update(r)
-    return emit({"scenarios": results, "summary": summary(results)}, a.out, indent=1,
-                default=float)
+    return scenario_set_main(argv, __doc__.splitlines()[0], NAMES, run_one, summary)
 
 
 if __name__ == "__main__":
