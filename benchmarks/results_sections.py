@@ -199,3 +199,70 @@ def scenarios_section(out: dict, drake: str) -> dict:
                             "the mean local ZMP x of every whole step stays within 3 mm of "
                             "the no-load value."}],
     }
+
+
+def _rel(v: dict | None) -> str:
+    return "–" if not v or v.get("relative_error") is None else _pct(v["relative_error"])
+
+
+def _abs_pct(summary: dict, name: str) -> str:
+    return _pct(summary[f"{name}_max_abs_relative_error"]).lstrip("+")
+
+
+def studies_section(out: dict, drake: str) -> dict:
+    """``mass_accuracy`` from ``bench_studies.py``'s output (mass-accuracy,
+    identify-mu and slope)."""
+    rows = []
+    for r in out["mass_accuracy"]["runs"]:
+        if r["fell"] or not r.get("valid", True):
+            rows.append([r["label"], f"{r['mass_true_kg']:g}",
+                         f"fell at {r['fall_time_s']:.2f} s" if r["fell"] else "invalid"]
+                        + [""] * 6)
+            continue
+        v = r["variants"]
+        est = r["mass_estimate_kg"]
+        t90 = r.get("kalman", {}).get("t90_s")
+        rows.append([r["label"], f"{r['mass_true_kg']:g}",
+                     f"{est:.3f} ({_rel(v['default'])})".replace("-", "−"),
+                     _num(r.get("mass_estimator_output_kg"), "{:.3f}"), _rel(v["no_tare"]),
+                     _rel(v["paper_zc"]), _rel(v["uncalibrated"]), _rel(v["fsr_weight"]),
+                     _num(t90)])
+    s = out["mass_accuracy"]["summary"]
+    mu_rows = [[name, f"{f['mu_fit']:.4f} ± {f['mu_standard_error']:.4f}", f"{f['mu_true']:g}"]
+               for name, f in out["identify_mu"]["floors"].items()]
+    slope_rows = [[c["label"], _num(c["force_measured_N"], "{:.3f}"),
+                   _num(c["force_predicted_N"], "{:.3f}")] for c in out["slope"]["cases"]]
+    return {
+        "title": "Load estimation (`cartpush-drake study mass-accuracy`, `identify-mu`, `slope`)",
+        "order": 20, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_studies.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS + "; ±10 % FSR gain errors in the "
+                                  "*_gain10 rows",
+                       "mass_source": "estimated by the observer and estimator, not fed back "
+                                      "(mass-accuracy: `scheduler.trigger: none`); identify-mu "
+                                      "and slope: known loads",
+                       "plant": "the controller's own model (no `plant:` realism)",
+                       "configuration": DEFAULT_CONFIGURATION + "; mass-accuracy: the 8 kg "
+                                        "gait (ZMP reference +30 mm, hands 0.229 m, 2 cm "
+                                        "steps), flat (mu 0.07) and carpet (mu 0.15)",
+                       "seeds": "the study scenarios' own random_seed per run"},
+        "blocks": [
+            {"text": "\"default\" = the study's offline estimate from the default observer's "
+                     "push (hand-height moment balance, in-air tare, the empty-cart "
+                     "baseline; whole-step windows, ΔF̄/(mu g)); \"in-loop\" = the "
+                     "diagram's estimator output; the other columns are the comparison "
+                     "observers run in the same simulation (relative errors)."},
+            {"table": {"columns": ["run", "true [kg]", "default [kg]", "in-loop [kg]",
+                                   "no tare", "paper Z_c", "uncalibrated", "FSR sum as N",
+                                   "Kalman t90 [s]"], "rows": rows}},
+            {"text": f"Flat 2–8 kg: largest |error| {_abs_pct(s, 'flat_default')}; "
+                     f"with ±10 % gain errors {_abs_pct(s, 'flat_gain10')}; "
+                     f"Kalman t90 at most {_num(s['kalman_t90_s_max'])} s; falls: "
+                     f"{', '.join(s['falls']) or 'none'} (no compensation)."},
+            {"text": "identify-mu (least squares over three runs with known loads):"},
+            {"table": {"columns": ["floor", "fitted mu", "true mu"], "rows": mu_rows}},
+            {"text": "slope (2 kg on the cart, the cart on the ramp, the feet level):"},
+            {"table": {"columns": ["case", "measured push [N]", "predicted [N]"],
+                       "rows": slope_rows}},
+        ],
+    }
