@@ -149,10 +149,11 @@ def _cmd_study(args) -> int:
 
     if args.name not in studies.STUDY_NAMES:
         raise CliError(f"unknown study {args.name!r}; one of {', '.join(studies.STUDY_NAMES)}")
-    if args.seeds is not None and args.name != "robustness":
-        raise CliError("--seeds applies to the robustness study only")
-    if args.seeds is not None and not 1 <= args.seeds <= 1000:
-        raise CliError(f"--seeds must be 1..1000, got {args.seeds}")
+    if args.seeds is not None and args.name not in studies.SEEDED_STUDIES:
+        raise CliError("--seeds applies to the robustness and events studies only")
+    limit = 100 if args.name == "robustness" else 1000
+    if args.seeds is not None and not 1 <= args.seeds <= limit:
+        raise CliError(f"--seeds must be 1..{limit}, got {args.seeds}")
     _check_engine_arguments(args)
     from cartpush_drake.studies.common import configure_engine
 
@@ -297,14 +298,16 @@ def build_parser() -> argparse.ArgumentParser:
     c.set_defaults(func=_cmd_calibrate)
 
     st = sub.add_parser("study", help="the studies (mass-accuracy, identify-mu, slope, "
-                                      "robustness)")
-    st.add_argument("name", help="mass-accuracy | identify-mu | slope | robustness | push-recovery")
+                                      "robustness, events, push-recovery)")
+    st.add_argument("name", help="mass-accuracy | identify-mu | slope | robustness | events | "
+                                 "push-recovery")
     st.add_argument("--out", required=True, help="output folder")
     st.add_argument("--force", action="store_true",
                    help="replace --out even if it is not an output folder of cartpush-drake")
     st.add_argument("--quick", action="store_true", help="a short version (for tests)")
     st.add_argument("--seeds", type=int, default=None,
-                    help="robustness: randomised plants per load (default 20; quick 2)")
+                    help="robustness: reporting seeds per load (default 40; quick 2); "
+                         "events: runs (default 40; quick 3)")
     st.add_argument("--workers", type=int, default=None,
                     help="local Dask worker processes for the runs (none given: 2)")
     st.add_argument("--scheduler", default=None, metavar="ADDR",

@@ -7,7 +7,12 @@
 * ``slope`` (:mod:`~cartpush_drake.studies.slope`): the paper's Fig. 2, the
   push on flat ground and on a ramp;
 * ``robustness`` (:mod:`~cartpush_drake.studies.robustness`): the Fig. 8
-  protocol over randomised plants (realistic sensors, plant realism on);
+  protocol held out: reporting seeds, randomised plants (realistic sensors,
+  plant realism on), the load at any phase, an unknown floor whose mu the
+  robot identified;
+* ``events`` (:mod:`~cartpush_drake.studies.events`): loads that come and go
+  (the kinds of ``diagrams/events/``) with random times, phases and masses on
+  reporting seeds;
 * ``push-recovery`` (:mod:`~cartpush_drake.studies.push_recovery`): the
   largest shove on the torso the pushing walk survives, by bisection.
 
@@ -22,6 +27,7 @@ import math
 from pathlib import Path
 
 from cartpush_drake.studies import (
+    events,
     identify_mu,
     mass_accuracy,
     push_recovery,
@@ -33,7 +39,9 @@ from cartpush_drake.studies.common import write_study
 #: The studies :func:`run_study` knows: each module has ``run(quick)``,
 #: ``plot(out, extra, folder)`` and ``JSON_NAME``.
 _STUDIES = {"mass-accuracy": mass_accuracy, "identify-mu": identify_mu, "slope": slope,
-            "robustness": robustness, "push-recovery": push_recovery}
+            "robustness": robustness, "events": events, "push-recovery": push_recovery}
+#: The studies that take ``seeds`` (robustness: per load; events: runs).
+SEEDED_STUDIES = ("robustness", "events")
 STUDY_NAMES = tuple(_STUDIES)
 
 
@@ -69,6 +77,8 @@ def _headline(out: dict) -> str:
                 f"falls: {', '.join(s['falls']) or 'none'}")
     if out["study"] == "robustness":
         return robustness.headline(out)
+    if out["study"] == "events":
+        return events.headline(out)
     if out["study"] == "push-recovery":
         return push_recovery.headline(out)
     if out["study"] == "identify-mu":

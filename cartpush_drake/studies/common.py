@@ -28,6 +28,7 @@ alongside (its own t90, the reference).
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses as dc
 import math
 import os
@@ -55,6 +56,81 @@ TARGET_GAIN_REL = 0.08  # with ±10 % FSR gain errors
 TARGET_KF_T90 = 1.0  # [s]
 TARGET_MU_REL = 0.10
 TARGET_SLOPE_REL = 0.10
+
+#: The held-out seed split (``random_seed``, inclusive ranges). The tuning
+#: range holds every seed a setting was chosen on: the estimator's thresholds
+#: (the change detector's, the rolling gate's) were chosen on the robustness
+#: runs of seeds 1000–1219; the held-out studies' own preparation runs (the
+#: floors' mu identification, the loaded starts' calibrations) also draw from
+#: it. The reporting range holds the seeds of the runs the held-out studies
+#: report (robustness, events), and no setting was chosen on them.
+TUNING_SEEDS = (1000, 4999)
+REPORTING_SEEDS = (5000, 6999)
+TUNING_NOTE = ("The estimator's thresholds (the change detector's and the rolling gate's) "
+               "were chosen earlier on the robustness runs of seeds 1000-1219 (tuning "
+               "range); this study's preparation runs (the floors' mu identification, the "
+               "calibrations of the loaded starts) use tuning seeds too; every figure it "
+               "reports comes from runs on reporting seeds (5000 and up), on which nothing "
+               "was chosen.")
+
+
+def seed_split(tuning_used, reporting_used) -> dict:
+    """The ``seed_split`` entry of a held-out study's JSON: both ranges, the
+    seeds used from each and :data:`TUNING_NOTE`.
+
+    Raises:
+        ValueError: a used seed outside its range (the split would leak).
+    """
+    for name, used, (lo, hi) in (("tuning", tuning_used, TUNING_SEEDS),
+                                 ("reporting", reporting_used, REPORTING_SEEDS)):
+        bad = sorted(int(x) for x in used if not lo <= int(x) <= hi)
+        if bad:
+            raise ValueError(f"{name} seeds outside {lo}-{hi}: {bad[:5]}")
+    return {"tuning": list(TUNING_SEEDS), "reporting": list(REPORTING_SEEDS),
+            "tuning_used": sorted({int(x) for x in tuning_used}),
+            "reporting_used": sorted({int(x) for x in reporting_used}),
+            "chosen_on_tuning": TUNING_NOTE}
+
+
+def quantile(values, q: float) -> float | None:
+    """The ``q`` quantile (numpy's linear interpolation) of ``values``, which
+    may hold ``+inf`` (a failed run): a quantile that falls on or next to an
+    infinite entry is ``inf``; ``None`` for no values."""
+    v = np.sort(np.asarray(list(values), dtype=float))
+    if not len(v):
+        return None
+    h = (len(v) - 1) * q
+    lo, hi = int(math.floor(h)), int(math.ceil(h))
+    frac = h - lo
+    if frac == 0.0 or v[lo] == v[hi]:
+        return float(v[lo])
+    if math.isinf(v[hi]):
+        return math.inf
+    return float(v[lo] + frac * (v[hi] - v[lo]))
+
+
+def json_number(x):
+    """``x`` for a study's JSON: ``"inf"`` for +inf (JSON has no infinity, and
+    a failed run's +inf must not read as a missing value), else unchanged."""
+    if isinstance(x, float) and math.isinf(x) and x > 0:
+        return "inf"
+    return x
+
+
+def json_infs(obj):
+    """``obj`` with every +inf float written as ``"inf"`` (recursively through
+    dicts and lists; see :func:`json_number`)."""
+    if isinstance(obj, dict):
+        return {k: json_infs(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [json_infs(v) for v in obj]
+    return json_number(obj)
+
+
+def from_json_number(x) -> float | None:
+    """The inverse of :func:`json_number` (``"inf"`` → ``math.inf``)."""
+    return math.inf if x == "inf" else x
+
 
 #: Workers for the independent simulations (the machine has 2 cores).
 WORKERS = int(os.environ.get("CARTPUSH_STUDY_WORKERS", "2"))
@@ -321,33 +397,64 @@ def run_mass_case(run: StudyRun) -> tuple[dict, dict]:
     return rec, keep
 
 
+#: The client of an open :func:`shared_engine` (None: each :func:`pool_map` opens its own).
+_SHARED: list = []
+
+
+@contextlib.contextmanager
+def shared_engine():
+    """Within the block, every :func:`pool_map` runs on one engine (one local
+    cluster started once, its workers kept warm), for a study whose runs come
+    in phases (the robustness study's floors, then its runs)."""
+    if WORKERS <= 1 and not ENGINE:
+        yield
+        return
+    from cartpush_drake.sweep import sweep_client
+
+    workers = ENGINE.get("workers", None if "scheduler" in ENGINE else WORKERS)
+    with sweep_client(workers, ENGINE.get("scheduler")) as client:
+        _SHARED.append(client)
+        try:
+            yield
+        finally:
+            _SHARED.pop()
+
+
 def pool_map(fn, items, desc: str = "study"):
     """``[fn(i) for i in items]`` on the sweep engine (Dask distributed: a
     local cluster of :data:`WORKERS` single-threaded processes, or the engine
-    of :func:`configure_engine`), with a progress bar (runs done, ETA) on
-    stderr; one item runs in this process. ``fn`` must be importable by the
-    workers (a module-level function of the package)."""
+    of :func:`configure_engine`; inside :func:`shared_engine`, its client),
+    with a progress bar (runs done, ETA) on stderr; one item runs in this
+    process. ``fn`` must be importable by the workers (a module-level function
+    of the package)."""
     items = list(items)
     if len(items) <= 1 or (WORKERS <= 1 and not ENGINE):
         return [fn(i) for i in items]
+    from cartpush_drake.sweep import sweep_client
+
+    if _SHARED:
+        return _map_on(_SHARED[-1], fn, items, desc)
+    workers = ENGINE.get("workers", None if "scheduler" in ENGINE else WORKERS)
+    with sweep_client(workers, ENGINE.get("scheduler")) as client:
+        return _map_on(client, fn, items, desc)
+
+
+def _map_on(client, fn, items: list, desc: str) -> list:
+    """:func:`pool_map` on an open Dask ``client``."""
     import logging
 
     from dask.distributed import as_completed
     from tqdm import tqdm
 
-    from cartpush_drake.sweep import sweep_client
-
-    workers = ENGINE.get("workers", None if "scheduler" in ENGINE else WORKERS)
     quiet = logging.getLogger("cartpush_drake").getEffectiveLevel() > logging.INFO
-    with sweep_client(workers, ENGINE.get("scheduler")) as client:
-        futures = client.map(fn, items, pure=False)
-        index = {f.key: k for k, f in enumerate(futures)}
-        out = [None] * len(items)
-        with tqdm(total=len(items), desc=desc, unit="run", disable=quiet,
-                  dynamic_ncols=True) as bar:
-            for f in as_completed(futures):
-                out[index[f.key]] = f.result()
-                bar.update(1)
+    futures = client.map(fn, items, pure=False)
+    index = {f.key: k for k, f in enumerate(futures)}
+    out = [None] * len(items)
+    with tqdm(total=len(items), desc=desc, unit="run", disable=quiet,
+              dynamic_ncols=True) as bar:
+        for f in as_completed(futures):
+            out[index[f.key]] = f.result()
+            bar.update(1)
     return out
 
 

@@ -1,25 +1,39 @@
-"""robustness: Monte Carlo over simulated worlds that are not the controller's model.
+"""robustness: the Fig. 8 protocol, held out, on worlds that are not the controller's model.
 
-Each run walks ``diagrams/study_robustness.yaml`` (the Fig. 8 protocol: the
-empty cart, a load put on at a step boundary, the estimated mass and the
-automatic trigger; realistic sensors; the ``plant:`` realism on) with its own
-``random_seed``, which draws the link masses and CoMs of the simulated NAO
-and every sensor error. Per load (2, 5 and 8 kg) and run:
+Each run walks ``diagrams/study_robustness.yaml`` (the empty cart, then a
+load; realistic sensors; the ``plant:`` realism on; the default robot side:
+the estimated mass and the change detector's trigger) with its own
+``random_seed`` from the reporting range
+(:data:`~cartpush_drake.studies.common.REPORTING_SEEDS`), which draws the link
+masses and CoMs of the simulated NAO, every sensor error and the load time.
+Nothing of the robot side was chosen on these seeds (the seed split and what
+was chosen on the tuning seeds are written into ``robustness.json``).
 
-* ``mass_error_rel``: (estimate − true) / true, the estimate at the end;
-* ``final_offset_mm``: the local ZMP deviation x over the run's last 4 whole
-  steps minus its value over the 4 whole steps before the load (the no-load
-  value) [mm];
-* ``return_time_s``: time from the load until the ZMP is back within 3 mm of
-  the no-load value for good (``metrics.event_return_time``);
-* ``shift_over_prediction``: the ZMP shift (steps between the load and the
-  trigger minus the no-load value) over the hand-height prediction
-  −mu·m·z_hand/M_c.
+* **Load time**: uniform over one whole gait cycle (two steps) after the
+  baseline, from ``load.time`` (7.65 s) on; ``load_phase`` is the fraction of
+  the cycle (0..1).
+* **The unknown floor**: run ``k`` of a load rolls the cart on floor
+  ``k mod 10`` (``plant.floor_seed = 7000 + k mod 10``: the plant's rolling
+  coefficient is drawn from it, ``plant_c_rr`` in the metrics). The robot
+  does not know it: its ``robot.mu`` is the floor's own identification, the
+  least-squares fit (:func:`~cartpush_drake.studies.identify_mu.fit_mu`, as
+  Hawley & Suleiman's Fig. 3 with least squares) of the observer's force rise
+  on two runs with known loads (2 and 4 kg at a step boundary, no
+  compensation, tuning seeds, a walk that ends with the after-window).
+* **Failures**: a run fails if it fell, if it is not ``success`` (fell, or the
+  true centre of pressure outside the hull of the touching contact points for
+  more than 0.05 s), if the local ZMP never returns (``return_time_s`` None)
+  or if it has a false trigger. Every statistic counts the failed runs: an
+  error or a time a run does not have counts as +inf.
 
-Writes ``robustness.json`` (per load: ``mass_kg``, ``n``, ``falls``, the
-medians, 90th percentiles and worst values, each fall with its time and the
-state at that time, and the realism settings used) and ``robustness.png``
-(each distribution per load).
+Per load the study writes ``n``, the failures by cause with their seeds, the
+median and 90th percentile of |mass error| (the estimate at the end) over all
+runs, the false triggers per 10 runs, the first published estimate's error,
+the return times, the smallest true-CoP margin over the successes and whether
+every success keeps 5 mm; per floor the true rolling coefficient, the mu
+identified and its error. ``robustness.json`` writes +inf as the string
+``"inf"``. ``robustness.png`` shows the distributions per load and the floors'
+identification.
 """
 
 from __future__ import annotations
@@ -30,9 +44,18 @@ from pathlib import Path
 
 import numpy as np
 
-from cartpush_drake.scenario import load_scenario
-from cartpush_drake.simulation import simulate
-from cartpush_drake.studies.common import pool_map
+from cartpush_drake.scenario import load_scenario, resolve_robot
+from cartpush_drake.studies.common import (
+    REPORTING_SEEDS,
+    _shorten,
+    json_infs,
+    pool_map,
+    quantile,
+    seed_split,
+    shared_engine,
+    windows_for,
+)
+from cartpush_drake.studies.identify_mu import fit_mu
 
 #: The JSON file the study writes.
 JSON_NAME = "robustness.json"
@@ -42,53 +65,218 @@ SCENARIO = "study_robustness.yaml"
 
 #: Loads [kg] and seeds per load of the full study.
 LOADS = (2.0, 5.0, 8.0)
-SEEDS = 20
+SEEDS = 40
+
+#: The floors: run ``k`` of a load walks on floor ``k mod N_FLOORS``, whose
+#: ``plant.floor_seed`` is ``FLOOR_SEED_BASE + k mod N_FLOORS``.
+N_FLOORS = 10
+FLOOR_SEED_BASE = 7000
+
+#: The known loads of a floor's mu identification [kg].
+IDENTIFY_LOADS = (2.0, 4.0)
+
+#: Seeds: reporting run ``k`` of load ``i`` has ``REPORTING_BASE + 100 i + k``;
+#: identification run ``j`` of floor ``f`` has ``IDENTIFY_BASE + 10 f + j``.
+REPORTING_BASE = REPORTING_SEEDS[0]
+IDENTIFY_BASE = 3000
+
+#: The failure causes, in the order they are reported.
+CAUSES = ("fell", "not_success", "never_returned", "false_trigger")
 
 #: Targets the study reports against.
 TARGET_MASS_REL_P90 = 0.10
 TARGET_MASS_REL_MEDIAN = 0.05
-TARGET_OFFSET_MM_MEDIAN = 3.0
-TARGET_OFFSET_MM_P90 = 5.0
+TARGET_FALSE_TRIGGERS_PER_10 = 1.0
+TARGET_COP_MARGIN_M = 0.005
+NO_FAILURE_LOADS = (2.0, 5.0)
 
 
 @dc.dataclass
 class RobustnessRun:
-    """One run: the load [kg], the seed, the short version."""
+    """One reported run.
 
+    Args:
+        load_kg: the load put on the cart [kg].
+        seed: the run's ``random_seed`` (link masses and CoMs, sensor errors).
+        quick: the short version (the walk ends 6 s after the load).
+        floor_seed: ``plant.floor_seed``, the floor the cart rolls on (−1: the
+            run's seed).
+        mu: the robot's ``robot.mu`` [-] (None: the scenario's).
+        load_time: when the load is put on [s] (None: the scenario's ``load.time``).
+        floor: the floor's index (recorded only).
+    """
+
+    load_kg: float
+    seed: int
+    quick: bool = False
+    floor_seed: int = -1
+    mu: float | None = None
+    load_time: float | None = None
+    floor: int = -1
+
+
+@dc.dataclass
+class IdentifyRun:
+    """One known-load run of a floor's mu identification.
+
+    Args:
+        floor: the floor's index (``plant.floor_seed = FLOOR_SEED_BASE + floor``).
+        load_kg: the known load, put on at the scenario's step boundary [kg].
+        seed: the run's ``random_seed`` (a tuning seed).
+        quick: 2-step windows and a shorter walk (``common._shorten``).
+    """
+
+    floor: int
     load_kg: float
     seed: int
     quick: bool = False
 
 
+def gait_cycle(s) -> tuple[float, float]:
+    """``(start, length)`` of the window the load time is drawn from [s]: the
+    scenario's ``load.time`` (a step boundary after the baseline) and one
+    whole gait cycle, two steps."""
+    return float(s.load.time), 2.0 * s.walk.step_period
+
+
+def draw_load_time(seed: int, start: float, cycle: float) -> tuple[float, float]:
+    """``(time [s], phase [0, 1))``: the load time of the run of ``seed``,
+    uniform over ``[start, start + cycle)`` (its own random stream, so the
+    draw does not depend on the other uses of the seed)."""
+    phase = float(np.random.default_rng([0x10AD, int(seed)]).random())
+    return start + phase * cycle, phase
+
+
 def study_scenario(run: RobustnessRun):
-    """The scenario of one run (the study file with the run's load and seed;
-    the quick version ends 8 s after the load)."""
+    """The scenario of one run: the study file with the run's load, load time,
+    seed, floor and the robot's mu (the quick version ends 6 s after the load)."""
     s = load_scenario(SCENARIO)
     s.random_seed = run.seed
     s.load.mass_kg = run.load_kg
+    if run.load_time is not None:
+        s.load.time = run.load_time
+    s.plant.floor_seed = run.floor_seed
+    if run.mu is not None:
+        s.robot.mu = run.mu
     if run.quick:
-        s.duration = s.load.time + 8.0
+        s.duration = s.load.time + 6.0
     s.name = f"robustness_{run.load_kg:g}kg_seed{run.seed}"
+    s = resolve_robot(s)
     s.validate()
     return s
 
 
+def identify_scenario(run: IdentifyRun):
+    """The scenario of one identification run: the study file, the known load
+    at its step boundary, no compensation (``scheduler.trigger: none``), the
+    floor's seed; the walk ends with the 4-step after-window (quick: 2-step
+    windows, ``common._shorten``)."""
+    s = load_scenario(SCENARIO)
+    s.random_seed = run.seed
+    s.plant.floor_seed = FLOOR_SEED_BASE + run.floor
+    s.scheduler.trigger = "none"
+    if run.quick:
+        _shorten(s)
+    s.load.mass_kg = run.load_kg
+    if not run.quick:
+        from cartpush_drake.gait import FootstepPlan
+
+        s.duration = windows_for(s, FootstepPlan(s.walk, s.duration))["after"][1] + 0.05
+    s.name = f"robustness_identify_floor{run.floor}_{run.load_kg:g}kg"
+    s.validate()
+    return s
+
+
+def identify_case(run: IdentifyRun) -> dict:
+    """Simulates one identification run: the window means of the observer's
+    per-tick push (``force_raw`` x) and of the true push before and after the
+    load [N], their rises, and the plant's true ``plant_c_rr``."""
+    from cartpush_drake.evaluation.metrics import window_mean
+    from cartpush_drake.simulation import simulate
+
+    s = identify_scenario(run)
+
+    def probes(builder, measured, stack):
+        return {"force_raw": stack.observer.GetOutputPort("force_raw")}
+
+    r = simulate(s, probes=probes)
+    m, t = r.metrics, r.series["t"]
+    w = windows_for(s, r.plan)
+    rec = {"floor": run.floor, "floor_seed": FLOOR_SEED_BASE + run.floor,
+           "load_kg": run.load_kg, "seed": run.seed, "fell": bool(m["fell"]),
+           "plant_c_rr": m.get("plant_c_rr"), "windows_s": {k: list(v) for k, v in w.items()}}
+    rec["valid"] = bool(not m["fell"] and t[-1] >= w["after"][1] - 1e-6)
+    if rec["valid"]:
+        f = [window_mean(t, r.series["force_raw"][0], w[k]) for k in ("before", "after")]
+        ft = [window_mean(t, r.series["force_true"][0], w[k]) for k in ("before", "after")]
+        rec.update(force_before_N=f[0], force_after_N=f[1], delta_force_N=f[1] - f[0],
+                   delta_force_true_N=ft[1] - ft[0])
+    return rec
+
+
+def identify_floor(floor: int, recs: list[dict]) -> dict:
+    """A floor's entry: mu by least squares on the valid known-load runs
+    (``ΔF_i = m_i mu g``, whole-step windows of a steady walk), its standard
+    error, the plant's true coefficient and the relative error."""
+    valid = [r for r in recs if r["valid"]]
+    c_rr = [r["plant_c_rr"] for r in recs if r["plant_c_rr"] is not None]
+    entry = {"floor": floor, "floor_seed": FLOOR_SEED_BASE + floor,
+             "plant_c_rr": c_rr[0] if c_rr else None,
+             "plant_c_rr_consistent": len({round(c, 12) for c in c_rr}) <= 1,
+             "mu_identified": None, "mu_standard_error": None, "mu_error_rel": None,
+             "mu_from_true_push": None, "runs": recs}
+    if valid:
+        mass = [r["load_kg"] for r in valid]
+        zeros = [0.0] * len(valid)
+        mu, se = fit_mu(mass, [r["delta_force_N"] for r in valid], zeros)
+        entry["mu_identified"], entry["mu_standard_error"] = mu, se
+        entry["mu_from_true_push"] = fit_mu(mass, [r["delta_force_true_N"] for r in valid],
+                                            zeros)[0]
+        if entry["plant_c_rr"]:
+            entry["mu_error_rel"] = mu / entry["plant_c_rr"] - 1.0
+    return entry
+
+
+def _event(m: dict) -> dict:
+    return (m.get("events") or [{}])[0]
+
+
 def run_case(run: RobustnessRun) -> dict:
-    """Simulates one run and returns its figures (plain types)."""
+    """Simulates one reported run and returns its figures (plain types)."""
+    from cartpush_drake.simulation import simulate
+
     s = study_scenario(run)
+    start, cycle = gait_cycle(load_scenario(SCENARIO))
     m = simulate(s).metrics
-    ev = (m.get("events") or [{}])[0]
+    ev = _event(m)
     no_load = m.get("zmp_offset_x_before_m")
-    rec = {"load_kg": run.load_kg, "seed": run.seed, "fell": bool(m["fell"]),
-           "fall_time_s": m["fall_time_s"], "trigger_time_s": m["trigger_time_s"],
-           "mass_estimate_kg": m["mass_estimate_kg"], "realtime_factor": m["realtime_factor"],
-           "warnings": m.get("warnings", [])}
-    est = m["mass_estimate_kg"]
-    rec["mass_error_rel"] = None if est is None else (est - run.load_kg) / run.load_kg
-    final = m["zmp_offset_x_final_m"]
+    est = ev.get("estimate_kg", m.get("mass_estimate_kg"))
+    first = ev.get("first_estimate_kg")
+    rec = {"load_kg": run.load_kg, "seed": run.seed, "floor": run.floor,
+           "floor_seed": run.floor_seed, "mu_robot": s.robot.mu,
+           "plant_c_rr": m.get("plant_c_rr"), "load_time_s": s.load.time,
+           "load_phase": (s.load.time - start) / cycle,
+           "fell": bool(m["fell"]), "fall_time_s": m["fall_time_s"],
+           "success": m.get("success"), "cop_margin_min_m": m.get("cop_margin_min_m"),
+           "cop_margin_min_time_s": m.get("cop_margin_min_time_s"),
+           "cop_outside_longest_s": m.get("cop_outside_longest_s"),
+           "zmp_margin_min_m": m.get("zmp_margin_min_m"),
+           "trigger_time_s": m["trigger_time_s"], "detection_time_s": ev.get("detection_time_s"),
+           "mass_estimate_kg": est,
+           "mass_error_rel": None if est is None else (est - run.load_kg) / run.load_kg,
+           "first_estimate_kg": first, "first_estimate_time_s": ev.get("first_estimate_time_s"),
+           "first_estimate_error_rel": (None if first is None
+                                        else (first - run.load_kg) / run.load_kg),
+           "return_time_s": ev.get("return_time_s"),
+           "robot_view_return_time_s": ev.get("robot_view_return_time_s"),
+           "deviation_peak_m": ev.get("deviation_peak_m"),
+           "deviation_p95_m": ev.get("deviation_p95_m"),
+           "false_triggers": int(m.get("false_triggers") or 0),
+           "false_trigger_times_s": m.get("false_trigger_times_s", []),
+           "realtime_factor": m["realtime_factor"], "warnings": m.get("warnings", [])}
+    final = m.get("zmp_offset_x_final_m")
     rec["final_offset_mm"] = (None if m["fell"] or final is None or no_load is None
                               else 1e3 * (final - no_load))
-    rec["return_time_s"] = None if m["fell"] else ev.get("return_time_s")
     loaded, pred = m.get("zmp_offset_x_loaded_m"), m.get("predicted_zmp_offset_x_hand_m")
     rec["shift_over_prediction"] = (None if loaded is None or no_load is None or not pred
                                     else (loaded - no_load) / pred)
@@ -97,113 +285,256 @@ def run_case(run: RobustnessRun) -> dict:
                        "before_trigger": (m["trigger_time_s"] is None
                                           or m["fall_time_s"] < m["trigger_time_s"]),
                        "estimate_kg": est}
+    rec["failure_causes"] = failure_causes(rec)
     return rec
 
 
+def failure_causes(rec: dict) -> list[str]:
+    """The causes (:data:`CAUSES`) for which a run record counts as failed:
+    ``fell``; ``not_success`` (its ``success`` is not True); ``never_returned``
+    (no ``return_time_s``); ``false_trigger`` (``false_triggers`` > 0)."""
+    causes = []
+    if rec["fell"]:
+        causes.append("fell")
+    if rec.get("success") is not True:
+        causes.append("not_success")
+    if rec.get("return_time_s") is None:
+        causes.append("never_returned")
+    if (rec.get("false_triggers") or 0) > 0:
+        causes.append("false_trigger")
+    return causes
+
+
+def _abs_or_inf(x) -> float:
+    return math.inf if x is None else abs(float(x))
+
+
 def _stats(values) -> dict:
-    """Median, 90th percentile and worst of the absolute values (None: no values)."""
-    v = np.abs(np.asarray([x for x in values if x is not None], dtype=float))
-    if not len(v):
-        return {"median": None, "p90": None, "worst": None}
-    return {"median": float(np.median(v)), "p90": float(np.percentile(v, 90)),
-            "worst": float(np.max(v))}
+    """Median, 90th percentile and worst (+inf entries kept: see :func:`quantile`)."""
+    v = list(values)
+    return {"median": quantile(v, 0.5), "p90": quantile(v, 0.9),
+            "worst": max(v) if v else None}
 
 
 def summarise(load: float, recs: list[dict]) -> dict:
-    """One load's entry of ``robustness.json``."""
-    err, off = _stats(r["mass_error_rel"] for r in recs), _stats(r["final_offset_mm"] for r in recs)
-    ret = [r["return_time_s"] for r in recs if r["return_time_s"] is not None]
+    """One load's entry of ``robustness.json`` (every statistic over all its
+    runs, failures included; +inf as computed: :func:`run` writes it as ``"inf"``)."""
+    for r in recs:
+        r["failure_causes"] = failure_causes(r)
+    n = len(recs)
+    failed = [r for r in recs if r["failure_causes"]]
+    successes = [r for r in recs if r.get("success") is True]
+    err = _stats(_abs_or_inf(r["mass_error_rel"]) for r in recs)
+    first = _stats(_abs_or_inf(r["first_estimate_error_rel"]) for r in recs)
+    ret = _stats(math.inf if r["return_time_s"] is None else r["return_time_s"] for r in recs)
+    off = [abs(r["final_offset_mm"]) for r in recs if r["final_offset_mm"] is not None]
     shift = [r["shift_over_prediction"] for r in recs if r["shift_over_prediction"] is not None]
-    falls = [r for r in recs if r["fell"]]
-    return {
-        "mass_kg": load, "n": len(recs), "falls": len(falls),
+    margins = [r["cop_margin_min_m"] for r in successes if r["cop_margin_min_m"] is not None]
+    delays = [r["first_estimate_time_s"] - r["load_time_s"] for r in recs
+              if r.get("first_estimate_time_s") is not None]
+    ft = sum(r["false_triggers"] for r in recs)
+    ft10 = 10.0 * ft / n if n else None
+    entry = {
+        "mass_kg": load, "n": n, "failures": len(failed),
+        "failed_seeds": [r["seed"] for r in failed],
+        "failures_by_cause": {c: {"n": sum(c in r["failure_causes"] for r in recs),
+                                  "seeds": [r["seed"] for r in recs if c in r["failure_causes"]]}
+                              for c in CAUSES},
+        "falls": sum(r["fell"] for r in recs),
         "mass_error_rel_median": err["median"], "mass_error_rel_p90": err["p90"],
         "mass_error_rel_worst": err["worst"],
-        "final_offset_mm_median": off["median"], "final_offset_mm_p90": off["p90"],
-        "final_offset_mm_worst": off["worst"],
-        "return_time_s_median": float(np.median(ret)) if ret else None,
-        "return_time_s_p90": float(np.percentile(ret, 90)) if ret else None,
-        "return_time_s_worst": max(ret) if ret else None,
-        "returned": len(ret),
+        "first_estimate_error_rel_median": first["median"],
+        "first_estimate_error_rel_p90": first["p90"],
+        "first_estimate_delay_s_median": float(np.median(delays)) if delays else None,
+        "false_triggers": ft, "false_triggers_per_10_runs": ft10,
+        "return_time_s_median": ret["median"], "return_time_s_p90": ret["p90"],
+        "return_time_s_worst": ret["worst"],
+        "returned": sum(r["return_time_s"] is not None for r in recs),
+        "successes": len(successes),
+        "cop_margin_min_m_over_successes": min(margins) if margins else None,
+        "cop_margin_5mm_every_success": bool(successes) and len(margins) == len(successes)
+        and min(margins) >= TARGET_COP_MARGIN_M,
+        "final_offset_mm_median": float(np.median(off)) if off else None,
+        "final_offset_mm_p90": quantile(off, 0.9),
         "shift_over_prediction_median": float(np.median(shift)) if shift else None,
-        "fall_details": [{"seed": r["seed"], **r["fall"]} for r in falls],
+        "fall_details": [{"seed": r["seed"], **r.get("fall", {})} for r in recs if r["fell"]],
+        "failure_details": [{"seed": r["seed"], "causes": r["failure_causes"],
+                             "fall_time_s": r["fall_time_s"],
+                             "cop_outside_longest_s": r.get("cop_outside_longest_s"),
+                             "false_trigger_times_s": r.get("false_trigger_times_s"),
+                             "load_phase": r["load_phase"], "floor": r["floor"]}
+                            for r in failed],
         "runs": recs,
     }
-
-
-def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict, dict]:
-    """The study: ``seeds`` seeds (default 20; quick 2) per load of ``loads``
-    (default 2, 5, 8 kg; quick 5 kg)."""
-    n = seeds or (2 if quick else SEEDS)
-    loads = tuple(loads or ((5.0,) if quick else LOADS))
-    runs = [RobustnessRun(m, seed=1000 + 100 * i + k, quick=quick)
-            for i, m in enumerate(loads) for k in range(n)]
-    recs = pool_map(run_case, runs, desc="robustness")
-    entries = [summarise(m, [r for r in recs if r["load_kg"] == m]) for m in loads]
-    base = load_scenario(SCENARIO)
-    targets = {
-        "no_falls_at_2_and_5_kg": all(e["falls"] == 0 for e in entries if e["mass_kg"] <= 5),
-        "mass_error_p90_within_10pct": all(_le(e["mass_error_rel_p90"], TARGET_MASS_REL_P90)
-                                           for e in entries),
-        "mass_error_median_within_5pct": all(
-            _le(e["mass_error_rel_median"], TARGET_MASS_REL_MEDIAN) for e in entries),
-        "final_offset_median_within_3mm": all(
-            _le(e["final_offset_mm_median"], TARGET_OFFSET_MM_MEDIAN) for e in entries),
-        "final_offset_p90_within_5mm": all(_le(e["final_offset_mm_p90"], TARGET_OFFSET_MM_P90)
-                                           for e in entries),
-    }
-    out = {"study": "robustness", "quick": quick, "scenario": SCENARIO, "seeds": n,
-           "definitions": {
-               "mass_error_rel": "|estimate - true| / true, the estimate at the end of the run",
-               "final_offset_mm": "|ZMP deviation x over the last 4 whole steps - its mean "
-                                  "over the 4 whole steps before the load| [mm]",
-               "return_time_s": "from the load until the ZMP stays within 3 mm of the "
-                                "no-load value",
-               "shift_over_prediction": "(ZMP deviation over the steps between the load and "
-                                        "the trigger - no-load value) / (-mu m z_hand / M_c)",
-               "p90": "90th percentile (numpy linear interpolation)"},
-           "realism": {"plant": dc.asdict(base.plant), "sensors": dc.asdict(base.sensors)},
-           "loads": entries, "targets": targets, "all_within_target": all(targets.values())}
-    return out, {}
+    entry["targets"] = load_targets(entry)
+    return entry
 
 
 def _le(x, limit) -> bool:
     return x is not None and x <= limit
 
 
+def load_targets(entry: dict) -> dict:
+    """One load's targets: no failure (asked at 2 and 5 kg), |mass error|
+    median <= 5 % and p90 <= 10 % (failures as +inf), <= 1 false trigger per
+    10 runs."""
+    return {"no_failure": entry["failures"] == 0,
+            "mass_error_median_within_5pct": _le(entry["mass_error_rel_median"],
+                                                 TARGET_MASS_REL_MEDIAN),
+            "mass_error_p90_within_10pct": _le(entry["mass_error_rel_p90"],
+                                               TARGET_MASS_REL_P90),
+            "false_triggers_within_1_per_10_runs": _le(entry["false_triggers_per_10_runs"],
+                                                       TARGET_FALSE_TRIGGERS_PER_10)}
+
+
+def study_targets(entries: list[dict]) -> dict:
+    """The study's targets: no failure at 2 and 5 kg; the mass error and the
+    false triggers at every load (8 kg: its failures are reported, not a target)."""
+    return {
+        "no_failure_at_2_and_5_kg": all(e["targets"]["no_failure"] for e in entries
+                                        if e["mass_kg"] in NO_FAILURE_LOADS),
+        "mass_error_median_within_5pct": all(e["targets"]["mass_error_median_within_5pct"]
+                                             for e in entries),
+        "mass_error_p90_within_10pct": all(e["targets"]["mass_error_p90_within_10pct"]
+                                           for e in entries),
+        "false_triggers_within_1_per_10_runs": all(
+            e["targets"]["false_triggers_within_1_per_10_runs"] for e in entries),
+    }
+
+
+def plan_runs(quick: bool, seeds: int | None, loads) -> tuple[list[IdentifyRun],
+                                                              list[RobustnessRun]]:
+    """The identification runs (the floors the reported runs use, two known
+    loads each) and the reported runs without their mu (set from the floors)."""
+    n = seeds or (2 if quick else SEEDS)
+    if not 1 <= n <= 100:
+        raise ValueError(f"robustness: seeds per load must be 1..100, got {n}")
+    start, cycle = gait_cycle(load_scenario(SCENARIO))
+    runs = []
+    for i, m in enumerate(loads):
+        for k in range(n):
+            seed = REPORTING_BASE + 100 * i + k
+            t, _ = draw_load_time(seed, start, cycle)
+            f = k % N_FLOORS
+            runs.append(RobustnessRun(m, seed, quick=quick, floor_seed=FLOOR_SEED_BASE + f,
+                                      load_time=t, floor=f))
+    floors = sorted({r.floor for r in runs})
+    ident = [IdentifyRun(f, m, IDENTIFY_BASE + 10 * f + j, quick=quick)
+             for f in floors for j, m in enumerate(IDENTIFY_LOADS)]
+    return ident, runs
+
+
+def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict, dict]:
+    """The study: ``seeds`` reporting seeds (default 40; quick 2) per load of
+    ``loads`` (default 2, 5, 8 kg; quick 5 kg), each on its floor with the mu
+    of that floor's identification."""
+    loads = tuple(loads or ((5.0,) if quick else LOADS))
+    ident, runs = plan_runs(quick, seeds, loads)
+    with shared_engine():
+        id_recs = pool_map(identify_case, ident, desc="robustness: floors' mu")
+        floors = {f: identify_floor(f, [r for r in id_recs if r["floor"] == f])
+                  for f in sorted({r.floor for r in ident})}
+        for r in runs:
+            r.mu = floors[r.floor]["mu_identified"]  # None (no valid run): the scenario's
+        recs = pool_map(run_case, runs, desc="robustness")
+    entries = [summarise(m, [r for r in recs if r["load_kg"] == m]) for m in loads]
+    targets = study_targets(entries)
+    base = load_scenario(SCENARIO)
+    start, cycle = gait_cycle(base)
+    n = len(runs) // len(loads)
+    out = {"study": "robustness", "quick": quick, "scenario": SCENARIO, "seeds": n,
+           "seed_split": seed_split([r.seed for r in ident], [r.seed for r in runs]),
+           "floors": list(floors.values()),
+           "load_time_window_s": [start, start + cycle],
+           "definitions": {
+               "failure": "fell; or not success (fell, or the true CoP outside the hull of "
+                          "the touching contact points for more than 0.05 s); or the ZMP "
+                          "never back (return_time_s None); or a false trigger",
+               "mass_error_rel": "|estimate - true| / true, the last estimate of the run "
+                                 "(+inf: no estimate)",
+               "first_estimate_error_rel": "|first estimate published after the load - "
+                                           "true| / true (+inf: none)",
+               "return_time_s": "from the load until the local deviation of the true CoP "
+                                "stays within 3 mm of the no-load value (+inf: never)",
+               "load_phase": "(load time - window start) / one gait cycle (two steps); "
+                             "the load time is uniform over the cycle",
+               "floors": f"run k of a load walks on floor k mod {N_FLOORS} (plant.floor_seed "
+                         f"{FLOOR_SEED_BASE} + k mod {N_FLOORS}); the robot's mu is that "
+                         "floor's least-squares fit of the observer's force rise on runs "
+                         f"with known loads {', '.join(f'{m:g}' for m in IDENTIFY_LOADS)} kg "
+                         "(scheduler.trigger none, tuning seeds)",
+               "p90": "90th percentile (linear interpolation; inf when it falls on or next "
+                      "to an infinite entry)",
+               "inf": "+inf is written as the string \"inf\" (JSON has no infinity)"},
+           "realism": {"plant": dc.asdict(base.plant), "sensors": dc.asdict(base.sensors)},
+           "loads": entries, "targets": targets, "all_within_target": all(targets.values())}
+    return json_infs(out), {}
+
+
+def _num(x) -> float:
+    """A JSON figure as a float for the plots (``"inf"``: inf, None: NaN)."""
+    if x == "inf":
+        return math.inf
+    return math.nan if x is None else float(x)
+
+
 def plot(out: dict, extra: dict, folder: Path) -> None:
-    """``robustness.png``: each run's figure per load, with the targets."""
+    """``robustness.png``: each run's figure per load (failed runs red, +inf
+    drawn at the top edge), the targets, and the floors' identification."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     panels = (("mass_error_rel", 100.0, "|mass error| [%]", TARGET_MASS_REL_P90 * 100),
-              ("final_offset_mm", 1.0, "|final − no-load ZMP x| [mm]", TARGET_OFFSET_MM_P90),
-              ("return_time_s", 1.0, "back within 3 mm after the load [s]", None),
-              ("shift_over_prediction", 1.0, "ZMP shift / hand-height prediction [-]", 1.0))
-    fig, axes = plt.subplots(1, len(panels), figsize=(4 * len(panels), 3.6))
+              ("first_estimate_error_rel", 100.0, "|first estimate error| [%]", 20.0),
+              ("return_time_s", 1.0, "ZMP back after the load [s]", None),
+              ("cop_margin_min_m", 1e3, "true-CoP margin min [mm]", TARGET_COP_MARGIN_M * 1e3))
+    fig, axes = plt.subplots(1, len(panels) + 1, figsize=(4 * (len(panels) + 1), 3.8))
     loads = [e["mass_kg"] for e in out["loads"]]
-    for ax, (key, scale, label, line) in zip(axes, panels, strict=True):
+    for ax, (key, scale, label, line) in zip(axes, panels, strict=False):
+        finite_max = 0.0
+        pts = []
         for i, e in enumerate(out["loads"]):
-            v = [abs(r[key]) * scale if key != "shift_over_prediction" else r[key]
-                 for r in e["runs"] if r[key] is not None]
-            if v:
-                ax.boxplot([v], positions=[i], widths=0.5, showfliers=False)
-                ax.plot(np.full(len(v), i) + np.linspace(-0.15, 0.15, len(v)), v, ".",
-                        alpha=0.6)
-            falls = e["falls"]
-            if falls:
-                ax.annotate(f"{falls} fell", (i, 0), textcoords="offset points",
-                            xytext=(0, -14), ha="center", color="C3", fontsize=8)
+            for j, r in enumerate(e["runs"]):
+                v = _num(r[key])
+                if key != "cop_margin_min_m":
+                    v = math.inf if math.isnan(v) else abs(v)
+                v *= scale
+                if math.isfinite(v):
+                    finite_max = max(finite_max, v)
+                x = i + (j / max(1, len(e["runs"]) - 1) - 0.5) * 0.3
+                pts.append((x, v, bool(r["failure_causes"])))
+        top = 1.15 * max(finite_max, line or 0.0, 1e-3)
+        for x, v, failed in pts:
+            if math.isnan(v):
+                continue
+            shown = v if math.isfinite(v) else top
+            ax.plot(x, shown, "x" if not math.isfinite(v) else ".",
+                    color="C3" if failed else "C0", alpha=0.7)
         if line is not None:
             ax.axhline(line, color="k", lw=0.8, ls="--")
-        ax.set_xticks(range(len(loads)), [f"{m:g} kg" for m in loads])
+        if key != "cop_margin_min_m":
+            ax.set_ylim(0.0, 1.05 * top)
+        ax.set_xticks(range(len(loads)), [f"{m:g} kg\n{e['failures']} failed"
+                                          for m, e in zip(loads, out["loads"], strict=True)])
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
-    fig.suptitle(f"robustness: {out['seeds']} randomised plants per load "
-                 "(realistic sensors, plant realism on, estimated mass, automatic trigger)",
-                 fontsize=9)
+    ax = axes[-1]
+    fl = [f for f in out["floors"] if f["plant_c_rr"] is not None
+          and f["mu_identified"] is not None]
+    if fl:
+        c = [f["plant_c_rr"] for f in fl]
+        ax.errorbar(c, [f["mu_identified"] for f in fl],
+                    yerr=[_num(f["mu_standard_error"]) for f in fl], fmt="o", ms=4)
+        lo, hi = 0.9 * min(c), 1.1 * max(c)
+        ax.plot([lo, hi], [lo, hi], "k--", lw=0.8)
+    ax.set_xlabel("plant C_rr (true) [-]")
+    ax.set_ylabel("mu identified [-]")
+    ax.grid(alpha=0.3)
+    fig.suptitle(f"robustness, held out: {out['seeds']} reporting seeds per load (realistic "
+                 "sensors, realistic plant, unknown floor with its identified mu, estimated "
+                 "mass, default robot side; red: failed runs, x: never / none)", fontsize=9)
     fig.tight_layout()
     fig.savefig(folder / "robustness.png", dpi=110)
     plt.close(fig)
@@ -212,11 +543,13 @@ def plot(out: dict, extra: dict, folder: Path) -> None:
 def headline(out: dict) -> str:
     """One line for the terminal."""
     def f(x, fmt):
-        return "n/a" if x is None or (isinstance(x, float) and math.isnan(x)) else fmt % x
+        x = _num(x)
+        return "n/a" if math.isnan(x) else "inf" if math.isinf(x) else fmt % x
 
-    parts = [f"{e['mass_kg']:g} kg: error median {f(e['mass_error_rel_median'], '%.3f')} "
-             f"p90 {f(e['mass_error_rel_p90'], '%.3f')}, offset median "
-             f"{f(e['final_offset_mm_median'], '%.2f')} mm p90 "
-             f"{f(e['final_offset_mm_p90'], '%.2f')} mm, falls {e['falls']}/{e['n']}"
+    parts = [f"{e['mass_kg']:g} kg: {e['failures']}/{e['n']} failed, error median "
+             f"{f(e['mass_error_rel_median'], '%.3f')} p90 {f(e['mass_error_rel_p90'], '%.3f')}, "
+             f"return median {f(e['return_time_s_median'], '%.2f')} s, false triggers "
+             f"{f(e['false_triggers_per_10_runs'], '%.1f')}/10 runs"
              for e in out["loads"]]
     return "; ".join(parts) + f"; targets met: {out['all_within_target']}"
+

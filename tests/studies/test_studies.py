@@ -137,8 +137,10 @@ def test_unknown_study_is_a_usage_error(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["study", "slope", "--seeds", "3"], "--seeds applies to the robustness study"),
-    (["study", "robustness", "--seeds", "0"], "--seeds must be 1..1000"),
+    (["study", "slope", "--seeds", "3"], "--seeds applies to the robustness and events"),
+    (["study", "robustness", "--seeds", "0"], "--seeds must be 1..100,"),
+    (["study", "robustness", "--seeds", "101"], "--seeds must be 1..100,"),
+    (["study", "events", "--seeds", "1001"], "--seeds must be 1..1000,"),
 ])
 def test_seeds_misuse_is_a_usage_error(tmp_path, capsys, args, message):
     """``--seeds`` on another study, or out of range, is one line and exit 2,
@@ -147,26 +149,6 @@ def test_seeds_misuse_is_a_usage_error(tmp_path, capsys, args, message):
     assert main([*args, "--out", str(out)]) == 2
     assert message in capsys.readouterr().err
     assert not out.exists()
-
-
-def test_robustness_quick(tmp_path):
-    """The quick robustness study (2 randomised plants, 5 kg, every realism
-    term on, 8 s after the load): robustness.json has the documented keys per
-    load, nobody falls, the estimate is within 25 % and the ZMP ends within
-    8 mm of its no-load value (bounds for two short runs; the full study's
-    distributions are in benchmarks/RESULTS.md), and the plot exists."""
-    assert studies.run_study("robustness", tmp_path, quick=True) == 0
-    out = json.loads((tmp_path / "robustness.json").read_text())
-    (entry,) = out["loads"]
-    for key in ("mass_kg", "n", "falls", "mass_error_rel_median", "mass_error_rel_p90",
-                "final_offset_mm_median", "final_offset_mm_p90", "return_time_s_median",
-                "shift_over_prediction_median"):
-        assert key in entry, key
-    assert (entry["mass_kg"], entry["n"], entry["falls"]) == (5.0, 2, 0)
-    assert entry["mass_error_rel_p90"] <= 0.25
-    assert entry["final_offset_mm_p90"] <= 8.0
-    assert out["realism"]["plant"]["servos"]["enabled"] is True
-    assert (tmp_path / "robustness.png").stat().st_size > 10_000
 
 
 def test_push_recovery_quick_bisection(tmp_path):

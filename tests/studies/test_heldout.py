@@ -1,0 +1,275 @@
+"""The held-out studies (``study robustness``, ``study events``): the seed
+split, the drawn load times and their phases, the failure counting on
+synthetic run records (every failure counted, +inf in the percentiles), and
+the quick versions end to end."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from cartpush_drake import studies
+from cartpush_drake.studies import common, events, robustness
+
+
+def _in(seed, rng) -> bool:
+    return rng[0] <= seed <= rng[1]
+
+
+def test_seed_ranges_are_disjoint_and_every_run_uses_its_own():
+    """The tuning and reporting ranges do not overlap, and the seeds earlier
+    tuning used (1000-1219) are in the tuning range; in the full robustness
+    plan (3 loads x 40) every reported run has a distinct reporting seed and
+    every identification run a tuning seed; in the full events plan every run
+    has a reporting seed and every loaded start a tuning calibration seed that
+    is not its own."""
+    tun, rep = common.TUNING_SEEDS, common.REPORTING_SEEDS
+    assert tun[1] < rep[0]
+    assert _in(1000, tun) and _in(1219, tun)
+    ident, runs = robustness.plan_runs(False, None, robustness.LOADS)
+    assert len(runs) == 120 and len({r.seed for r in runs}) == 120
+    assert all(_in(r.seed, rep) for r in runs)
+    assert all(_in(r.seed, tun) for r in ident)
+    assert len(ident) == 2 * robustness.N_FLOORS
+    ev = events.plan_runs()
+    assert len(ev) == 40 and all(_in(r.seed, rep) for r in ev)
+    cal = [r for r in ev if r.kind == "loaded_start"]
+    assert len(cal) == 5
+    assert all(_in(r.calibration_seed, tun) and r.calibration_seed != r.seed for r in cal)
+    assert not {r.seed for r in runs} & {r.seed for r in ev}
+
+
+def test_seed_split_is_recorded_and_refuses_a_leak():
+    """seed_split writes both ranges, the seeds used from each and the note on
+    what was chosen on the tuning seeds; a reporting seed from the tuning
+    range (or the reverse) is a ValueError."""
+    s = common.seed_split([3000, 3001], [5000, 5001, 5000])
+    assert s["tuning"] == [1000, 4999] and s["reporting"] == [5000, 6999]
+    assert s["tuning_used"] == [3000, 3001] and s["reporting_used"] == [5000, 5001]
+    assert "1000-1219" in s["chosen_on_tuning"]
+    with pytest.raises(ValueError, match="reporting seeds outside"):
+        common.seed_split([3000], [1100])
+    with pytest.raises(ValueError, match="tuning seeds outside"):
+        common.seed_split([5000], [5001])
+
+
+def test_load_phases_cover_the_gait_cycle_uniformly():
+    """The 120 load times of the full robustness plan lie in [7.65, 9.15) s
+    (one gait cycle of two 0.75 s steps from the baseline's end) with phase
+    (t − 7.65)/1.5 in [0, 1); the phases pass a Kolmogorov–Smirnov test
+    against the uniform law at the 1 % level (D < 1.63/√n), every tenth of the
+    cycle holds a load, and the draw depends on the seed only."""
+    start, cycle = robustness.gait_cycle(robustness.load_scenario(robustness.SCENARIO))
+    assert (start, cycle) == (7.65, 1.5)
+    _, runs = robustness.plan_runs(False, None, robustness.LOADS)
+    t = np.array([r.load_time for r in runs])
+    ph = np.sort((t - start) / cycle)
+    assert np.all((ph >= 0) & (ph < 1))
+    n = len(ph)
+    d = max(np.max(np.arange(1, n + 1) / n - ph), np.max(ph - np.arange(n) / n))
+    assert d < 1.63 / math.sqrt(n)
+    assert set(np.floor(10 * ph).astype(int)) == set(range(10))
+    assert robustness.draw_load_time(5000, start, cycle) == robustness.draw_load_time(
+        5000, start, cycle)
+    assert robustness.draw_load_time(5000, start, cycle)[1] == pytest.approx(
+        (runs[0].load_time - start) / cycle)
+
+
+def test_event_draws_stay_in_their_documented_ranges():
+    """Over 400 drawn events-study runs (50 per kind): masses within 1.5–6 kg (carpet 1.5–4 kg,
+    two loads 3–6 kg in all), ramps 1–3 s, drops 1–5 cm, second events 6–7.5 s
+    after the first, mid-step loads at 25–75 % of a step, and the put-on
+    times' cycle phases over [0, 1) (every tenth hit); the loaded start is at
+    t = 0 with a calibration walk."""
+    from cartpush_drake.scenario import load_scenario
+
+    s = load_scenario("events/load_at_3s")
+    runs = events.plan_runs(runs=400)
+    by = {k: [r for r in runs if r.kind == k] for k in events.KINDS}
+    assert all(len(v) == 50 for v in by.values())
+    for r in runs:
+        lo, hi = events.CARPET_MASS_RANGE if r.kind == "carpet" else (1.5, 6.0)
+        m = [e["mass_kg"] for e in r.events]
+        if r.kind == "two_loads":
+            assert 1.5 <= m[0] <= 3.0 and 3.0 <= m[1] <= 6.0
+        elif r.kind == "removed":
+            assert lo <= m[0] <= hi and m[1] == 0.0
+        else:
+            assert lo <= m[0] <= hi
+        if len(r.events) == 2:
+            assert 6.0 - 1e-3 <= r.events[1]["time"] - r.events[0]["time"] <= 7.5 + 1e-3
+    assert all(1.0 <= r.events[0]["ramp"] <= 3.0 for r in by["gradual"])
+    assert all(0.01 <= r.events[0]["drop_height"] <= 0.05 and r.events[0]["drop"]
+               for r in by["dropped"])
+    steps = [events.phases(s, r.events[0]["time"])[0] for r in by["mid_step"]]
+    assert min(steps) >= 0.25 - 1e-3 and max(steps) <= 0.75 + 1e-3
+    cyc = [events.phases(s, r.events[0]["time"])[1] for r in by["put_on"] + by["carpet"]]
+    assert set(np.floor(10 * np.array(cyc)).astype(int)) == set(range(10))
+    assert all(r.events[0]["time"] == 0.0 and r.calibration_seed >= 0
+               for r in by["loaded_start"])
+
+
+def _rec(seed, err=0.02, ret=2.0, fell=False, success=True, ft=0, first=0.05, margin=0.012):
+    """A synthetic reported run (the keys summarise reads)."""
+    return {"seed": seed, "load_kg": 5.0, "floor": seed % 10, "load_phase": 0.5,
+            "load_time_s": 8.0, "fell": fell, "fall_time_s": 9.0 if fell else None,
+            "success": success, "return_time_s": ret, "false_triggers": ft,
+            "false_trigger_times_s": [12.0] * ft, "mass_error_rel": err,
+            "first_estimate_error_rel": first, "first_estimate_time_s": 8.5,
+            "cop_margin_min_m": margin, "cop_outside_longest_s": 0.0,
+            "final_offset_mm": 1.0, "shift_over_prediction": 0.9}
+
+
+def test_failures_are_counted_and_enter_the_percentiles_as_inf():
+    """Ten synthetic runs: a fall without an estimate, a run whose ZMP never
+    returns, one with two false triggers, one with the true CoP outside (not
+    success), six good runs. Four failures with their causes and seeds; the
+    |mass error| median and p90 over all ten with the missing estimate as
+    +inf equal numpy's on the same list (p90 lands between the largest finite
+    error and +inf: inf); the return p90 is inf; 2 false triggers per 10 runs;
+    the CoP margin minimum is over the successes only; the targets say no."""
+    recs = [_rec(5000 + k, err=0.01 * (k + 1)) for k in range(6)]
+    recs += [_rec(5006, err=None, fell=True, success=False, ret=None, first=None, margin=-0.02),
+             _rec(5007, err=0.03, ret=None),
+             _rec(5008, err=-0.04, ft=2),
+             _rec(5009, err=0.02, success=False, margin=-0.001)]
+    e = robustness.summarise(5.0, recs)
+    assert e["n"] == 10 and e["failures"] == 4
+    assert e["failed_seeds"] == [5006, 5007, 5008, 5009]
+    c = e["failures_by_cause"]
+    assert c["fell"] == {"n": 1, "seeds": [5006]}
+    assert c["not_success"] == {"n": 2, "seeds": [5006, 5009]}
+    assert c["never_returned"] == {"n": 2, "seeds": [5006, 5007]}
+    assert c["false_trigger"] == {"n": 1, "seeds": [5008]}
+    errors = [0.01, 0.02, 0.03, 0.04, 0.05, 0.06, math.inf, 0.03, 0.04, 0.02]
+    assert e["mass_error_rel_median"] == pytest.approx(0.035)
+    assert e["mass_error_rel_median"] == pytest.approx(
+        float(np.median([x for x in errors if math.isfinite(x)] + [1e9])))
+    assert e["mass_error_rel_p90"] == math.inf and e["mass_error_rel_worst"] == math.inf
+    assert e["return_time_s_p90"] == math.inf and e["returned"] == 8
+    assert e["return_time_s_median"] == 2.0
+    assert e["false_triggers_per_10_runs"] == 2.0
+    assert e["successes"] == 8
+    assert e["cop_margin_min_m_over_successes"] == 0.012
+    assert e["cop_margin_5mm_every_success"] is True
+    assert e["targets"] == {"no_failure": False, "mass_error_median_within_5pct": True,
+                            "mass_error_p90_within_10pct": False,
+                            "false_triggers_within_1_per_10_runs": False}
+    assert robustness.study_targets([e])["no_failure_at_2_and_5_kg"] is False
+    good = robustness.summarise(5.0, [_rec(5000 + k) for k in range(10)])
+    assert good["failures"] == 0 and all(good["targets"].values())
+
+
+def test_quantile_with_infinite_entries():
+    """common.quantile equals numpy's linear percentile on finite data, returns
+    the finite neighbour when the rank lands exactly on it, inf when it lands
+    between a finite value and inf or on inf, and None on no values; json_infs
+    writes +inf as "inf" (nested) and leaves other values alone."""
+    rng = np.random.default_rng(3)
+    x = rng.normal(size=37)
+    for q in (0.0, 0.1, 0.5, 0.9, 1.0):
+        assert common.quantile(x, q) == pytest.approx(float(np.percentile(x, 100 * q)))
+    v = [1.0, 2.0, 3.0, 4.0, math.inf]
+    assert common.quantile(v, 0.75) == 4.0  # rank 3 exactly
+    assert common.quantile(v, 0.8) == math.inf
+    assert common.quantile(v, 0.5) == 3.0
+    assert common.quantile([math.inf, math.inf], 0.5) == math.inf
+    assert common.quantile([], 0.5) is None
+    assert common.json_infs({"a": [math.inf, 1.0, None], "b": -math.inf}) == {
+        "a": ["inf", 1.0, None], "b": -math.inf}
+
+
+def test_event_summary_counts_never_returns_and_missing_estimates():
+    """Synthetic events summary: of 5 events (one never back, one without a
+    first estimate, one 30 % off) the return median and p90 include +inf, the
+    first estimate is within 20 % in 3 of 5 (0.6 < 0.9: target missed), a run
+    that fell is listed and the no-fall target fails."""
+    def ev(ret, err):
+        return {"time_s": 8.0, "return_time_s": ret, "first_estimate_error_rel": err,
+                "first_estimate_delay_s": None if err is None else 0.6}
+
+    recs = [{"index": 0, "kind": "put_on", "seed": 6000, "fell": False, "fall_time_s": None,
+             "false_triggers": 0, "false_trigger_times_s": [],
+             "events": [ev(2.0, 0.05), ev(None, -0.1)]},
+            {"index": 1, "kind": "removed", "seed": 6001, "fell": True, "fall_time_s": 12.0,
+             "false_triggers": 1, "false_trigger_times_s": [11.0],
+             "events": [ev(3.0, None), ev(4.0, 0.3), ev(1.0, 0.02)]}]
+    s = events.summarise(recs)
+    assert s["events"] == 5 and s["return_time_s_median"] == 3.0
+    assert s["return_time_s_p90"] == math.inf
+    assert s["never_returned"] == ["put_on#0@8s"]
+    assert s["first_estimate_within_20pct_fraction"] == pytest.approx(0.6)
+    assert s["first_estimate_error_rel_p90"] == math.inf
+    assert s["false_triggers_per_10_runs"] == 5.0
+    assert [f["seed"] for f in s["falls"]] == [6001]
+    t = events.targets(s)
+    assert t == {"return_median_within_4s": True, "return_p90_within_5s": False,
+                 "first_estimate_within_20pct_in_90pct": False, "no_fall": False}
+
+
+@pytest.mark.slow
+def test_robustness_quick(tmp_path):
+    """The quick held-out robustness study (2 reporting seeds at 5 kg on floors
+    0 and 1, each floor's mu identified from 2 and 4 kg runs with no
+    compensation, 6 s after the load): robustness.json records the seed split
+    (reporting 5000, 5001; tuning 3000-3011), each run's load phase in [0, 1)
+    with its time, the floors' identified mu within 15 % of 0.07·(1 ± 0.3)'s
+    range, each run's robot mu equal to its floor's fit, the statistics and
+    the targets; nobody falls and the plot is written."""
+    assert studies.run_study("robustness", tmp_path, quick=True) == 0
+    out = json.loads((tmp_path / "robustness.json").read_text())
+    assert out["seed_split"]["reporting_used"] == [5000, 5001]
+    assert out["seed_split"]["tuning_used"] == [3000, 3001, 3010, 3011]
+    floors = {f["floor"]: f for f in out["floors"]}
+    assert sorted(floors) == [0, 1]
+    for f in floors.values():
+        assert 0.07 * 0.7 * 0.85 <= f["mu_identified"] <= 0.07 * 1.3 * 1.15
+        assert len(f["runs"]) == 2 and all(r["valid"] for r in f["runs"])
+    (entry,) = out["loads"]
+    assert (entry["mass_kg"], entry["n"], entry["falls"]) == (5.0, 2, 0)
+    for r in entry["runs"]:
+        assert 0 <= r["load_phase"] < 1
+        assert r["load_time_s"] == pytest.approx(7.65 + 1.5 * r["load_phase"])
+        assert r["mu_robot"] == pytest.approx(floors[r["floor"]]["mu_identified"])
+        assert r["floor_seed"] == 7000 + r["floor"]
+        assert abs(r["mass_error_rel"]) <= 0.25
+    for key in ("failures", "failures_by_cause", "mass_error_rel_median", "mass_error_rel_p90",
+                "false_triggers_per_10_runs", "first_estimate_error_rel_median",
+                "return_time_s_median", "return_time_s_p90",
+                "cop_margin_min_m_over_successes", "cop_margin_5mm_every_success", "targets"):
+        assert key in entry, key
+    assert set(out["targets"]) == {"no_failure_at_2_and_5_kg", "mass_error_median_within_5pct",
+                                   "mass_error_p90_within_10pct",
+                                   "false_triggers_within_1_per_10_runs"}
+    assert out["realism"]["plant"]["servos"]["enabled"] is True
+    assert (tmp_path / "robustness.png").stat().st_size > 10_000
+
+
+@pytest.mark.slow
+def test_events_quick(tmp_path):
+    """The quick events study (a put-on, a dropped box, a loaded start whose
+    calibration walk has tuning seed 4002, not the run's 6002): events.json
+    holds one event per run with its phases, return time and first estimate,
+    the seed split, the summary and the targets; no run falls and the loaded
+    start's estimate at the end is within 20 % of its drawn load."""
+    assert studies.run_study("events", tmp_path, quick=True) == 0
+    out = json.loads((tmp_path / "events.json").read_text())
+    assert [r["kind"] for r in out["runs"]] == ["put_on", "dropped", "loaded_start"]
+    assert out["seed_split"]["reporting_used"] == [6000, 6001, 6002]
+    assert out["seed_split"]["tuning_used"] == [4002]
+    ls = out["runs"][2]
+    assert ls["calibration"]["seed"] == 4002 and ls["seed"] == 6002
+    assert ls["calibration"]["steps"] >= 4
+    (e,) = ls["events"]
+    assert abs(e["estimate_kg"] / e["mass_kg"] - 1.0) <= 0.2
+    for r in out["runs"]:
+        assert not r["fell"] and len(r["events"]) == 1
+        assert r["events"][0]["mass_kg"] == r["schedule"][0]["mass_kg"]
+    assert 0 <= out["runs"][0]["events"][0]["cycle_phase"] < 1
+    assert out["summary"]["events"] == 3 and set(out["targets"]) == {
+        "return_median_within_4s", "return_p90_within_5s",
+        "first_estimate_within_20pct_in_90pct", "no_fall"}
+    assert (tmp_path / "events.png").stat().st_size > 10_000
