@@ -1,10 +1,14 @@
-"""The robustness study at full size: ``cartpush-drake study robustness`` with 20 seeds per load.
+"""The held-out robustness study at full size: `study robustness` with 40 seeds per load.
 
 ``diagrams/study_robustness.yaml`` (the default robot-side configuration on
 the realistic plant: every ``plant:`` term on, realistic sensors, the
-estimated mass) at 2, 5 and 8 kg, seeds 1000–1019, 1100–1119, 1200–1219, two
-runs at a time. Prints the study's JSON (per load the medians, 90th
-percentiles, worst values, falls, every run).
+estimated mass) at 2, 5 and 8 kg on reporting seeds 5000–5039, 5100–5139,
+5200–5239, the load at any phase of a gait cycle, each run on one of ten
+unknown floors with the robot's mu from that floor's identification (20
+known-load runs on tuning seeds), two runs at a time. Prints the study's JSON
+(per load the failures by cause with their seeds, the medians and 90th
+percentiles with failures as "inf", every run; per floor the true C_rr and
+the mu identified).
 
     python benchmarks/bench_robustness.py [--seeds N] [--out FILE]
 """
@@ -18,7 +22,7 @@ from _common import emit
 
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--seeds", type=int, default=20)
+    p.add_argument("--seeds", type=int, default=40)
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     from cartpush_drake.studies import robustness

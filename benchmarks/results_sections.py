@@ -113,48 +113,187 @@ def faults_section(out: dict, drake: str) -> dict:
     }
 
 
+#: The conditions of the held-out studies' tables.
+HELD_OUT_PLANT = ("the realistic plant (`plant: {preset: realistic}`: link masses ±10 % and "
+                  "CoMs ±5 mm, NAO servos with rotor inertia, friction and gearbox play, "
+                  "sensor latency, plate soles, casters, a handle spring) on an unknown floor: "
+                  "run k on floor k mod 10 (`plant.floor_seed` 7000 + k mod 10, the cart's "
+                  "rolling coefficient drawn from it); the robot's `robot.mu` is that floor's "
+                  "own identification (least squares on the observer's force rise with known "
+                  "loads, no compensation, tuning seeds)")
+
+
+def _inf(x, fmt="{:.2f}", scale=1.0) -> str:
+    """A held-out figure: "∞" for the JSON's "inf" (a failure counted), "–" for none."""
+    if x == "inf":
+        return "∞"
+    return _num(None if x is None else scale * x, fmt)
+
+
+def _apct(x) -> str:
+    """|relative| figure as a percentage ("∞" when it counts a failure)."""
+    return "∞" if x == "inf" else _pct(x).lstrip("+")
+
+
+def _seeds(seeds: list) -> str:
+    return ", ".join(str(s) for s in seeds) if seeds else "none"
+
+
+def _seed_ranges(used: list) -> str:
+    """``[5000, 5001, 5002, 5100]`` as "5000–5002, 5100"."""
+    out, run = [], []
+    for x in sorted(used):
+        if run and x == run[-1] + 1:
+            run.append(x)
+            continue
+        if run:
+            out.append(f"{run[0]}–{run[-1]}" if len(run) > 1 else str(run[0]))
+        run = [x]
+    if run:
+        out.append(f"{run[0]}–{run[-1]}" if len(run) > 1 else str(run[0]))
+    return ", ".join(out)
+
+
 def robustness_section(out: dict, drake: str) -> dict:
-    """``robustness`` from ``bench_robustness.py``'s output (the study's JSON)."""
-    rows = []
+    """``robustness`` from ``bench_robustness.py``'s output (the held-out study's JSON)."""
+    rows, details = [], []
     for e in out["loads"]:
-        ret = e["return_time_s_median"]
-        rows.append([f"{e['mass_kg']:g} kg", str(e["n"]), str(e["falls"]),
-                     _pct(e["mass_error_rel_median"]).lstrip("+"),
-                     _pct(e["mass_error_rel_p90"]).lstrip("+"),
-                     _pct(e["mass_error_rel_worst"]).lstrip("+"),
-                     _num(e["final_offset_mm_median"]), _num(e["final_offset_mm_p90"]),
-                     _num(e["final_offset_mm_worst"]),
-                     f"{_num(ret)} s ({e['returned']} of {e['n']} back)",
-                     _num(e["shift_over_prediction_median"])])
+        causes = "; ".join(f"{c.replace('_', ' ')} {v['n']} ({_seeds(v['seeds'])})"
+                           for c, v in e["failures_by_cause"].items() if v["n"])
+        rows.append([f"{e['mass_kg']:g} kg", str(e["n"]),
+                     f"{e['failures']}" + (f": {causes}" if causes else ""),
+                     _apct(e["mass_error_rel_median"]), _apct(e["mass_error_rel_p90"]),
+                     _apct(e["first_estimate_error_rel_median"]),
+                     _num(e["false_triggers_per_10_runs"], "{:.1f}"),
+                     _inf(e["return_time_s_median"]), _inf(e["return_time_s_p90"]),
+                     _inf(e["cop_margin_min_m_over_successes"], "{:.1f}", 1e3),
+                     "yes" if e["cop_margin_5mm_every_success"] else "no"])
+        for f in e["failure_details"]:
+            what = ", ".join(f["causes"]).replace("_", " ")
+            at = (f", fell at {f['fall_time_s']:.2f} s" if f.get("fall_time_s") is not None
+                  else "")
+            ft = (f", false triggers at {', '.join(f'{x:.2f}' for x in f['false_trigger_times_s'])}"
+                  " s" if f.get("false_trigger_times_s") else "")
+            details.append(f"{e['mass_kg']:g} kg, seed {f['seed']} (floor {f['floor']}, load "
+                           f"phase {f['load_phase']:.2f}): {what}{at}{ft}")
+    floor_rows = [[str(f["floor"]), str(f["floor_seed"]), _num(f["plant_c_rr"], "{:.4f}"),
+                   (_num(f["mu_identified"], "{:.4f}") + (
+                       f" ± {f['mu_standard_error']:.4f}" if f.get("mu_standard_error")
+                       else "")),
+                   _pct(f["mu_error_rel"]), _num(f["mu_from_true_push"], "{:.4f}")]
+                  for f in out["floors"]]
     t = out["targets"]
     met = ", ".join(f"{k.replace('_', ' ')}: {'met' if v else 'NOT met'}" for k, v in t.items())
-    seeds = out["seeds"]
+    split = out["seed_split"]
+    per_load = "; ".join(
+        f"{e['mass_kg']:g} kg: {_seed_ranges([r['seed'] for r in e['runs']])}"
+        for e in out["loads"])
     return {
-        "title": "Robustness on randomised plants (`cartpush-drake study robustness`)",
+        "title": "Robustness, held out (`cartpush-drake study robustness`)",
         "order": 40, "measured": _measured(drake),
         "recorded": "benchmarks/bench_robustness.py (make bench)",
         "conditions": {"sensors": REALISTIC_SENSORS + ", FSR/IMU one tick late, FSR "
                                   "non-linearity and hysteresis",
-                       "mass_source": "estimated, automatic trigger (the change detector), "
-                                      "the load at 7.65 s",
-                       "plant": "randomised per seed: the `realistic` plant preset (link "
-                                "masses ±10 % and CoMs ±5 mm, NAO servos with rotor inertia, "
-                                "friction and 0.5° leg gearbox play, plate soles, casters, a "
-                                "handle spring)",
+                       "mass_source": "estimated (the change detector triggers the "
+                                      "compensation); the load at a time drawn uniformly over "
+                                      "one gait cycle (two steps) from 7.65 s",
+                       "plant": HELD_OUT_PLANT,
                        "configuration": DEFAULT_CONFIGURATION + "; 2 cm steps, ZMP 30 mm "
                                         "ahead, hands 0.229 m high",
-                       "seeds": f"{seeds} per load: 1000–{999 + seeds} (2 kg), "
-                                f"1100–{1099 + seeds} (5 kg), 1200–{1199 + seeds} (8 kg)"},
-        "blocks": [{"table": {"columns": ["load", "n", "falls", "mass error median", "p90",
-                                          "worst", "final offset median [mm]", "p90",
-                                          "worst", "back within 3 mm, median",
-                                          "shift / hand-height prediction"],
+                       "seeds": f"reporting seeds only ({out['seeds']} per load: {per_load}); "
+                                f"the floors' identification on tuning seeds "
+                                f"{_seed_ranges(split['tuning_used'])}. "
+                                + split["chosen_on_tuning"]},
+        "blocks": [{"table": {"columns": ["load", "n", "failures (cause: seeds)",
+                                          "|mass error| median", "p90",
+                                          "first estimate |error| median",
+                                          "false triggers / 10 runs", "return median [s]",
+                                          "return p90 [s]", "true-CoP margin min [mm]",
+                                          "every success ≥ 5 mm"],
                               "rows": rows}},
-                   {"text": f"Figures are absolute values; the final offset is the last 4 "
-                            f"whole steps' local ZMP x against the run's own no-load value. "
-                            f"Targets: {met}."}],
+                   {"text": "A run fails if it fell, if it is not `success` (the true CoP "
+                            "outside the hull of the touching contact points for more than "
+                            "0.05 s), if the local ZMP never returns or if it has a false "
+                            "trigger; every statistic counts every run, a missing error or "
+                            "return as ∞ (so a p90 of ∞: more than 10 % of the runs without "
+                            "one). The mass error is the last estimate's, the return the time "
+                            "from the load until the true CoP's local deviation stays within "
+                            "3 mm of the no-load value; the CoP margin is over the successes."
+                            f" Targets: {met}."},
+                   {"text": "Failures: " + ("; ".join(details) if details else "none") + "."},
+                   {"text": "The floors and the robot's identification of each (mu from the "
+                            "observer's force rise; the last column the same fit on the true "
+                            "push):"},
+                   {"table": {"columns": ["floor", "floor_seed", "plant C_rr (true)",
+                                          "mu identified", "error", "fit on the true push"],
+                              "rows": floor_rows}}],
     }
 
+
+def events_study_section(out: dict, drake: str) -> dict:
+    """``events_study`` from ``bench_events_study.py``'s output (``study events``)."""
+    def row(name, s, n_runs):
+        return [name, str(n_runs), str(s["events"]), _inf(s["return_time_s_median"]),
+                _inf(s["return_time_s_p90"]), str(len(s["never_returned"])),
+                _apct(s["first_estimate_error_rel_median"]),
+                _num(None if s["first_estimate_within_20pct_fraction"] is None
+                     else 100 * s["first_estimate_within_20pct_fraction"], "{:.0f} %"),
+                _inf(s["first_estimate_delay_s_median"]), str(s["false_triggers"]),
+                str(len(s["falls"]))]
+
+    rows = [row(f"`{k}`", s, s["runs"]) for k, s in out["by_kind"].items()]
+    rows.append(row("**all**", out["summary"], out["n_runs"]))
+    t = out["targets"]
+    met = ", ".join(f"{k.replace('_', ' ')}: {'met' if v else 'NOT met'}" for k, v in t.items())
+    s = out["summary"]
+    r = out["ranges"]
+    split = out["seed_split"]
+    falls = "; ".join(f"seed {f['seed']} ({f['kind']}) at {f['fall_time_s']:.2f} s"
+                      for f in s["falls"]) or "none"
+    never = ", ".join(s["never_returned"]) or "none"
+    plant = HELD_OUT_PLANT if out["realistic_plant"] else (
+        "the controller's own model (no `plant:` realism), the files' mu")
+    return {
+        "title": "Loads that come and go, held out (`cartpush-drake study events`)",
+        "order": 35, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_events_study.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS,
+                       "mass_source": "estimated (the change detector; the scheduler "
+                                      "re-targeted on every change); a loaded start's "
+                                      "calibration walked with a tuning seed",
+                       "plant": plant,
+                       "configuration": DEFAULT_CONFIGURATION + "; each kind's walk and floor "
+                                        "kind from its `diagrams/events/` file",
+                       "seeds": f"reporting seeds only ({_seed_ranges(split['reporting_used'])}"
+                                f"); identification and calibration walks on tuning seeds "
+                                f"{_seed_ranges(split['tuning_used'])}. "
+                                + split["chosen_on_tuning"]},
+        "blocks": [{"text": f"{out['n_runs']} runs cycling through the kinds of "
+                            f"`diagrams/events/`, each drawn from its seed: loads "
+                            f"{r['mass_kg'][0]:g}–{r['mass_kg'][1]:g} kg (carpet "
+                            f"{r['carpet_mass_kg'][0]:g}–{r['carpet_mass_kg'][1]:g} kg; two "
+                            f"loads {r['two_loads_first_kg'][0]:g}–"
+                            f"{r['two_loads_first_kg'][1]:g} kg, then "
+                            f"{r['two_loads_added_kg'][0]:g}–{r['two_loads_added_kg'][1]:g} kg "
+                            f"more), at {r['t0_s']:g} s plus 0–3 s (every phase of the gait "
+                            f"cycle; mid-step: 25–75 % of a step), the second event "
+                            f"{r['gap_s'][0]:g}–{r['gap_s'][1]:g} s later, ramps "
+                            f"{r['ramp_s'][0]:g}–{r['ramp_s'][1]:g} s, drops "
+                            f"{100 * r['drop_height_m'][0]:g}–{100 * r['drop_height_m'][1]:g} "
+                            f"cm; {r['after_s']:g} s walked after the last event."},
+                   {"table": {"columns": ["kind", "runs", "events", "return median [s]",
+                                          "return p90 [s]", "never back",
+                                          "first estimate |error| median",
+                                          "first estimate within 20 %",
+                                          "first estimate after [s], median",
+                                          "false triggers", "falls"], "rows": rows}},
+                   {"text": "The return is the time from the event until the true CoP's "
+                            "local deviation stays within 3 mm of the no-load value (∞: "
+                            "never, counted in the median and p90); the first estimate's "
+                            "error is relative to the load after the event (a removal: to "
+                            f"the load removed). Targets: {met}. Never back: {never}. "
+                            f"Falls: {falls}."}],
+    }
 
 
 def _mm(x) -> str:

@@ -11,8 +11,8 @@ version), the largest passing plant step of ``bench_plant_step.py`` and the
 sweep throughput of ``bench_sweep.py``, from whichever of them ran. The other
 entries of ``results.json`` (the benchmark sections with their conditions) are
 kept, except those that :mod:`results_sections` makes from this run's outputs (the
-events, the faults, the robustness study, the scenario files, the
-estimation studies); ``make bench`` then writes
+events, the faults, the held-out robustness and events studies, the scenario
+files, the estimation studies); ``make bench`` then writes
 ``RESULTS.md`` with ``make_results.py``.
 """
 
@@ -71,6 +71,7 @@ def gather(out: Path) -> dict:
     for name, key, make in (("events", "load_events", sections.events_section),
                             ("faults", "faults", sections.faults_section),
                             ("robustness", "robustness", sections.robustness_section),
+                            ("events_study", "events_study", sections.events_study_section),
                             ("scenarios", "scenario_files", sections.scenarios_section),
                             ("studies", "mass_accuracy", sections.studies_section)):
         data = load(name)

@@ -1,10 +1,16 @@
 """events: loads that come and go, held out: random times, phases and masses.
 
 Run ``k`` is of kind ``KINDS[k mod 8]`` and walks that kind's scenario file
-(its floor, its robot side: realistic sensors, the change detector, the
-scheduler re-targeted on every change; the plant is the controller's own
-model) with the load schedule drawn from its ``random_seed``, a reporting seed
-(:data:`~cartpush_drake.studies.common.REPORTING_SEEDS`: 6000 + k). The draws
+(its walk, floor kind and robot side: realistic sensors, the change detector,
+the scheduler re-targeted on every change) with the load schedule drawn from
+its ``random_seed``, a reporting seed
+(:data:`~cartpush_drake.studies.common.REPORTING_SEEDS`: 6000 + k), on the
+realistic plant (``PlantConfig.realistic()``) and an unknown floor, as in the
+robustness study: floor ``k mod 10`` (``plant.floor_seed`` 7000 + k mod 10), the
+robot's ``robot.mu`` that floor's identification
+(:mod:`~cartpush_drake.studies.floors`: known loads on the kind's walk and
+floor kind, no compensation, tuning seeds; flat 2 and 4 kg, carpet 1.5 and
+3 kg; quick: 4 kg alone). The draws
 (uniform; ``T0`` = 7.65 s, the step boundary after the estimator's baseline and
 the 4 steps of the no-load offset; one gait cycle is two steps, 1.5 s):
 
@@ -17,10 +23,10 @@ the 4 steps of the no-load offset; one gait cycle is two steps, 1.5 s):
 * ``dropped`` (``dropped``): as ``put_on``, a free box dropped from 1–5 cm;
 * ``mid_step`` (``mid_step``): as ``put_on`` at 25–75 % of one of the 4 steps
   from ``T0``;
-* ``carpet`` (``carpet_4kg``, the robot told mu 0.15): m in [1.5, 4] kg;
+* ``carpet`` (``carpet_4kg``): m in [1.5, 4] kg;
 * ``loaded_start`` (``loaded_start``): m in [1.5, 6] kg from t = 0, the
   estimator's empty-cart calibration (:func:`~cartpush_drake.studies.calibrate.calibrate`,
-  15 s) walked with a tuning seed (4000 + k), not the run's.
+  15 s) walked on the run's floor with a tuning seed (4000 + k), not the run's.
 
 The walk ends 8 s after the last event settles (the loaded start: 12 s).
 Per event: the return time (from the event until the local deviation of the
@@ -42,7 +48,20 @@ from pathlib import Path
 
 import numpy as np
 
-from cartpush_drake.studies.common import json_infs, pool_map, quantile, seed_split
+from cartpush_drake.studies.common import (
+    json_infs,
+    pool_map,
+    quantile,
+    seed_split,
+    shared_engine,
+)
+from cartpush_drake.studies.floors import (
+    FLOOR_SEED_BASE,
+    N_FLOORS,
+    IdentifyRun,
+    identify_all,
+    identify_case,
+)
 
 #: The JSON file the study writes.
 JSON_NAME = "events.json"
@@ -54,7 +73,7 @@ KIND_FILES = {"put_on": "events/load_at_3s", "removed": "events/load_removed",
               "carpet": "events/carpet_4kg", "loaded_start": "events/loaded_start"}
 KINDS = tuple(KIND_FILES)
 #: The kinds of the quick version (one run each, shorter walks).
-QUICK_KINDS = ("put_on", "dropped", "loaded_start")
+QUICK_KINDS = ("put_on", "loaded_start")
 
 #: Runs of the full study.
 RUNS = 40
@@ -62,6 +81,14 @@ RUNS = 40
 #: loaded start, its calibration ``CALIBRATION_BASE + k`` (tuning).
 RUN_BASE = 6000
 CALIBRATION_BASE = 4000
+#: Identification run ``j`` of floor ``f``: ``random_seed`` 3200 + 10 f + j on
+#: the flat walk, 3300 + 10 f + j on the carpet (tuning).
+IDENTIFY_BASE = {"flat": 3200, "carpet": 3300}
+#: The known loads of the identification per surface [kg] (quick: 4 kg, one run).
+IDENTIFY_LOADS = {"flat": (2.0, 4.0), "carpet": (1.5, 3.0)}
+IDENTIFY_LOADS_QUICK = {"flat": (4.0,), "carpet": (3.0,)}
+#: The scenario file each surface's identification walks.
+IDENTIFY_FILES = {"flat": "events/load_at_3s", "carpet": "events/carpet_4kg"}
 
 #: The draws' ranges (see the module doc).
 T0 = 7.65  # [s]
@@ -98,6 +125,10 @@ class EventRun:
         calibration_seed: the ``random_seed`` of the loaded start's calibration
             walk (a tuning seed; −1: no calibration).
         calibration_duration: that walk's duration [s].
+        floor: the floor's index (``plant.floor_seed = FLOOR_SEED_BASE + floor``).
+        mu: the robot's ``robot.mu`` [-] (None: the scenario file's).
+        realistic: the realistic plant (``PlantConfig.realistic()``) and the
+            floor; False: the file's plant (the controller's own model).
     """
 
     index: int
@@ -107,6 +138,14 @@ class EventRun:
     duration: float
     calibration_seed: int = -1
     calibration_duration: float = CALIBRATION_S
+    floor: int = 0
+    mu: float | None = None
+    realistic: bool = True
+
+    @property
+    def surface(self) -> str:
+        """The floor kind of the run: "carpet" or "flat"."""
+        return "carpet" if self.kind == "carpet" else "flat"
 
 
 def _u(rng, lo_hi) -> float:
@@ -155,7 +194,7 @@ def draw_run(index: int, kind: str, quick: bool = False) -> EventRun:
         duration = max(duration, after + 4.0)
         cal_seed = CALIBRATION_BASE + index
     return EventRun(index, kind, seed, events, round(duration, 4), cal_seed,
-                    CALIBRATION_S_QUICK if quick else CALIBRATION_S)
+                    CALIBRATION_S_QUICK if quick else CALIBRATION_S, floor=index % N_FLOORS)
 
 
 def plan_runs(quick: bool = False, runs: int | None = None) -> list[EventRun]:
@@ -168,18 +207,34 @@ def plan_runs(quick: bool = False, runs: int | None = None) -> list[EventRun]:
     return [draw_run(k, kinds[k % len(kinds)], quick) for k in range(n)]
 
 
+def plan_identification(runs: list[EventRun], quick: bool = False) -> list[IdentifyRun]:
+    """The identification runs of the (surface, floor) pairs ``runs`` walk on."""
+    loads = IDENTIFY_LOADS_QUICK if quick else IDENTIFY_LOADS
+    pairs = sorted({(r.surface, r.floor) for r in runs if r.realistic})
+    return [IdentifyRun(f, m, IDENTIFY_BASE[surf] + 10 * f + j, quick=quick,
+                        scenario=IDENTIFY_FILES[surf], realistic=True, surface=surf)
+            for surf, f in pairs for j, m in enumerate(loads[surf])]
+
+
 def run_scenario(run: EventRun, calibration_file: str = ""):
     """The scenario of a run: its kind's file with the drawn schedule, seed,
     duration and (loaded start) ``calibration_file``."""
     from cartpush_drake.loads import LoadEvent
-    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.realism import PlantConfig
+    from cartpush_drake.scenario import load_scenario, resolve_robot
 
     s = load_scenario(KIND_FILES[run.kind])
     s.random_seed = run.seed
     s.load.events = [LoadEvent(**e) for e in run.events]
     s.duration = run.duration
     s.estimator.calibration_file = calibration_file
+    if run.realistic:
+        s.plant = PlantConfig.realistic()
+        s.plant.floor_seed = FLOOR_SEED_BASE + run.floor
+    if run.mu is not None:
+        s.robot.mu = run.mu
     s.name = f"events_{run.kind}_{run.index}"
+    s = resolve_robot(s)
     s.validate()
     return s
 
@@ -213,7 +268,8 @@ def run_case(run: EventRun) -> dict:
         cal_info = {"seed": run.calibration_seed, "duration_s": run.calibration_duration,
                     "baseline_force_N": cal.baseline_force_N,
                     "baseline_acc_mps2": cal.baseline_acc_mps2,
-                    "zmp_offset_x_m": cal.zmp_offset_x_m, "steps": cal.steps}
+                    "zmp_offset_x_m": cal.zmp_offset_x_m,
+                    "friction_coefficient": cal.friction_coefficient, "steps": cal.steps}
     try:
         s = run_scenario(run, cal_path)
         m = simulate(s).metrics
@@ -222,6 +278,9 @@ def run_case(run: EventRun) -> dict:
             os.unlink(cal_path)
     rec = {"index": run.index, "kind": run.kind, "seed": run.seed, "scenario": KIND_FILES[run.kind],
            "schedule": run.events, "duration_s": run.duration, "calibration": cal_info,
+           "realistic_plant": run.realistic, "floor": run.floor,
+           "floor_seed": FLOOR_SEED_BASE + run.floor if run.realistic else None,
+           "mu_robot": s.robot.mu, "plant_c_rr": m.get("plant_c_rr"),
            "fell": bool(m["fell"]), "fall_time_s": m["fall_time_s"],
            "success": m.get("success"), "cop_margin_min_m": m.get("cop_margin_min_m"),
            "false_triggers": int(m.get("false_triggers") or 0),
@@ -305,15 +364,29 @@ def targets(summary: dict) -> dict:
             "no_fall": not summary["falls"]}
 
 
-def run(quick: bool = False, seeds: int | None = None) -> tuple[dict, dict]:
-    """The study: ``seeds`` runs (default 40; quick: 3 short runs)."""
+def run(quick: bool = False, seeds: int | None = None,
+        realistic: bool = True) -> tuple[dict, dict]:
+    """The study: ``seeds`` runs (default 40; quick: 2 short runs), on the
+    realistic plant and the unknown floors with their identified mu
+    (``realistic=False``: the scenario files' plant and mu)."""
     runs = plan_runs(quick, seeds)
-    recs = pool_map(run_case, runs, desc="events")
+    for r in runs:
+        r.realistic = realistic
+    ident = plan_identification(runs, quick)
+    with shared_engine():
+        id_recs = pool_map(identify_case, ident, desc="events: floors' mu")
+        floors = identify_all(ident, id_recs)
+        for r in runs:
+            if r.realistic:
+                r.mu = floors[(r.surface, r.floor)]["mu_identified"]
+        recs = pool_map(run_case, runs, desc="events")
     summary = summarise(recs)
     tg = targets(summary)
     out = {"study": "events", "quick": quick, "n_runs": len(runs),
-           "seed_split": seed_split([r.calibration_seed for r in runs
-                                     if r.calibration_seed >= 0], [r.seed for r in runs]),
+           "realistic_plant": realistic,
+           "seed_split": seed_split([r.calibration_seed for r in runs if r.calibration_seed >= 0]
+                                    + [r.seed for r in ident], [r.seed for r in runs]),
+           "floors": list(floors.values()),
            "kinds": {k: KIND_FILES[k] for k in dict.fromkeys(r.kind for r in runs)},
            "ranges": {"t0_s": T0_QUICK if quick else T0, "mass_kg": list(MASS_RANGE),
                       "carpet_mass_kg": list(CARPET_MASS_RANGE),
@@ -380,9 +453,11 @@ def plot(out: dict, extra: dict, folder: Path) -> None:
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     s = out["summary"]
+    plant = ("realistic plant, unknown floor with its identified mu" if out["realistic_plant"]
+             else "the scenario files' plant and mu")
     fig.suptitle(f"events, held out: {out['n_runs']} runs, {s['events']} events on reporting "
-                 "seeds (realistic sensors, estimated mass, default robot side; red: the run "
-                 "fell)", fontsize=9)
+                 f"seeds (realistic sensors, {plant}, estimated mass, default robot side; red: "
+                 "the run fell; x: never / none)", fontsize=9)
     fig.tight_layout()
     fig.savefig(folder / "events.png", dpi=110)
     plt.close(fig)

@@ -15,7 +15,8 @@ was chosen on the tuning seeds are written into ``robustness.json``).
 * **The unknown floor**: run ``k`` of a load rolls the cart on floor
   ``k mod 10`` (``plant.floor_seed = 7000 + k mod 10``: the plant's rolling
   coefficient is drawn from it, ``plant_c_rr`` in the metrics). The robot
-  does not know it: its ``robot.mu`` is the floor's own identification, the
+  does not know it: its ``robot.mu`` is the floor's own identification
+  (:mod:`~cartpush_drake.studies.floors`), the
   least-squares fit (:func:`~cartpush_drake.studies.identify_mu.fit_mu`, as
   Hawley & Suleiman's Fig. 3 with least squares) of the observer's force rise
   on two runs with known loads (2 and 4 kg at a step boundary, no
@@ -47,15 +48,19 @@ import numpy as np
 from cartpush_drake.scenario import load_scenario, resolve_robot
 from cartpush_drake.studies.common import (
     REPORTING_SEEDS,
-    _shorten,
     json_infs,
     pool_map,
     quantile,
     seed_split,
     shared_engine,
-    windows_for,
 )
-from cartpush_drake.studies.identify_mu import fit_mu
+from cartpush_drake.studies.floors import (
+    FLOOR_SEED_BASE,
+    N_FLOORS,
+    IdentifyRun,
+    identify_all,
+    identify_case,
+)
 
 #: The JSON file the study writes.
 JSON_NAME = "robustness.json"
@@ -66,11 +71,6 @@ SCENARIO = "study_robustness.yaml"
 #: Loads [kg] and seeds per load of the full study.
 LOADS = (2.0, 5.0, 8.0)
 SEEDS = 40
-
-#: The floors: run ``k`` of a load walks on floor ``k mod N_FLOORS``, whose
-#: ``plant.floor_seed`` is ``FLOOR_SEED_BASE + k mod N_FLOORS``.
-N_FLOORS = 10
-FLOOR_SEED_BASE = 7000
 
 #: The known loads of a floor's mu identification [kg].
 IDENTIFY_LOADS = (2.0, 4.0)
@@ -115,23 +115,6 @@ class RobustnessRun:
     floor: int = -1
 
 
-@dc.dataclass
-class IdentifyRun:
-    """One known-load run of a floor's mu identification.
-
-    Args:
-        floor: the floor's index (``plant.floor_seed = FLOOR_SEED_BASE + floor``).
-        load_kg: the known load, put on at the scenario's step boundary [kg].
-        seed: the run's ``random_seed`` (a tuning seed).
-        quick: 2-step windows and a shorter walk (``common._shorten``).
-    """
-
-    floor: int
-    load_kg: float
-    seed: int
-    quick: bool = False
-
-
 def gait_cycle(s) -> tuple[float, float]:
     """``(start, length)`` of the window the load time is drawn from [s]: the
     scenario's ``load.time`` (a step boundary after the baseline) and one
@@ -164,77 +147,6 @@ def study_scenario(run: RobustnessRun):
     s = resolve_robot(s)
     s.validate()
     return s
-
-
-def identify_scenario(run: IdentifyRun):
-    """The scenario of one identification run: the study file, the known load
-    at its step boundary, no compensation (``scheduler.trigger: none``), the
-    floor's seed; the walk ends with the 4-step after-window (quick: 2-step
-    windows, ``common._shorten``)."""
-    s = load_scenario(SCENARIO)
-    s.random_seed = run.seed
-    s.plant.floor_seed = FLOOR_SEED_BASE + run.floor
-    s.scheduler.trigger = "none"
-    if run.quick:
-        _shorten(s)
-    s.load.mass_kg = run.load_kg
-    if not run.quick:
-        from cartpush_drake.gait import FootstepPlan
-
-        s.duration = windows_for(s, FootstepPlan(s.walk, s.duration))["after"][1] + 0.05
-    s.name = f"robustness_identify_floor{run.floor}_{run.load_kg:g}kg"
-    s.validate()
-    return s
-
-
-def identify_case(run: IdentifyRun) -> dict:
-    """Simulates one identification run: the window means of the observer's
-    per-tick push (``force_raw`` x) and of the true push before and after the
-    load [N], their rises, and the plant's true ``plant_c_rr``."""
-    from cartpush_drake.evaluation.metrics import window_mean
-    from cartpush_drake.simulation import simulate
-
-    s = identify_scenario(run)
-
-    def probes(builder, measured, stack):
-        return {"force_raw": stack.observer.GetOutputPort("force_raw")}
-
-    r = simulate(s, probes=probes)
-    m, t = r.metrics, r.series["t"]
-    w = windows_for(s, r.plan)
-    rec = {"floor": run.floor, "floor_seed": FLOOR_SEED_BASE + run.floor,
-           "load_kg": run.load_kg, "seed": run.seed, "fell": bool(m["fell"]),
-           "plant_c_rr": m.get("plant_c_rr"), "windows_s": {k: list(v) for k, v in w.items()}}
-    rec["valid"] = bool(not m["fell"] and t[-1] >= w["after"][1] - 1e-6)
-    if rec["valid"]:
-        f = [window_mean(t, r.series["force_raw"][0], w[k]) for k in ("before", "after")]
-        ft = [window_mean(t, r.series["force_true"][0], w[k]) for k in ("before", "after")]
-        rec.update(force_before_N=f[0], force_after_N=f[1], delta_force_N=f[1] - f[0],
-                   delta_force_true_N=ft[1] - ft[0])
-    return rec
-
-
-def identify_floor(floor: int, recs: list[dict]) -> dict:
-    """A floor's entry: mu by least squares on the valid known-load runs
-    (``ΔF_i = m_i mu g``, whole-step windows of a steady walk), its standard
-    error, the plant's true coefficient and the relative error."""
-    valid = [r for r in recs if r["valid"]]
-    c_rr = [r["plant_c_rr"] for r in recs if r["plant_c_rr"] is not None]
-    entry = {"floor": floor, "floor_seed": FLOOR_SEED_BASE + floor,
-             "plant_c_rr": c_rr[0] if c_rr else None,
-             "plant_c_rr_consistent": len({round(c, 12) for c in c_rr}) <= 1,
-             "mu_identified": None, "mu_standard_error": None, "mu_error_rel": None,
-             "mu_from_true_push": None, "runs": recs}
-    if valid:
-        mass = [r["load_kg"] for r in valid]
-        zeros = [0.0] * len(valid)
-        mu, se = fit_mu(mass, [r["delta_force_N"] for r in valid], zeros)
-        entry["mu_identified"], entry["mu_standard_error"] = mu, se
-        entry["mu_from_true_push"] = fit_mu(mass, [r["delta_force_true_N"] for r in valid],
-                                            zeros)[0]
-        if entry["plant_c_rr"]:
-            entry["mu_error_rel"] = mu / entry["plant_c_rr"] - 1.0
-    return entry
 
 
 def _event(m: dict) -> dict:
@@ -432,8 +344,7 @@ def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict
     ident, runs = plan_runs(quick, seeds, loads)
     with shared_engine():
         id_recs = pool_map(identify_case, ident, desc="robustness: floors' mu")
-        floors = {f: identify_floor(f, [r for r in id_recs if r["floor"] == f])
-                  for f in sorted({r.floor for r in ident})}
+        floors = {k[1]: v for k, v in identify_all(ident, id_recs).items()}
         for r in runs:
             r.mu = floors[r.floor]["mu_identified"]  # None (no valid run): the scenario's
         recs = pool_map(run_case, runs, desc="robustness")

@@ -24,8 +24,9 @@ def test_seed_ranges_are_disjoint_and_every_run_uses_its_own():
     tuning used (1000-1219) are in the tuning range; in the full robustness
     plan (3 loads x 40) every reported run has a distinct reporting seed and
     every identification run a tuning seed; in the full events plan every run
-    has a reporting seed and every loaded start a tuning calibration seed that
-    is not its own."""
+    has a reporting seed, every floor identification and every loaded start's
+    calibration a tuning seed (the identification seeds of the two studies
+    all distinct)."""
     tun, rep = common.TUNING_SEEDS, common.REPORTING_SEEDS
     assert tun[1] < rep[0]
     assert _in(1000, tun) and _in(1219, tun)
@@ -36,6 +37,10 @@ def test_seed_ranges_are_disjoint_and_every_run_uses_its_own():
     assert len(ident) == 2 * robustness.N_FLOORS
     ev = events.plan_runs()
     assert len(ev) == 40 and all(_in(r.seed, rep) for r in ev)
+    ev_ident = events.plan_identification(ev)
+    assert len(ev_ident) == 2 * 10 + 2 * 5  # flat floors 0-9, carpet floors of 5 runs
+    assert all(_in(r.seed, tun) for r in ev_ident)
+    assert len({r.seed for r in ev_ident} | {r.seed for r in ident}) == 50
     cal = [r for r in ev if r.kind == "loaded_start"]
     assert len(cal) == 5
     assert all(_in(r.calibration_seed, tun) and r.calibration_seed != r.seed for r in cal)
@@ -216,9 +221,9 @@ def test_robustness_quick(tmp_path):
     0 and 1, each floor's mu identified from 2 and 4 kg runs with no
     compensation, 6 s after the load): robustness.json records the seed split
     (reporting 5000, 5001; tuning 3000-3011), each run's load phase in [0, 1)
-    with its time, the floors' identified mu within 15 % of 0.07·(1 ± 0.3)'s
-    range, each run's robot mu equal to its floor's fit, the statistics and
-    the targets; nobody falls and the plot is written."""
+    with its time, the floors' mu equal to the least-squares Σ m ΔF̂ / (g Σ m²)
+    of their recorded runs, each run's robot mu equal to its floor's fit, the
+    statistics and the targets; nobody falls and the plot is written."""
     assert studies.run_study("robustness", tmp_path, quick=True) == 0
     out = json.loads((tmp_path / "robustness.json").read_text())
     assert out["seed_split"]["reporting_used"] == [5000, 5001]
@@ -226,8 +231,11 @@ def test_robustness_quick(tmp_path):
     floors = {f["floor"]: f for f in out["floors"]}
     assert sorted(floors) == [0, 1]
     for f in floors.values():
-        assert 0.07 * 0.7 * 0.85 <= f["mu_identified"] <= 0.07 * 1.3 * 1.15
         assert len(f["runs"]) == 2 and all(r["valid"] for r in f["runs"])
+        m = np.array([r["load_kg"] for r in f["runs"]])
+        df = np.array([r["delta_force_N"] for r in f["runs"]])
+        assert f["mu_identified"] == pytest.approx(m @ df / (9.81 * m @ m), rel=1e-3)
+        assert 0.02 < f["mu_identified"] < 0.15
     (entry,) = out["loads"]
     assert (entry["mass_kg"], entry["n"], entry["falls"]) == (5.0, 2, 0)
     for r in entry["runs"]:
@@ -250,26 +258,38 @@ def test_robustness_quick(tmp_path):
 
 @pytest.mark.slow
 def test_events_quick(tmp_path):
-    """The quick events study (a put-on, a dropped box, a loaded start whose
-    calibration walk has tuning seed 4002, not the run's 6002): events.json
-    holds one event per run with its phases, return time and first estimate,
-    the seed split, the summary and the targets; no run falls and the loaded
-    start's estimate at the end is within 20 % of its drawn load."""
+    """The quick events study (a put-on and a loaded start whose calibration
+    walk has tuning seed 4001, not the run's 6001; on the realistic plant,
+    floors 0 and 1, each floor's mu identified from one 4 kg run with tuning
+    seeds 3200 and 3210): events.json holds one event per run with its
+    phases, return time and first estimate, the seed split, the floors, the
+    summary and the targets; each run's robot mu is its floor's fit, which is
+    ΔF̂/(m g) of the floor's run, and the loaded start's calibration carries
+    that mu; no run falls. (The quick identification and calibration are too
+    short for accurate estimates: the full study reports those.)"""
     assert studies.run_study("events", tmp_path, quick=True) == 0
     out = json.loads((tmp_path / "events.json").read_text())
-    assert [r["kind"] for r in out["runs"]] == ["put_on", "dropped", "loaded_start"]
-    assert out["seed_split"]["reporting_used"] == [6000, 6001, 6002]
-    assert out["seed_split"]["tuning_used"] == [4002]
-    ls = out["runs"][2]
-    assert ls["calibration"]["seed"] == 4002 and ls["seed"] == 6002
-    assert ls["calibration"]["steps"] >= 4
-    (e,) = ls["events"]
-    assert abs(e["estimate_kg"] / e["mass_kg"] - 1.0) <= 0.2
+    assert [r["kind"] for r in out["runs"]] == ["put_on", "loaded_start"]
+    assert out["seed_split"]["reporting_used"] == [6000, 6001]
+    assert out["seed_split"]["tuning_used"] == [3200, 3210, 4001]
+    floors = {f["floor"]: f for f in out["floors"]}
+    assert sorted(floors) == [0, 1]
+    for f in floors.values():
+        (run,) = f["runs"]
+        assert f["mu_identified"] == pytest.approx(run["delta_force_N"] / (4.0 * 9.81),
+                                                   rel=1e-3)
     for r in out["runs"]:
+        assert r["realistic_plant"] and r["floor_seed"] == 7000 + r["floor"]
+        assert r["mu_robot"] == pytest.approx(floors[r["floor"]]["mu_identified"])
         assert not r["fell"] and len(r["events"]) == 1
         assert r["events"][0]["mass_kg"] == r["schedule"][0]["mass_kg"]
+    ls = out["runs"][1]
+    assert ls["calibration"]["seed"] == 4001 and ls["seed"] == 6001
+    assert ls["calibration"]["steps"] >= 4
+    assert ls["calibration"]["friction_coefficient"] == pytest.approx(ls["mu_robot"])
+    assert ls["events"][0]["time_s"] == 0.0 and ls["events"][0]["estimate_kg"] > 0
     assert 0 <= out["runs"][0]["events"][0]["cycle_phase"] < 1
-    assert out["summary"]["events"] == 3 and set(out["targets"]) == {
+    assert out["summary"]["events"] == 2 and set(out["targets"]) == {
         "return_median_within_4s", "return_p90_within_5s",
         "first_estimate_within_20pct_in_90pct", "no_fall"}
     assert (tmp_path / "events.png").stat().st_size > 10_000

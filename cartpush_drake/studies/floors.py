@@ -1,0 +1,144 @@
+"""The unknown floors of the held-out studies, and the robot's identification of each.
+
+A floor is ``plant.floor_seed = FLOOR_SEED_BASE + k`` (k = 0..9): the
+realistic plant draws the cart's rolling coefficient from it (``plant_c_rr``
+in a run's metrics). The robot does not know it; as a user would on a new
+floor (Hawley & Suleiman's Fig. 3, with least squares), it walks the floor
+with known loads put on at a step boundary and no compensation
+(``scheduler.trigger: none``) and fits mu to the observer's force rise:
+``ΔF̂_i = m_i mu g`` over whole-step windows (:func:`~cartpush_drake.studies.common.windows_for`:
+4 steps before the load, 4 steps from 1.5 s after it; quick: 2 and 2, from
+``common._shorten``), by :func:`~cartpush_drake.studies.identify_mu.fit_mu`.
+The runs use tuning seeds; the studies then give each reported run its
+floor's fit as ``robot.mu``.
+"""
+
+from __future__ import annotations
+
+import dataclasses as dc
+import math
+
+from cartpush_drake.studies.common import _shorten, windows_for
+from cartpush_drake.studies.identify_mu import fit_mu
+
+#: Floor ``k`` has ``plant.floor_seed = FLOOR_SEED_BASE + k``, k < N_FLOORS.
+N_FLOORS = 10
+FLOOR_SEED_BASE = 7000
+
+#: When an identification run's known load is put on: the first step boundary
+#: at or after this [s] (the robustness study's 7.65 s).
+IDENTIFY_LOAD_TIME = 7.65
+
+
+@dc.dataclass
+class IdentifyRun:
+    """One known-load run of a floor's mu identification.
+
+    Args:
+        floor: the floor's index k (``plant.floor_seed = FLOOR_SEED_BASE + k``).
+        load_kg: the known load, put on at a step boundary [kg].
+        seed: the run's ``random_seed`` (a tuning seed).
+        quick: 2-step windows and a shorter walk (``common._shorten``).
+        scenario: the scenario file walked (its walk, floor kind and robot side).
+        realistic: replace the file's plant with ``PlantConfig.realistic()``
+            (for files without ``plant: {preset: realistic}``).
+        surface: a label of the floor kind the fit is for ("flat", "carpet").
+    """
+
+    floor: int
+    load_kg: float
+    seed: int
+    quick: bool = False
+    scenario: str = "study_robustness.yaml"
+    realistic: bool = False
+    surface: str = "flat"
+
+
+def identify_scenario(run: IdentifyRun):
+    """The scenario of one identification run: ``run.scenario`` with its
+    schedule replaced by the known load at a step boundary, no compensation,
+    the floor's seed; the walk ends with the after-window."""
+    from cartpush_drake.gait import FootstepPlan
+    from cartpush_drake.realism import PlantConfig
+    from cartpush_drake.scenario import load_scenario
+
+    s = load_scenario(run.scenario)
+    if run.realistic:
+        s.plant = PlantConfig.realistic()
+    s.random_seed = run.seed
+    s.plant.floor_seed = FLOOR_SEED_BASE + run.floor
+    s.scheduler.trigger = "none"
+    s.estimator.calibration_file = ""
+    s.load.events = []
+    if run.quick:
+        _shorten(s)
+    else:
+        b = FootstepPlan(s.walk, IDENTIFY_LOAD_TIME + 10.0).step_boundaries()
+        s.load.time = float(b[b >= IDENTIFY_LOAD_TIME - 1e-9][0])
+    s.load.mass_kg = run.load_kg
+    if not run.quick:
+        s.duration = windows_for(s, FootstepPlan(s.walk, s.duration + 10.0))["after"][1] + 0.05
+    s.name = f"identify_{run.surface}_floor{run.floor}_{run.load_kg:g}kg"
+    s.validate()
+    return s
+
+
+def identify_case(run: IdentifyRun) -> dict:
+    """Simulates one identification run: the window means of the observer's
+    per-tick push (``force_raw`` x) and of the true push before and after the
+    load [N], their rises, and the plant's true ``plant_c_rr``."""
+    from cartpush_drake.evaluation.metrics import window_mean
+    from cartpush_drake.simulation import simulate
+
+    s = identify_scenario(run)
+
+    def probes(builder, measured, stack):
+        return {"force_raw": stack.observer.GetOutputPort("force_raw")}
+
+    r = simulate(s, probes=probes)
+    m, t = r.metrics, r.series["t"]
+    w = windows_for(s, r.plan)
+    rec = {"surface": run.surface, "floor": run.floor, "floor_seed": FLOOR_SEED_BASE + run.floor,
+           "load_kg": run.load_kg, "seed": run.seed, "scenario": run.scenario,
+           "fell": bool(m["fell"]), "plant_c_rr": m.get("plant_c_rr"),
+           "windows_s": {k: list(v) for k, v in w.items()}}
+    rec["valid"] = bool(not m["fell"] and t[-1] >= w["after"][1] - 1e-6)
+    if rec["valid"]:
+        f = [window_mean(t, r.series["force_raw"][0], w[k]) for k in ("before", "after")]
+        ft = [window_mean(t, r.series["force_true"][0], w[k]) for k in ("before", "after")]
+        rec.update(force_before_N=f[0], force_after_N=f[1], delta_force_N=f[1] - f[0],
+                   delta_force_true_N=ft[1] - ft[0])
+    return rec
+
+
+def identify_floor(floor: int, recs: list[dict], surface: str = "flat") -> dict:
+    """A floor's entry: mu by least squares on its valid known-load runs, its
+    standard error, the plant's true coefficient (``plant_c_rr`` of the runs'
+    metrics) and the relative error; mu ``None`` when no run is valid."""
+    valid = [r for r in recs if r["valid"]]
+    c_rr = [r["plant_c_rr"] for r in recs if r["plant_c_rr"] is not None]
+    entry = {"surface": surface, "floor": floor, "floor_seed": FLOOR_SEED_BASE + floor,
+             "plant_c_rr": c_rr[0] if c_rr else None,
+             "plant_c_rr_consistent": len({round(c, 12) for c in c_rr}) <= 1,
+             "mu_identified": None, "mu_standard_error": None, "mu_error_rel": None,
+             "mu_from_true_push": None, "runs": recs}
+    if valid:
+        mass = [r["load_kg"] for r in valid]
+        zeros = [0.0] * len(valid)
+        mu, se = fit_mu(mass, [r["delta_force_N"] for r in valid], zeros)
+        entry["mu_identified"] = mu
+        entry["mu_standard_error"] = None if math.isnan(se) else se
+        entry["mu_from_true_push"] = fit_mu(mass, [r["delta_force_true_N"] for r in valid],
+                                            zeros)[0]
+        if entry["plant_c_rr"]:
+            entry["mu_error_rel"] = mu / entry["plant_c_rr"] - 1.0
+    return entry
+
+
+def identify_all(ident: list[IdentifyRun], recs: list[dict]) -> dict:
+    """``{(surface, floor): identify_floor(...)}`` of the runs ``ident`` and their
+    records ``recs`` (in the same order)."""
+    keys = list(dict.fromkeys((r.surface, r.floor) for r in ident))
+    return {k: identify_floor(k[1], [rec for run, rec in zip(ident, recs, strict=True)
+                                     if (run.surface, run.floor) == k], k[0])
+            for k in keys}
