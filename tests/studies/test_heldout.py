@@ -293,3 +293,88 @@ def test_events_quick(tmp_path):
         "return_median_within_4s", "return_p90_within_5s",
         "first_estimate_within_20pct_in_90pct", "no_fall"}
     assert (tmp_path / "events.png").stat().st_size > 10_000
+
+
+def _bench_module(name: str):
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / "benchmarks" / f"{name}.py"
+    spec = importlib.util.spec_from_file_location(f"_heldout_{name}", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_robustness_section_renders_failures_and_infinities():
+    """The RESULTS section of a synthetic robustness output (the ten runs of
+    the failure-counting test, through json_infs as the study writes them):
+    the row names the 4 failures with each cause's seeds, shows the p90 and
+    return p90 as ∞ and the 2.0 false triggers per 10 runs; every failure has
+    its line; the conditions name the realistic plant with the unknown floor,
+    the identified mu, the estimated mass, the default configuration and the
+    reporting seeds, and make_results renders them."""
+    sections, make_results = _bench_module("results_sections"), _bench_module("make_results")
+    recs = [_rec(5000 + k, err=0.01 * (k + 1)) for k in range(6)]
+    recs += [_rec(5006, err=None, fell=True, success=False, ret=None, first=None),
+             _rec(5007, err=0.03, ret=None), _rec(5008, err=-0.04, ft=2),
+             _rec(5009, err=0.02, success=False)]
+    entry = robustness.summarise(5.0, recs)
+    out = common.json_infs({"loads": [entry], "seeds": 10, "floors": [],
+                            "targets": robustness.study_targets([entry]),
+                            "seed_split": common.seed_split([3000, 3001],
+                                                            [r["seed"] for r in recs])})
+    sec = sections.robustness_section(out, "1.51.1")
+    (row,) = sec["blocks"][0]["table"]["rows"]
+    assert row[2] == ("4: fell 1 (5006); not success 2 (5006, 5009); never returned 2 "
+                      "(5006, 5007); false trigger 1 (5008)")
+    assert (row[3], row[4], row[6], row[8]) == ("3.5 %", "∞", "2.0", "∞")
+    fails = sec["blocks"][2]["text"]
+    assert fails.count("5.0 kg, seed") == 0 and fails.count("5 kg, seed") == 4
+    assert "seed 5008 (floor 8, load phase 0.50): false trigger, false triggers at 12.00, " \
+           "12.00 s" in fails
+    c = sec["conditions"]
+    assert "unknown floor" in c["plant"] and "identification" in c["plant"]
+    assert c["seeds"].startswith("reporting seeds only (10 per load: 5 kg: 5000–5009)")
+    assert "estimated" in c["mass_source"] and "default robot-side" in c["configuration"]
+    md = "\n".join(make_results.render_section("robustness", sec, {}))
+    assert "| 5 kg | 10 | 4: fell 1 (5006);" in md and "**Plant:**" in md
+
+
+def test_events_section_renders_per_kind_and_overall():
+    """The RESULTS section of a synthetic events output (the two runs of the
+    events-summary test): one row per kind and an overall row with 5 events,
+    the return p90 ∞, one never back, 60 % of the first estimates within 20 %,
+    the fall listed; conditions as the robustness section's."""
+    sections = _bench_module("results_sections")
+
+    def ev(ret, err):
+        return {"time_s": 8.0, "return_time_s": ret, "first_estimate_error_rel": err,
+                "first_estimate_delay_s": None if err is None else 0.6}
+
+    recs = [{"index": 0, "kind": "put_on", "seed": 6000, "fell": False, "fall_time_s": None,
+             "false_triggers": 0, "false_trigger_times_s": [],
+             "events": [ev(2.0, 0.05), ev(None, -0.1)]},
+            {"index": 1, "kind": "removed", "seed": 6001, "fell": True, "fall_time_s": 12.0,
+             "false_triggers": 1, "false_trigger_times_s": [11.0],
+             "events": [ev(3.0, None), ev(4.0, 0.3), ev(1.0, 0.02)]}]
+    s = events.summarise(recs)
+    out = common.json_infs({
+        "n_runs": 2, "realistic_plant": True, "summary": s,
+        "by_kind": {k: events.summarise([r for r in recs if r["kind"] == k])
+                    for k in ("put_on", "removed")},
+        "targets": events.targets(s), "ranges": {
+            "t0_s": 7.65, "mass_kg": [1.5, 6.0], "carpet_mass_kg": [1.5, 4.0],
+            "two_loads_first_kg": [1.5, 3.0], "two_loads_added_kg": [1.5, 3.0],
+            "gap_s": [6.0, 7.5], "ramp_s": [1.0, 3.0], "drop_height_m": [0.01, 0.05],
+            "after_s": 8.0},
+        "seed_split": common.seed_split([4007], [6000, 6001])})
+    sec = sections.events_study_section(out, "1.51.1")
+    rows = sec["blocks"][1]["table"]["rows"]
+    assert [r[0] for r in rows] == ["`put_on`", "`removed`", "**all**"]
+    assert rows[2][1:] == ["2", "5", "3.00", "∞", "1", "10.0 %", "60 %", "0.60", "1", "1"]
+    assert "seed 6001 (removed) at 12.00 s" in sec["blocks"][2]["text"]
+    assert "unknown floor" in sec["conditions"]["plant"]
+    assert sec["conditions"]["seeds"].startswith("reporting seeds only (6000–6001)")
