@@ -41,6 +41,7 @@ first estimate within 20 % in 90 % of the events, no fall. Writes
 from __future__ import annotations
 
 import dataclasses as dc
+import functools
 import math
 import os
 import tempfile
@@ -152,6 +153,14 @@ def _u(rng, lo_hi) -> float:
     return float(rng.uniform(*lo_hi))
 
 
+@functools.cache
+def _step_period(kind: str) -> float:
+    """The step period of the kind's walk [s]."""
+    from cartpush_drake.scenario import load_scenario
+
+    return load_scenario(KIND_FILES[kind]).walk.step_period
+
+
 def draw_run(index: int, kind: str, quick: bool = False) -> EventRun:
     """The run ``index`` of ``kind``: its schedule drawn from its seed (see the
     module doc; its own random stream)."""
@@ -160,9 +169,7 @@ def draw_run(index: int, kind: str, quick: bool = False) -> EventRun:
     seed = RUN_BASE + index
     rng = np.random.default_rng([0xE7E, seed])
     t0 = T0_QUICK if quick else T0
-    from cartpush_drake.scenario import load_scenario
-
-    Ts = load_scenario(KIND_FILES[kind]).walk.step_period
+    Ts = _step_period(kind)
     t = t0 + float(rng.uniform(0.0, 4.0 * Ts))
     m = _u(rng, CARPET_MASS_RANGE if kind == "carpet" else MASS_RANGE)
 
