@@ -35,6 +35,9 @@ class Calibration:
             empty without a tare).
         steps: whole steps averaged [-].
         scenario: the scenario that was walked.
+        random_seed: the simulated walk's ``random_seed`` (sensor noise, the
+            plant's draws); a run with this seed would see the calibration's
+            own noise (None: not recorded, a real robot's file).
     """
 
     baseline_force_N: float
@@ -44,6 +47,7 @@ class Calibration:
     fsr_tare_offsets_N: list[float] = dc.field(default_factory=list)
     steps: int = 0
     scenario: str = ""
+    random_seed: int | None = None
 
     def to_json(self) -> dict:
         """The file's content."""

@@ -133,12 +133,13 @@ def _cmd_calibrate(args) -> int:
     if args.duration is not None and not args.duration > 0:
         raise CliError("--duration must be > 0 s")
     mu = None if args.mu_from is None else fitted_mu(args.mu_from, scenario.floor.kind)
-    cal = calibrate(scenario, duration=args.duration, friction_coefficient=mu)
+    cal = calibrate(scenario, duration=args.duration, friction_coefficient=mu,
+                    seed=args.seed)
     path = write_calibration(cal, args.out)
     print(f"calibrate {scenario.name}: baseline push {cal.baseline_force_N:.3f} N, "
           f"acceleration {cal.baseline_acc_mps2:+.4f} m/s², no-load ZMP offset "
           f"{1000 * cal.zmp_offset_x_m:+.2f} mm over {cal.steps} steps, mu "
-          f"{cal.friction_coefficient:g}")
+          f"{cal.friction_coefficient:g}, seed {cal.random_seed}")
     print(f"  {path}")
     return 0
 
@@ -292,6 +293,9 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--out", required=True, help="calibration file to write (JSON)")
     c.add_argument("--duration", type=float, default=None,
                    help="walk duration [s] (default: the scenario's)")
+    c.add_argument("--seed", type=int, default=None,
+                   help="the calibration walk's random_seed (default: the scenario's + 1, "
+                        "so the runs that use the file do not share its noise)")
     c.add_argument("--mu-from", default=None, metavar="IDENTIFY_MU_JSON",
                    help="take mu from `study identify-mu` output (the scenario's floor)")
     c.set_defaults(func=_cmd_calibrate)

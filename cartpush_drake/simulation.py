@@ -16,13 +16,20 @@ models where both have the signal):
   (2, K) the preview model's ZMP [m]; ``com_plan`` (6, K) [x, ẋ, ẍ, y, ẏ, ÿ];
 * ``support`` (2, K) the plan's support point; multibody also
   ``support_measured`` (2, K), the plan's foot weights on the measured soles [m];
-* ``deviation`` (2, K) the ZMP deviation the metrics average (reduced:
-  zmp_true − zmp_ref; multibody: (ZMP_meas − S_meas) − (ZMP_plan − S_plan));
-  ``local_zmp_x``, ``local_ref_x`` (K,) actual and planned ZMP x relative to
-  the support point [m];
+* ``deviation`` (2, K) the ZMP deviation the metrics judge (reduced:
+  zmp_true − zmp_ref; multibody: (CoP_true − S_true) − (ZMP_plan − S_plan),
+  the true centre of pressure of the feet's contact forces against the
+  soles' true positions); multibody also ``deviation_robot_view`` (2, K), the
+  same with the measured FSR ZMP (what the robot sees);
+  ``local_zmp_x``, ``local_ref_x`` (K,) actual (true) and planned ZMP x
+  relative to the support point [m];
 * ``force_true``, ``force_estimate`` (2, K) [N]; ``mass_true``,
   ``mass_estimate``, ``scheduled_mass`` (K,) [kg]; ``trigger_time`` (K,) [s];
-* multibody only: ``com_measured``, ``com_true`` (3, K) [m]; ``hand_height``
+* multibody only: ``cop_true`` (2, K) the true CoP, ``cop_margin`` (K,) its
+  margin inside the polygon of the contacts touching the floor [m],
+  ``cop_normal_force`` (K,) [N] (:mod:`~cartpush_drake.systems.contact_cop`);
+  ``estimate_count`` (K,) the estimates published so far;
+  ``com_measured``, ``com_true`` (3, K) [m]; ``hand_height``
   (K,) [m]; ``foot_forces`` (2, K), ``fsr_total`` (K,) [N]; ``feet``,
   ``feet_target`` (6, K) [m]; ``torso`` (4, K) [x, y, z, tilt°];
   ``torso_tilt_deg`` (K,); ``cart_x`` (K,) [m]; and any probe's signals.
@@ -252,9 +259,12 @@ def _multibody_series(s: dict, plan: FootstepPlan) -> dict:
     w_l = np.array([plan.support_phase(float(ti))[1] for ti in t])
     feet = s["feet"]
     s["support_measured"] = w_l * feet[0:2] + (1.0 - w_l) * feet[3:5]
-    s["deviation"] = local_zmp_deviation(s["zmp_measured"], s["support_measured"],
+    # the judge: the true CoP of the contact forces; the FSR ZMP is the robot's view
+    s["deviation"] = local_zmp_deviation(s["cop_true"], s["support_measured"],
                                          s["zmp_plan"], s["support"])
-    s["local_zmp_x"] = s["zmp_measured"][0] - s["support_measured"][0]
+    s["deviation_robot_view"] = local_zmp_deviation(s["zmp_measured"], s["support_measured"],
+                                                    s["zmp_plan"], s["support"])
+    s["local_zmp_x"] = s["cop_true"][0] - s["support_measured"][0]
     s["local_ref_x"] = s["zmp_plan"][0] - s["support"][0]
     s["torso_tilt_deg"] = s["torso"][3]
     s["fsr_total"] = s["foot_forces"].sum(axis=0)

@@ -237,6 +237,7 @@ def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
         "zmp_plan": stack.controller.zmp_plan_output,
         "com_plan": stack.controller.com_plan_output,
         "mass_estimate": stack.estimator.mass_estimate_output,
+        "estimate_count": stack.estimator.estimate_count_output,
         "scheduled_mass": stack.scheduler.scheduled_mass_output,
         "trigger_time": stack.scheduler.trigger_time_output,
         "target_mass": stack.scheduler.target_mass_output,

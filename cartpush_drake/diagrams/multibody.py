@@ -61,6 +61,7 @@ from cartpush_drake.robots.servos import (
 from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
+from cartpush_drake.systems.contact_cop import ContactCop
 from cartpush_drake.systems.encoders import JointEncoders
 from cartpush_drake.systems.fsr_fault_detector import (
     FsrFaultDetector,
@@ -303,7 +304,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(plant.get_state_output_port(nao), friction.nao_state_input)
         builder.Connect(friction.actuation_output, plant.get_actuation_input_port(nao))
 
-    # 6. Evaluation only: the true state, the fall test, the true push.
+    # 6. Evaluation only: the true state, the fall test, the true push, the
+    #    true centre of pressure.
     monitor = builder.AddNamedSystem("walk_monitor", WalkMonitor(
         plant, nao, cart=None if cart is None else cart.model_instance,
         chassis=None if cart is None else cart.chassis,
@@ -320,6 +322,13 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         "torso": monitor.torso_output, "feet": monitor.feet_output,
         "com_true": monitor.com_true_output, "cart_x": monitor.cart_x_output,
     }
+    true_cop = builder.AddNamedSystem("contact_cop", ContactCop(
+        plant, scene_graph, nao, period=T))  # the judge's CoP, from the contact forces
+    builder.Connect(plant.get_contact_results_output_port(),
+                    true_cop.contact_results_input)
+    builder.Connect(plant.get_body_poses_output_port(), true_cop.body_poses_input)
+    signals.update(cop_true=true_cop.cop_output, cop_margin=true_cop.margin_output,
+                   cop_normal_force=true_cop.normal_force_output)
     if detector is not None:
         signals["fsr_faults"] = detector.faults_output
         signals["sensor_stale"] = health.stale_output

@@ -10,11 +10,25 @@ plan (4 steps = 3 s at the default 0.75 s period):
   the end of the run when nothing triggers);
 * ``final``: the last 4 whole steps of the run.
 
-Multibody runs also report ``zmp_margin_min_m`` (and its time
-``zmp_margin_min_time_s``): the smallest distance of the measured ZMP inside
-the support polygon of the true soles (see
-:func:`support_margin`) [m];
-negative when it left the polygon.
+The judge is the truth: for multibody runs ``d`` is the local deviation of
+the *true* centre of pressure of the feet's contact forces
+(:mod:`~cartpush_drake.systems.contact_cop`); the same figures from the
+measured FSR ZMP (what the robot sees, sharing its sensors' errors with the
+observer) are the ``robot_view_*`` keys.
+
+Multibody runs also report
+
+* ``cop_margin_min_m`` (its time ``cop_margin_min_time_s``): the smallest
+  margin of the true CoP inside the polygon of the contacts that touch the
+  floor (the FSR spheres, or the plate's corners) [m], after the first
+  :data:`MARGIN_SETTLE_S` and up to a fall; ``cop_outside_longest_s``, the
+  longest stretch with the CoP outside it [s]; ``success``: no fall and the
+  CoP never outside for more than :data:`COP_OUTSIDE_LIMIT_S` (a foot
+  rolling on an edge longer than that is tipping);
+* ``zmp_margin_min_m`` (and ``zmp_margin_min_time_s``), the robot's view:
+  the smallest distance of the measured ZMP inside the support polygon of
+  the true soles' outline (see :func:`support_margin`) [m]; negative when it
+  left the polygon.
 """
 
 import dataclasses as dc
@@ -63,6 +77,21 @@ METRIC_KEYS = (
 #: averages the measured ZMP over this many control ticks (sensor noise).
 MARGIN_SETTLE_S = 1.0
 MARGIN_SMOOTH_TICKS = 5
+#: A run whose true CoP is outside the contact polygon for longer than this is
+#: not a success [s].
+COP_OUTSIDE_LIMIT_S = 0.05
+#: The CoP is outside the contact polygon below this margin [m] (the contact
+#: points of a tilted sphere lie up to a fraction of a millimetre off its
+#: site) and on its edge below :data:`COP_EDGE_M` [m].
+COP_OUTSIDE_M = -1e-4
+COP_EDGE_M = 1e-3
+#: A detection later than this after an event (its ramp's end) is not
+#: credited to it [s].
+DETECTION_S = 4.0
+#: A re-target of the controller later than this after an event (its ramp's
+#: end) or a false detection is not explained by it [s] (the estimate is
+#: refined for a few steps after a change).
+ATTRIBUTION_S = 8.0
 
 
 def step_window(steps: np.ndarray, t_end: float, n_steps: int = 4, t_min: float = 0.0):
@@ -169,6 +198,40 @@ def support_margin(t, zmp, feet, plan: FootstepPlan, t_end: float | None = None
         if best is None or m < best:
             best, when = m, ti
     return best, when
+
+
+def cop_margin_metrics(t, margin, t_end: float | None = None) -> dict:
+    """``cop_margin_min_m``, ``cop_margin_min_time_s``, ``cop_outside_longest_s``
+    (the longest stretch below :data:`COP_OUTSIDE_M`), ``cop_edge_longest_s``
+    and ``cop_edge_fraction`` (the longest stretch and the fraction of ticks
+    below :data:`COP_EDGE_M`: a foot resting on an edge of its contacts) from
+    the true CoP's margin series ``margin`` (K,) [m] at the ticks ``t`` (K,)
+    [s], skipping the first :data:`MARGIN_SETTLE_S` and everything after
+    ``t_end``."""
+    t = np.asarray(t, dtype=float)
+    margin = np.asarray(margin, dtype=float)
+    keep = t >= MARGIN_SETTLE_S - 1e-9
+    if t_end is not None:
+        keep &= t <= t_end + 1e-9
+    if not np.any(keep):
+        return {"cop_margin_min_m": None, "cop_margin_min_time_s": None,
+                "cop_outside_longest_s": None, "cop_edge_longest_s": None,
+                "cop_edge_fraction": None}
+    tk, mk = t[keep], margin[keep]
+    i = int(np.argmin(mk))
+    dt = float(np.median(np.diff(t))) if len(t) > 1 else 0.0
+
+    def longest(flags) -> float:
+        best = run = 0
+        for f in flags:
+            run = run + 1 if f else 0
+            best = max(best, run)
+        return best * dt
+
+    return {"cop_margin_min_m": float(mk[i]), "cop_margin_min_time_s": float(tk[i]),
+            "cop_outside_longest_s": longest(mk < COP_OUTSIDE_M),
+            "cop_edge_longest_s": longest(mk < COP_EDGE_M),
+            "cop_edge_fraction": float(np.mean(mk < COP_EDGE_M))}
 
 
 def _finite_or_none(x):
@@ -301,6 +364,9 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
         "force_estimate_x_N": window_mean(t, series["force_estimate"][0], windows.final),
     }
     m.update(zmp_metrics(t, d, windows))
+    if "deviation_robot_view" in series:
+        m.update({f"robot_view_{k}": v for k, v in
+                  zmp_metrics(t, series["deviation_robot_view"], windows).items()})
     m["zmp_return_time_s"] = zmp_return_time(
         t, d[0], plan.step_boundaries(), trigger_time=trigger_time,
         baseline=m["zmp_offset_x_before_m"])
@@ -319,6 +385,11 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
             m_o, mu, p.robot_mass, p.com_height, z_hand)
         m["zmp_margin_min_m"], m["zmp_margin_min_time_s"] = support_margin(
             t, series["zmp_measured"], series["feet"], plan, fall_time)
+        if "cop_margin" in series:
+            m.update(cop_margin_metrics(t, series["cop_margin"], fall_time))
+            outside = m["cop_outside_longest_s"]
+            m["success"] = (fall_time is None and outside is not None
+                            and outside <= COP_OUTSIDE_LIMIT_S + 1e-9)
     m.update(event_metrics(scenario, plan, series))
     if not m["estimate_valid"]:  # a number, but not the load: kept apart
         m["mass_estimate_raw_kg"], m["mass_estimate_kg"] = m["mass_estimate_kg"], None
@@ -381,15 +452,46 @@ def baseline_end(scenario, plan: FootstepPlan) -> float:
     return float(b[k])
 
 
+def _no_load_offset(scenario, plan, t, d, events, n):
+    """The no-load local ZMP offset x: the mean of ``d`` over the whole steps
+    before the first event, else the calibration file's [m] (None)."""
+    no_load = None
+    if events:
+        no_load = _finite_or_none(window_mean(t, d, step_window(plan.step_boundaries(),
+                                                                events[0].time, n)))
+    if no_load is None and scenario.estimator.calibration_file:
+        from cartpush_drake.calibration import read_calibration
+
+        no_load = read_calibration(scenario.estimator.calibration_file).zmp_offset_x_m
+    return no_load
+
+
+def _tick(t, c) -> int:
+    """Index of the sample at time ``c`` (a change time taken from ``t``)."""
+    return int(np.clip(np.searchsorted(t, c - 1e-9), 0, len(t) - 1))
+
+
 def event_metrics(scenario, plan: FootstepPlan, series: dict) -> dict:
     """``events`` (one entry per load event), ``false_triggers``,
-    ``estimate_valid`` and ``warnings`` of a run (see the README)."""
+    ``estimate_valid`` and ``warnings`` of a run (see the README).
+
+    A detection (a change the estimator counted) is credited to the latest
+    event before it when it comes within :data:`DETECTION_S` of that event's
+    end and moves the estimate the event's way; every other detection, one of
+    the wrong sign, and a re-target of the controller (``target_mass``
+    changed) that no event or counted detection explains within
+    :data:`ATTRIBUTION_S` is a false trigger (windows mode has no detections:
+    its re-targets are judged alone)."""
     events = scenario.load.schedule()
     t, d = series["t"], series["deviation"][0]
+    d_robot = series.get("deviation_robot_view")
+    d_robot = None if d_robot is None else d_robot[0]
     steps = plan.step_boundaries()
     n = scenario.estimator.window_steps
+    est = np.asarray(series["mass_estimate"], dtype=float)
     changes = _change_times(t, series.get("change_count"))
     retargets = _change_times(t, series.get("target_mass"))
+    published = _change_times(t, series.get("estimate_count"))
     calibrated = bool(scenario.estimator.calibration_file)
     warnings = []
     valid = True
@@ -399,6 +501,14 @@ def event_metrics(scenario, plan: FootstepPlan, series: dict) -> dict:
             f"the load at {events[0].time:g} s arrives before the estimator's empty-cart "
             f"baseline is complete ({baseline_end(scenario, plan):g} s) and there is no "
             "calibration file: its mass estimate is not valid")
+    if calibrated:
+        from cartpush_drake.calibration import read_calibration
+
+        cal_seed = read_calibration(scenario.estimator.calibration_file).random_seed
+        if cal_seed is not None and int(cal_seed) == int(scenario.random_seed):
+            warnings.append(
+                f"the calibration file was made with this run's random_seed ({cal_seed}): "
+                "the run sees the calibration's own sensor noise (not a held-out run)")
     limit = scenario.estimator.max_mass_kg
     for e in events:
         if e.mass_kg > limit + 1e-9:
@@ -406,15 +516,10 @@ def event_metrics(scenario, plan: FootstepPlan, series: dict) -> dict:
                 f"the load of {e.mass_kg:g} kg at {e.time:g} s is beyond the gain table "
                 f"and the estimator's range ({limit:g} kg): the controller compensates "
                 f"for {limit:g} kg only")
-    no_load = None
-    if events:
-        w = step_window(steps, events[0].time, n)
-        no_load = _finite_or_none(window_mean(t, d, w))
-    if no_load is None and calibrated:
-        from cartpush_drake.calibration import read_calibration
-
-        no_load = read_calibration(scenario.estimator.calibration_file).zmp_offset_x_m
-    out, attributed = [], set()
+    no_load = _no_load_offset(scenario, plan, t, d, events, n)
+    no_load_robot = (None if d_robot is None
+                     else _no_load_offset(scenario, plan, t, d_robot, events, n))
+    out, attributed, wrong_sign, windows = [], set(), [], []
     t_end = float(t[-1])
     for i, e in enumerate(events):
         t_next = events[i + 1].time if i + 1 < len(events) else t_end + 1e-6
@@ -423,22 +528,53 @@ def event_metrics(scenario, plan: FootstepPlan, series: dict) -> dict:
         before = step_window(steps, e.time, n, t_min=prev_end)
         after = step_window(steps, min(t_next, t_end), n, t_min=settled)
         k_est = int(np.searchsorted(t, t_next - 1e-9)) - 1
-        det = [c for c in changes if e.time < c <= min(t_next, settled + 4.0) + 1e-9]
-        if det:
-            attributed.add(float(det[0]))
+        sign = np.sign(e.mass_kg - (events[i - 1].mass_kg if i else 0.0))
+        det = None
+        for c in changes:
+            if not e.time < c <= min(t_next, settled + DETECTION_S) + 1e-9:
+                continue
+            k = _tick(t, c)
+            moved = np.sign(est[k] - (est[k - 1] if k else 0.0))
+            if moved == 0 or sign == 0 or moved == sign:
+                det = float(c)
+                break
+            wrong_sign.append(float(c))
+        if det is not None:
+            attributed.add(det)
+        windows.append((e.time, min(t_next, settled + ATTRIBUTION_S)))
         trig = [c for c in retargets if e.time < c <= t_next + 1e-9]
-        out.append({
+        pub = [c for c in published if e.time < c <= t_next + 1e-9]
+        sel = (t >= e.time - 1e-9) & (t < t_next - 1e-9)
+        dev = (np.abs(d[sel] - no_load) if no_load is not None and np.any(sel)
+               else np.array([]))
+        entry = {
             "time_s": e.time, "mass_kg": e.mass_kg,
-            "estimate_kg": float(series["mass_estimate"][k_est]) if k_est >= 0 else None,
-            "detection_time_s": float(det[0]) if det else None,
+            "estimate_kg": float(est[k_est]) if k_est >= 0 else None,
+            "first_estimate_kg": float(est[_tick(t, pub[0])]) if pub else None,
+            "first_estimate_time_s": float(pub[0]) if pub else None,
+            "detection_time_s": det,
             "trigger_time_s": float(trig[0]) if trig else None,
             "zmp_offset_x_before_m": _finite_or_none(window_mean(t, d, before)),
             "zmp_offset_x_after_m": _finite_or_none(window_mean(t, d, after)),
             "return_time_s": event_return_time(t, d, steps, e.time, t_next, no_load),
-        })
+            "deviation_peak_m": float(np.max(dev)) if len(dev) else None,
+            "deviation_p95_m": float(np.percentile(dev, 95)) if len(dev) else None,
+        }
+        if d_robot is not None:
+            entry["robot_view_return_time_s"] = event_return_time(
+                t, d_robot, steps, e.time, t_next, no_load_robot)
+        out.append(entry)
     false = [float(c) for c in changes if float(c) not in attributed]
+    for c in retargets:  # re-targets that no event and no counted detection explain
+        explained = any(a < c <= b + 1e-9 for a, b in windows) or any(
+            f < c <= f + ATTRIBUTION_S for f in false)
+        if not explained:
+            false.append(float(c))
+    false = sorted(set(false))
     return {"events": out, "false_triggers": len(false),
-            "false_trigger_times_s": false, "no_load_zmp_offset_x_m": no_load,
+            "false_trigger_times_s": false, "wrong_sign_detection_times_s": wrong_sign,
+            "no_load_zmp_offset_x_m": no_load,
+            "robot_view_no_load_zmp_offset_x_m": no_load_robot,
             "estimate_valid": valid, "warnings": warnings}
 
 

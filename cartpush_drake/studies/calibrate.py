@@ -23,13 +23,20 @@ from cartpush_drake.reporting.outputs import dumps
 from cartpush_drake.scenario import Scenario
 from cartpush_drake.simulation import simulate
 
+#: The calibration walk's seed is the scenario's plus this, unless given: a
+#: run never uses a calibration made on its own noise stream.
+SEED_OFFSET = 1
+
 
 def calibrate(scenario: Scenario, duration: float | None = None,
-              friction_coefficient: float | None = None) -> Calibration:
+              friction_coefficient: float | None = None,
+              seed: int | None = None) -> Calibration:
     """Walks ``scenario`` with the empty cart for ``duration`` [s] (default:
     the scenario's) and returns its calibration, with ``friction_coefficient``
     (e.g. fitted by ``study identify-mu``; default: the scenario estimator's)
-    as the mu the estimator is to use.
+    as the mu the estimator is to use. The walk's ``random_seed`` is ``seed``
+    (default: the scenario's + :data:`SEED_OFFSET`), so that the runs that use
+    the file do not share its noise.
 
     Raises:
         ValueError: the robot fell, or fewer than 4 whole steps were walked.
@@ -38,6 +45,7 @@ def calibrate(scenario: Scenario, duration: float | None = None,
     s.load.events, s.load.mass_kg = [], 0.0
     s.scheduler.trigger = "none"
     s.estimator.calibration_file = ""
+    s.random_seed = scenario.random_seed + SEED_OFFSET if seed is None else int(seed)
     if duration is not None:
         s.duration = duration
     s.validate()
@@ -65,7 +73,7 @@ def calibrate(scenario: Scenario, duration: float | None = None,
         friction_coefficient=(s.estimator.friction_coefficient
                               if friction_coefficient is None else friction_coefficient),
         fsr_tare_offsets_N=[] if tare is None else [float(v) for v in tare[:, -1]],
-        steps=len(b) - 1, scenario=s.name)
+        steps=len(b) - 1, scenario=s.name, random_seed=s.random_seed)
 
 
 def write_calibration(cal: Calibration, path: str | Path) -> Path:

@@ -1,5 +1,6 @@
 # Loads that come and go: the cart starts with 5 kg on it; the estimator knows the empty cart from
-# calibration.json, made on the same robot (sensors, seed, walk) with
+# calibration.json, made on the same robot (sensors, walk) with another seed
+# (the calibration walk's is the scenario's + 1: 8; this run's is 7) by
 #   cartpush-drake calibrate events/empty_60s --duration 15 --out
 #   diagrams/events/calibration.json
 base: base/events
