@@ -26,7 +26,17 @@ physical effect that a fitted rolling coefficient μ has to absorb:
   yaws it. Held by two hands (the handle's y slide passes no lateral force)
   this reaches the robot as a yaw couple (measured in ``benchmarks/RESULTS.md``);
 * **a handle that carries vertical load**: a linear spring (Drake
-  ``PrismaticSpring``) and damping on the handle's prismatic z joint.
+  ``PrismaticSpring``) and damping on the handle's prismatic z joint;
+* **a floor that is not the nominal one**: the plant's C_rr is the floor's
+  nominal coefficient times (1 + u·``c_rr_spread``), u uniform in [−1, 1] drawn
+  from the floor seed (:func:`floor_c_rr`, :func:`plant_c_rr`), while the
+  robot is told the nominal value;
+* **a drag law that is not C_rr·N alone** (evaluated by
+  :mod:`cartpush_drake.systems.rolling_resistance`): a coefficient that grows
+  with the wheel load, C_rr·(N/N_ref)^α (``load_exponent``; N_ref the empty
+  cart's mean wheel load), with the rolling speed, (1 + r|ω|/v_ref)
+  (``speed_reference``), and a breakaway near rest, the whole amplitude times
+  (1 + b·exp(−|ω|/ω_b)) (``breakaway``, ``breakaway_omega``).
 
 Sign convention of the handle: the spring pushes the handle chain *up*
 (+z of the handle base frame Hb, chassis z) with k·(z0 − z) − c·ż, z the
@@ -64,6 +74,9 @@ from pydrake.systems.framework import Context
 _WHEEL_RGBA = np.array([0.1, 0.1, 0.1, 1.0])
 _SPOKE_RGBA = np.array([0.55, 0.35, 0.2, 1.0])
 _FORK_RGBA = np.array([0.6, 0.6, 0.6, 1.0])
+#: Seed-sequence key of the floor's C_rr draw (the masses, backlash and FSR
+#: gains use 1 << 41, 1 << 42, 1 << 40; the sensor noise the tick number).
+_FLOOR_STREAM = 1 << 43
 
 
 @dc.dataclass
@@ -122,6 +135,45 @@ class CartRealismConfig:
             k > 0 when not 0.
         handle_vertical_damping: Viscous damping of the handle's z joint
             [N·s/m]; assumed 2 in :meth:`realistic`.
+        c_rr_spread: The simulated floor's C_rr is the nominal one (the
+            ``floor:`` section's, which the robot is told) times 1 + u·spread,
+            u uniform in [−1, 1], drawn once per floor from
+            ``PlantConfig.floor_seed`` (:func:`floor_c_rr`) [-], in [0, 1).
+            :meth:`realistic` assumes 0.3: a floor of the kind the robot was
+            told, within ±30 % of its nominal coefficient (0.049 to 0.091 for
+            the nominal 0.07 of the flat floor).
+        load_exponent: α of a coefficient that grows with the wheel's normal
+            load N, C_rr·(N/N_ref)^α, i.e. a drag ∝ N^(1+α) [-], in [0, 1];
+            N_ref is the empty cart's mean wheel load m_cart·g/4 (so the empty
+            cart's coefficient is C_rr; the handle preload is load). A rigid
+            wheel rolling into a deformable surface gives N^(4/3) (Bekker,
+            Introduction to Terrain-Vehicle Systems, 1969: compaction
+            resistance ∝ W^((2n+2)/(2n+1)), n = 1; Johnson, Contact
+            Mechanics, 1985, ch. 9: the hysteresis loss of a sphere rolling
+            on a viscoelastic surface, ∝ W^(4/3)), α = 1/3; the idealised
+            C_rr·N is α = 0. A hard floor under a hard plastic tyre lies
+            between; :meth:`realistic` assumes α = 0.1 (a 5 kg load: +16 % on
+            each wheel's coefficient, 8 kg: +21 %; α = 1/3 would give +65 %
+            and +88 %).
+        speed_reference: v_ref of a rolling coefficient that grows with the
+            wheel's rolling speed, C_rr·(1 + r|ω|/v_ref) [m/s] (0 = no speed
+            term); it multiplies the load term, not τ_b. Gillespie's tyre
+            formula f_r = 0.01·(1 + V/160 km/h) is this form with v_ref = 44
+            m/s; the hysteresis loss of a viscoelastic tyre grows with the
+            rolling speed up to the speed where the deformation time a/v
+            matches the material's relaxation time (Hunter, J. Appl. Mech.
+            28, 1961), far below 44 m/s for a 60 mm polymer wheel.
+            :meth:`realistic` assumes 1 m/s (+2.7 % at the walk's 0.027 m/s).
+        breakaway: b, the resisting torque amplitude (load term and τ_b) is
+            raised near rest by the factor 1 + b·exp(−|ω|/ω_b) [-], >= 0
+            (static above rolling friction, the exponential Stribeck form of
+            Armstrong-Hélouvry, Dupont and Canudas de Wit, Automatica 30,
+            1994). :meth:`realistic` assumes 0.5 (a starting resistance of 1.5
+            times the rolling one).
+        breakaway_omega: ω_b, the wheel rate over which the breakaway decays
+            [rad/s], > 0; assumed 0.2 (a Stribeck speed of 6 mm/s at the tyre,
+            above the tanh regularisation ω_ε = 0.05 rad/s so that the peak
+            is resolved).
     """
 
     viscous_drag: float = 0.0  # [N·s/m]
@@ -134,29 +186,43 @@ class CartRealismConfig:
     handle_vertical_stiffness: float = 0.0  # [N/m]
     handle_preload: float = 0.0  # [N]
     handle_vertical_damping: float = 0.0  # [N·s/m]
+    c_rr_spread: float = 0.0  # [-]
+    load_exponent: float = 0.0  # [-]
+    speed_reference: float = 0.0  # [m/s], 0 = none
+    breakaway: float = 0.0  # [-]
+    breakaway_omega: float = 0.2  # [rad/s]
 
     @classmethod
     def realistic(cls) -> "CartRealismConfig":
         """The suggested sizes for the toy cart (1.4 kg, r = 0.03 m), all on.
 
         The casters start 30° out of line (the cart was last moved sideways).
-        With C_rr = 0.07, pushed through the handle at a steady 0.03 m/s, the
-        drag is C_rr·(m g + P) + 4 τ_b/r + c_v v = 1.181 N on the empty cart:
-        a fitted μ = F/(m g) of 0.085 (0.076 with a 2 kg load; the idealised
-        cart: 0.069 for both, the hands holding the 15 g handle chain up).
+        On a floor of C_rr = 0.07, pushed through the handle at a steady
+        0.03 m/s (ω = 1 rad/s), the drag is Σ_k [C_rr N_k (N_k/N_ref)^0.1
+        (1 + v/v_ref) + τ_b/r]·(1 + b e^(−ω/ω_b)) + c_v v = 1.234 N on the
+        empty cart (the wheels carrying m g + P): a fitted μ = F/(m g) of
+        0.089 (equal wheel loads: 0.086 with a 2 kg load, 0.088 with 5 kg,
+        0.090 with 8 kg, the load term outgrowing the load-independent ones;
+        the idealised cart:
+        0.069 for all, the hands holding the 15 g handle chain up). The floor
+        itself has C_rr within ±30 % of the nominal 0.07 the robot is told
+        (:func:`plant_c_rr`).
         """
         return cls(viscous_drag=0.1, bearing_torque=5e-4, casters=True,
                    caster_trail=0.015, caster_damping=1e-3,
                    caster_initial_angle_deg=30.0, caster_fork_mass=0.005,
                    handle_vertical_stiffness=200.0, handle_preload=2.0,
-                   handle_vertical_damping=2.0)
+                   handle_vertical_damping=2.0, c_rr_spread=0.3, load_exponent=0.1,
+                   speed_reference=1.0, breakaway=0.5, breakaway_omega=0.2)
 
     @property
     def active(self) -> bool:
         """Whether any term differs from the idealised cart."""
         return (self.viscous_drag != 0.0 or self.bearing_torque != 0.0
                 or self.casters or self.handle_vertical_stiffness != 0.0
-                or self.handle_preload != 0.0 or self.handle_vertical_damping != 0.0)
+                or self.handle_preload != 0.0 or self.handle_vertical_damping != 0.0
+                or self.c_rr_spread != 0.0 or self.load_exponent != 0.0
+                or self.speed_reference != 0.0 or self.breakaway != 0.0)
 
     def validate(self) -> None:
         """Raise ValueError on a value that cannot be simulated."""
@@ -173,6 +239,14 @@ class CartRealismConfig:
         if self.handle_preload != 0.0 and self.handle_vertical_stiffness <= 0.0:
             raise ValueError("cart realism: handle_preload needs "
                              "handle_vertical_stiffness > 0")
+        if not (0.0 <= self.c_rr_spread < 1.0 and 0.0 <= self.load_exponent <= 1.0):
+            raise ValueError("cart realism: c_rr_spread must be in [0, 1) and load_exponent "
+                             f"in [0, 1], got {self.c_rr_spread}, {self.load_exponent}")
+        if not (self.speed_reference >= 0.0 and self.breakaway >= 0.0
+                and self.breakaway_omega > 0.0):
+            raise ValueError("cart realism: speed_reference >= 0, breakaway >= 0 and "
+                             f"breakaway_omega > 0 needed, got {self.speed_reference}, "
+                             f"{self.breakaway}, {self.breakaway_omega}")
 
     def wheel_damping(self, wheel_radius: float) -> float:
         """Damping per wheel joint that gives the cart c_v: c_v·r²/4 [N·m·s/rad]."""
@@ -186,6 +260,39 @@ class CartRealismConfig:
         if m <= 0.0:
             raise ValueError("cart: chassis_mass must exceed 2 caster_fork_mass")
         return m
+
+
+def floor_c_rr(nominal: float, spread: float, floor_seed: int) -> float:
+    """The simulated floor's rolling coefficient: ``nominal``·(1 + u·``spread``) [-].
+
+    u is uniform in [−1, 1], drawn from ``numpy.random.SeedSequence((floor_seed,
+    _FLOOR_STREAM))``, a stream of its own (no other draw of a run uses that
+    key), so the same floor seed gives the same floor whatever else the run
+    draws. ``spread`` 0 returns ``nominal`` itself.
+
+    Args:
+        nominal: The floor's nominal C_rr (``FloorConfig.c_rr()``) [-].
+        spread: ``CartRealismConfig.c_rr_spread`` [-].
+        floor_seed: The floor's seed, >= 0.
+    """
+    if spread == 0.0:
+        return float(nominal)
+    if int(floor_seed) < 0:
+        raise ValueError(f"floor_c_rr: the floor seed must be >= 0, got {floor_seed}")
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+        (int(floor_seed), _FLOOR_STREAM))))
+    return float(nominal) * (1.0 + float(spread) * float(rng.uniform(-1.0, 1.0)))
+
+
+def plant_c_rr(scenario) -> float:
+    """The C_rr of the simulated floor of a multibody ``scenario`` (a
+    :class:`~cartpush_drake.scenario.Scenario`) [-]: the
+    floor's nominal coefficient drawn with ``plant.cart.c_rr_spread`` from
+    ``plant.floor_seed`` (−1: the run's ``random_seed``), :func:`floor_c_rr`.
+    The robot's side is told ``robot.mu`` and never sees this value."""
+    plant = scenario.plant
+    seed = scenario.random_seed if plant.floor_seed == -1 else plant.floor_seed
+    return floor_c_rr(scenario.floor.c_rr(), plant.cart.c_rr_spread, seed)
 
 
 def add_wheel(plant: MultibodyPlant, instance, chassis, name: str, p_CA, cart_config,

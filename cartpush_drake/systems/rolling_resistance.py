@@ -12,11 +12,25 @@ load-independent bearing torque per wheel [N·m] (0 by default; see
 then feels F = C_rr·ΣN + 4·τ_b/r = C_rr·(m_cart + m_load)·g + 4·τ_b/r on level
 ground.
 
+Three further terms, all off by default (then the law above is computed exactly as
+written), make the drag more than C_rr·N:
+
+.. math::  τ_k = −\\big(a_k (1 + r|ω_k|/v_{ref}) + τ_b\\big)
+           \\big(1 + b\\,e^{−|ω_k|/ω_b}\\big) \\tanh(ω_k / ω_ε),
+           \\qquad a_k = C_{rr} (N_k/N_{ref})^α N_k r
+
+a coefficient growing with the wheel load (α, ``load_exponent``; N_ref the empty
+cart's mean wheel load), with the rolling speed (v_ref, ``speed_reference``; it
+scales the load term a_k, not τ_b) and a breakaway of the whole amplitude near rest
+(b, ω_b: ``breakaway``, ``breakaway_omega``). The sizes and their sources are with
+``CartRealismConfig``.
+
 Two ways of evaluating it are offered (``RollingResistanceConfig.mode``):
 
 * ``"per_step"`` (default): the Python :class:`RollingResistance` system only
-  refreshes the amplitudes a_k = C_rr·N_k·r from the contact results every
-  ``period`` (10 ms, discrete state); the tanh is evaluated at every plant step by
+  refreshes the amplitudes a_k + τ_b from the contact results every
+  ``period`` (10 ms, discrete state); the ω terms (the tanh, and the speed and
+  breakaway factors when they are on) are evaluated at every plant step by
   C++ primitives (``MatrixGain`` → ``Mux`` → ``SymbolicVectorSystem`` →
   ``MatrixGain``) from the held a_k and the plant's current ω_k.
 * ``"held"``: the whole torque is computed at the 10 ms tick from the ω of that
@@ -34,7 +48,8 @@ import dataclasses as dc
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
-from pydrake.symbolic import Variable, tanh
+from pydrake.symbolic import Expression, Variable, exp, tanh
+from pydrake.symbolic import abs as sym_abs
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
@@ -56,7 +71,16 @@ class RollingResistanceConfig:
         bearing_torque: τ_b, load-independent friction torque per wheel [N·m],
             added to the amplitude C_rr·N_k·r. :func:`add_rolling_resistance`
             also takes it from the cart's ``CartRealismConfig.bearing_torque``
-            (set it in one of the two places; both non-zero is an error).
+            (set it in one of the two places; both non-zero is an error), and
+            so the four terms below.
+        load_exponent: α of the coefficient C_rr·(N_k/N_ref)^α [-] (0: C_rr).
+        load_reference: N_ref [N], > 0 with α > 0; 0 lets
+            :func:`add_rolling_resistance` use the empty cart's mean wheel load
+            m_cart·|g_z|/4.
+        speed_reference: v_ref of the speed factor 1 + r|ω|/v_ref on the load
+            term [m/s] (0: none).
+        breakaway: b of the breakaway factor 1 + b·exp(−|ω|/ω_b) [-] (0: none).
+        breakaway_omega: ω_b of the breakaway factor [rad/s].
     """
 
     c_rr: float = 0.07  # [-]
@@ -64,6 +88,49 @@ class RollingResistanceConfig:
     period: float = 0.01  # [s]
     mode: str = "per_step"
     bearing_torque: float = 0.0  # [N·m] per wheel
+    load_exponent: float = 0.0  # [-]
+    load_reference: float = 0.0  # [N]
+    speed_reference: float = 0.0  # [m/s]
+    breakaway: float = 0.0  # [-]
+    breakaway_omega: float = 0.2  # [rad/s]
+
+    def validate(self) -> None:
+        """Raise ValueError on a law that cannot be evaluated."""
+        if not (self.c_rr >= 0.0 and self.omega_eps > 0.0 and self.bearing_torque >= 0.0):
+            raise ValueError("rolling resistance: c_rr >= 0, omega_eps > 0 and "
+                             "bearing_torque >= 0 needed")
+        if not (0.0 <= self.load_exponent <= 1.0
+                and (self.load_exponent == 0.0 or self.load_reference > 0.0)):
+            raise ValueError("rolling resistance: load_exponent in [0, 1], with "
+                             f"load_reference > 0, got {self.load_exponent}, "
+                             f"{self.load_reference}")
+        if not (self.speed_reference >= 0.0 and self.breakaway >= 0.0
+                and self.breakaway_omega > 0.0):
+            raise ValueError("rolling resistance: speed_reference >= 0, breakaway >= 0 "
+                             "and breakaway_omega > 0 needed")
+
+
+#: The law's terms that :func:`add_rolling_resistance` takes from the cart's
+#: ``CartRealismConfig`` (same field names in both dataclasses).
+REALISM_TERMS = ("bearing_torque", "load_exponent", "speed_reference", "breakaway",
+                 "breakaway_omega")
+
+
+def law_factor(config: RollingResistanceConfig, r: float, a, omega):
+    """The ω-dependent amplitude (a + (a − τ_b)·r|ω|/v_ref)·(1 + b·exp(−|ω|/ω_b))
+    [N·m] of the held amplitude ``a`` = a_k + τ_b at the wheel rate ``omega``
+    [rad/s], for numbers, arrays or symbolic Expressions; ``a`` itself when the
+    speed and breakaway terms are off."""
+    c = config
+    w = sym_abs(omega) if isinstance(omega, (Expression, Variable)) else np.abs(omega)
+    amp = a
+    if c.speed_reference > 0.0:
+        amp = amp + (a - c.bearing_torque) * (r / c.speed_reference) * w
+    if c.breakaway > 0.0:
+        e = exp(-w / c.breakaway_omega) if isinstance(w, Expression) else np.exp(
+            -w / c.breakaway_omega)
+        amp = amp * (1.0 + c.breakaway * e)
+    return amp
 
 
 class RollingResistance(LeafSystem):
@@ -83,10 +150,12 @@ class RollingResistance(LeafSystem):
     Ports:
         contact_results: the plant's ``ContactResults`` (abstract).
         plant_state: the plant's full state [q; v] (read at the tick for ``held``).
-        torque_amplitude: a_k = C_rr·N_k·r + τ_b for the wheels [N·m] (held).
+        torque_amplitude: a_k + τ_b = C_rr·(N_k/N_ref)^α·N_k·r + τ_b for the
+            wheels [N·m] (held; before the speed and breakaway factors).
         wheel_normal_forces: N_k, the normal contact force of each wheel [N] (held).
-        generalized_force: τ with τ[v_k] = −a_k·tanh(ω_k/ω_ε) at the wheel joints'
-            velocity indices, zero elsewhere [N·m], computed at the tick and held.
+        generalized_force: τ with τ[v_k] = the law's τ_k (module docstring) at
+            the wheel joints' velocity indices, zero elsewhere [N·m], computed at
+            the tick and held.
 
     Before the first plant step the contact results are empty, so N is 0 for the
     first ``period``.
@@ -95,6 +164,7 @@ class RollingResistance(LeafSystem):
     def __init__(self, plant: MultibodyPlant, wheel_bodies, wheel_joints,
                  wheel_radius: float, config: RollingResistanceConfig):
         super().__init__()
+        config.validate()
         self._config = config
         self._r = float(wheel_radius)
         self._nq = plant.num_positions()
@@ -124,9 +194,13 @@ class RollingResistance(LeafSystem):
         return self._v_index
 
     def _amplitude(self, N: np.ndarray) -> np.ndarray:
-        """a_k = C_rr·N_k·r (+ τ_b when it is not 0) [N·m]."""
-        a = self._config.c_rr * self._r * N
-        return a + self._config.bearing_torque if self._config.bearing_torque else a
+        """a_k = C_rr·N_k·r, times (N_k/N_ref)^α when α is not 0 (+ τ_b when it is
+        not 0) [N·m]."""
+        c = self._config
+        a = c.c_rr * self._r * N
+        if c.load_exponent:
+            a = a * (np.maximum(N, 0.0) / c.load_reference) ** c.load_exponent
+        return a + c.bearing_torque if c.bearing_torque else a
 
     def _CalcAmplitude(self, context, output):
         N = context.get_discrete_state(self._N_index).get_value()
@@ -149,7 +223,7 @@ class RollingResistance(LeafSystem):
         if self._config.mode == "held":
             w = self._state_port.Eval(context)[self._nq + self._v_index]
             tau = np.zeros(self._nv)
-            tau[self._v_index] = (-self._amplitude(N)
+            tau[self._v_index] = (-law_factor(self._config, self._r, self._amplitude(N), w)
                                   * np.tanh(w / self._config.omega_eps))
             discrete_state.set_value(self._tau_index, tau)
 
@@ -162,9 +236,12 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
     Args:
         builder: The builder holding the (finalized) plant.
         plant: The plant.
-        cart: The :class:`cartpush_drake.robots.cart.CartModel`; its
-            ``realism.bearing_torque`` (if any) is used as τ_b.
-        config: Coefficient, regularisation, period, mode and τ_b.
+        cart: The :class:`cartpush_drake.robots.cart.CartModel`; the terms
+            :data:`REALISM_TERMS` of its ``realism`` that are not at their
+            defaults (τ_b, α, v_ref, b, ω_b) are used.
+        config: Coefficient, regularisation, period, mode and the terms; a
+            ``load_reference`` of 0 becomes the empty cart's mean wheel load
+            ``cart.config.own_mass``·|g_z|/4 (g from the finalized plant).
         connect: Connect the torque to the plant's applied generalized force
             input (set False to sum it with other generalized forces yourself).
 
@@ -173,13 +250,18 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
         carrying the full generalized-force vector (size nv) [N·m].
     """
     realism = getattr(cart, "realism", None)
-    tau_b = realism.bearing_torque if realism is not None else 0.0
-    if tau_b:
-        if config.bearing_torque and config.bearing_torque != tau_b:
-            raise ValueError("bearing torque given by both the cart's realism "
-                             f"({tau_b}) and the rolling-resistance config "
-                             f"({config.bearing_torque})")
-        config = dc.replace(config, bearing_torque=tau_b)
+    default = RollingResistanceConfig()
+    for name in REALISM_TERMS if realism is not None else ():
+        value, given = getattr(realism, name), getattr(config, name)
+        if value == getattr(type(realism)(), name):
+            continue
+        if given != getattr(default, name) and given != value:
+            raise ValueError(f"{name.replace('_', ' ')} given by both the cart's realism "
+                             f"({value}) and the rolling-resistance config ({given})")
+        config = dc.replace(config, **{name: value})
+    if config.load_exponent and not config.load_reference:
+        g_z = abs(float(plant.gravity_field().gravity_vector()[2]))
+        config = dc.replace(config, load_reference=cart.config.own_mass * g_z / 4.0)
     rr = builder.AddSystem(RollingResistance(
         plant, cart.wheel_bodies, cart.wheel_joints, cart.wheel_radius, config))
     rr.set_name("rolling_resistance")
@@ -199,9 +281,12 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
         mux = builder.AddSystem(Multiplexer([nw, nw]))
         u = [Variable(f"w{k}") for k in range(nw)]
         a = [Variable(f"a{k}") for k in range(nw)]
+        r, eps = float(cart.wheel_radius), config.omega_eps
         law = builder.AddSystem(SymbolicVectorSystem(
             input=np.array(u + a),
-            output=np.array([-a[k] * tanh(u[k]) for k in range(nw)])))
+            output=np.array([-law_factor(config, r, a[k], eps * u[k]) * tanh(u[k])
+                             if config.speed_reference or config.breakaway
+                             else -a[k] * tanh(u[k]) for k in range(nw)])))
         law.set_name("rolling_resistance_tanh")
         embed = np.zeros((nv, nw))
         embed[vi, np.arange(nw)] = 1.0

@@ -1,6 +1,8 @@
 """The cart's drag and handle terms beyond C_rr (cart_realism): viscous drag,
-bearing torque, swivel casters and the sprung handle, each against its analytic
-result on a cart alone (SAP, 2 ms); and that with the defaults nothing changes."""
+bearing torque, swivel casters, the sprung handle and the floor's drawn C_rr,
+each against its analytic result on a cart alone (SAP, 2 ms); and that with the
+defaults nothing changes. The drag law's load, speed and breakaway terms:
+``tests/systems/test_rolling_law.py``."""
 
 from __future__ import annotations
 
@@ -29,7 +31,12 @@ from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import ConstantValueSource, ConstantVectorSource
 
 from cartpush_drake.robots.cart import CartConfig, add_cart, cart_mass, place_cart
-from cartpush_drake.robots.cart_realism import CartRealismConfig, handle_spring_force
+from cartpush_drake.robots.cart_realism import (
+    CartRealismConfig,
+    floor_c_rr,
+    handle_spring_force,
+    plant_c_rr,
+)
 from cartpush_drake.robots.floor import FloorConfig, add_floor
 from cartpush_drake.systems.rolling_resistance import (
     RollingResistanceConfig,
@@ -125,9 +132,14 @@ def test_defaults_are_off_and_load_from_yaml():
     assert cfg.casters and cfg.viscous_drag == 0.1 and cfg.active
     CartRealismConfig.realistic().validate()
     assert CartRealismConfig.realistic().active
+    off = CartRealismConfig()
+    assert (off.c_rr_spread, off.load_exponent, off.speed_reference, off.breakaway) == (
+        0.0, 0.0, 0.0, 0.0)
     for bad in (dict(viscous_drag=-1.0), dict(casters=True, caster_trail=0.0),
                 dict(casters=True, caster_fork_mass=0.0),
-                dict(handle_preload=2.0)):
+                dict(handle_preload=2.0), dict(c_rr_spread=1.0), dict(c_rr_spread=-0.1),
+                dict(load_exponent=-0.1), dict(speed_reference=-1.0),
+                dict(breakaway=-0.5), dict(breakaway_omega=0.0)):
         with pytest.raises(ValueError):
             CartRealismConfig(**bad).validate()
 
@@ -251,10 +263,12 @@ def test_handle_preload_and_stiffness(dz):
         up + chain, rel=0.01)
 
 
-def _drag_at_speed(realism: CartRealismConfig, v: float, t_end: float) -> float:
+def _drag_at_speed(realism: CartRealismConfig, v: float, t_end: float,
+                   normals: list | None = None) -> float:
     """Mean force [N] over the last 0.5 s that a pusher on a world prismatic x
     joint, held at speed ``v`` by an in-plant damper servo (SAP, implicit), needs
-    to move the cart through its handle (two ball constraints, like the hands)."""
+    to move the cart through its handle (two ball constraints, like the hands);
+    the wheels' normal forces of that window are appended to ``normals``."""
     builder = DiagramBuilder()
     plant, _ = AddMultibodyPlant(
         MultibodyPlantConfig(time_step=2e-3, contact_model="point",
@@ -272,7 +286,7 @@ def _drag_at_speed(realism: CartRealismConfig, v: float, t_end: float) -> float:
     for y in (HAND_Y, -HAND_Y):
         plant.AddBallConstraint(pusher, [0, y, 0], cart.handle, [0, y, 0])
     plant.Finalize()
-    add_rolling_resistance(builder, plant, cart, RollingResistanceConfig())
+    rr, _ = add_rolling_resistance(builder, plant, cart, RollingResistanceConfig())
     for port, value in ((plant.get_desired_state_input_port(inst), [0.0, v]),
                         (plant.get_actuation_input_port(inst), [0.0])):
         builder.Connect(builder.AddSystem(ConstantVectorSource(value)).get_output_port(),
@@ -285,19 +299,74 @@ def _drag_at_speed(realism: CartRealismConfig, v: float, t_end: float) -> float:
         sim.AdvanceTo(0.01 * (k + 1))
         if 0.01 * (k + 1) > t_end - 0.5:
             forces.append(plant.get_net_actuation_output_port(inst).Eval(pc)[0])
+            if normals is not None:
+                normals.append(rr.GetOutputPort("wheel_normal_forces").Eval(
+                    rr.GetMyContextFromRoot(sim.get_context())).copy())
     return float(np.mean(forces))
 
 
 def test_realistic_cart_fitted_mu():
-    """The realistic() cart pushed through its handle at 0.03 m/s (casters from
-    30°): the drag is C_rr (m g + P) + 4 τ_b/r + c_v v = 1.1813 N within 1 %,
-    so a fitted μ = F/(m g) is 0.0851, not C_rr = 0.07 (the idealised cart gives
-    C_rr (m g − m_chain g) = 0.9614 N: the hands hold the handle chain up)."""
+    """The realistic() cart pushed through its handle at v = 0.03 m/s (casters
+    from 30°, ω = v/r = 1 rad/s): the drag is, from the wheel loads N_k of the
+    same window, Σ_k [C_rr N_k (N_k/N_ref)^0.1 (1 + v/1 m/s) + τ_b/r]
+    (1 + 0.5 e^(−1/0.2)) + c_v v with N_ref = m g/4, within 1 %; with the
+    wheels carrying m g + P (P = 2 N) that is 1.234 N, so a fitted μ = F/(m g)
+    is 0.0889, not C_rr = 0.07 (the idealised cart gives C_rr (m g − m_chain g)
+    = 0.9614 N: the hands hold the handle chain up)."""
     rc = CartRealismConfig.realistic()
-    pred = 0.07 * (M * G + 2.0) + 4 * 5e-4 / R + 0.1 * 0.03
-    assert pred == pytest.approx(1.1813, abs=1e-4)
-    F = _drag_at_speed(rc, 0.03, 2.5)
+    normals: list = []
+    F = _drag_at_speed(rc, 0.03, 2.5, normals)
+    N = np.mean(normals, axis=0)
+    assert np.sum(N) == pytest.approx(M * G + 2.0, rel=0.01)
+    N_ref, breakaway = M * G / 4, 1 + 0.5 * math.exp(-1.0 / 0.2)
+    pred = float(np.sum(0.07 * N * (N / N_ref) ** 0.1 * (1 + 0.03 / 1.0) + 5e-4 / R)
+                 * breakaway + 0.1 * 0.03)
     assert F == pytest.approx(pred, rel=0.01)
-    assert F / (M * G) == pytest.approx(0.0851, abs=5e-4)
+    assert pred == pytest.approx(1.234, abs=2e-3)
+    assert F / (M * G) == pytest.approx(0.0889, abs=5e-4)
     ideal = _drag_at_speed(CartRealismConfig(), 0.03, 1.0)
     assert ideal == pytest.approx(0.07 * (M - 0.015) * G, rel=0.01)
+
+
+class _Scenario:
+    """The three sections :func:`plant_c_rr` reads, as a stand-in scenario."""
+
+    def __init__(self, random_seed: int, floor_seed: int = -1, spread: float = 0.3,
+                 c_rr: float = 0.07):
+        self.random_seed = random_seed
+        self.floor = FloorConfig(rolling_coefficient=c_rr)
+        self.plant = type("Plant", (), {"floor_seed": floor_seed,
+                                        "cart": CartRealismConfig(c_rr_spread=spread)})()
+
+
+def test_floor_c_rr_drawn_per_floor_seed():
+    """The floor's C_rr: the same floor seed gives the same value whatever the
+    run's random_seed; floor_seed −1 uses random_seed; seeds 0..1999 all lie
+    within 0.07·(1 ± 0.3), spread over it (extremes within 1 % of the bounds),
+    with a mean of 0.07 within 4 standard errors (0.07·0.3/√3/√2000 = 2.7e-4);
+    spread 0 returns the nominal itself."""
+    a = plant_c_rr(_Scenario(random_seed=1, floor_seed=7))
+    assert plant_c_rr(_Scenario(random_seed=2, floor_seed=7)) == a
+    assert plant_c_rr(_Scenario(random_seed=7)) == a == floor_c_rr(0.07, 0.3, 7)
+    assert plant_c_rr(_Scenario(random_seed=1, floor_seed=8)) != a
+    draws = np.array([floor_c_rr(0.07, 0.3, k) for k in range(2000)])
+    assert np.all(np.abs(draws - 0.07) <= 0.07 * 0.3)
+    assert draws.min() < 0.07 * 0.71 and draws.max() > 0.07 * 1.29
+    sem = 0.07 * 0.3 / math.sqrt(3) / math.sqrt(2000)
+    assert sem == pytest.approx(2.7e-4, abs=1e-5)
+    assert abs(draws.mean() - 0.07) < 4 * sem
+    assert plant_c_rr(_Scenario(random_seed=3, spread=0.0, c_rr=0.15)) == 0.15
+    with pytest.raises(ValueError, match="floor seed"):
+        floor_c_rr(0.07, 0.3, -2)
+
+
+def test_floor_c_rr_stream_is_its_own():
+    """The draw is u·spread with u = Generator(PCG64(SeedSequence((seed, 1 << 43))))
+    .uniform(−1, 1), a key no other draw of a run uses (the masses, backlash and
+    FSR gain draws with the same seed give other numbers)."""
+    for seed in (0, 1000):
+        u = np.random.Generator(np.random.PCG64(np.random.SeedSequence(
+            (seed, 1 << 43)))).uniform(-1.0, 1.0)
+        assert floor_c_rr(0.07, 0.3, seed) == 0.07 * (1.0 + 0.3 * u)
+        for key in (1 << 40, 1 << 41, 1 << 42, 1 << 44):
+            assert np.random.default_rng((seed, key)).uniform(-1.0, 1.0) != u
