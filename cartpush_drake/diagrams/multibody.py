@@ -49,6 +49,7 @@ from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import add_cart, attach_hands
+from cartpush_drake.robots.cart_realism import plant_c_rr
 from cartpush_drake.robots.dropped_load import add_drop_load, exclude_robot_collisions
 from cartpush_drake.robots.floor import add_floor
 from cartpush_drake.robots.mass_perturbation import perturbed_links
@@ -191,7 +192,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     # 2. The NAO's sensors: FSRs (ZMP, foot forces), IMU, joint encoders.
     seed = scenario.random_seed
     sensors = scenario.sensors
-    fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu)
+    fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu, seed)
     fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(
         plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
@@ -266,10 +267,12 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
                "imu_roll_pitch_yaw": imu.roll_pitch_yaw_port, **extra},
         robot=(plant, nao))
 
-    # 4. The cart's rolling resistance (C++ systems at the plant rate).
+    # 4. The cart's rolling resistance (C++ systems at the plant rate) on the
+    #    simulated floor: its C_rr drawn around the nominal (plant.floor_seed).
     if cart is not None:
+        parts["plant_c_rr"] = plant_c_rr(scenario)
         add_rolling_resistance(builder, plant, cart, RollingResistanceConfig(
-            c_rr=scenario.floor.c_rr(), omega_eps=mb.rolling_omega_eps, period=T))
+            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T))
 
     # 5. The control stack, and the walking IK that turns the CoM plan into
     #    joint targets for the in-plant PD.

@@ -26,6 +26,7 @@ from cartpush_drake.dynamics import zmp_offset
 from cartpush_drake.evaluation.events import FAULT_WARNINGS, faults_detected
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.reporting.outputs import json_safe
+from cartpush_drake.robots.cart_realism import plant_c_rr
 from cartpush_drake.robots.nao import (
     SOLE_HEEL_X,
     SOLE_INNER_Y,
@@ -315,6 +316,7 @@ def run_metrics(scenario, plan: FootstepPlan, series: dict, *, trigger_time,
         z_hand = float(np.mean(series["hand_height"]))
         m["predicted_zmp_offset_x_m"] = -zmp_offset(m_o, mu, p.robot_mass, p.com_height)
         m["hand_height_m"] = z_hand
+        m["plant_c_rr"] = plant_c_rr(scenario)  # the simulated floor's (robot: robot.mu)
         m["predicted_zmp_offset_x_hand_m"] = -zmp_offset(
             m_o, mu, p.robot_mass, p.com_height, z_hand)
         m["zmp_margin_min_m"], m["zmp_margin_min_time_s"] = support_margin(

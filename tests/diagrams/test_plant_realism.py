@@ -2,10 +2,23 @@
 realism term is built into the plant or the sensors, and nothing of it into
 the robot's model side."""
 
+import math
+
+import numpy as np
 import pytest
 
 from cartpush_drake.diagrams import make_diagram
+from cartpush_drake.realism import PlantConfig, PlantSensorsConfig
 from cartpush_drake.scenario import ScenarioError, load_scenario, parse_scenario
+from cartpush_drake.simulation import simulate
+from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
+from cartpush_drake.systems.imu import ImuConfig
+
+
+def _uniform(seed: int, key: int, r: float) -> np.ndarray:
+    """8 draws uniform in ±r from SeedSequence((seed, key))."""
+    rng = np.random.Generator(np.random.PCG64(np.random.SeedSequence((seed, key))))
+    return rng.uniform(-r, r, 8)
 
 
 @pytest.fixture(scope="module")
@@ -25,6 +38,58 @@ def test_sensor_terms_reach_the_sensors(built):
     assert built.parts["imu"]._config.latency_ticks == s.sensors.imu_latency_ticks
 
 
+def test_fsr_gain_errors_and_range_reach_the_fsrs(built):
+    """The realistic plant's FSR gain errors (±0.1, drawn from random_seed 1000
+    with the key 1 << 44) are the FsrSensors' gains (the nao sensors have none
+    of their own) and its 25 N range their saturation; the drawn floor C_rr is
+    the rolling resistance's."""
+    fsr = built.parts["fsr"]
+    assert built.scenario.plant.sensors.fsr_gain_error_range == 0.1
+    draw = _uniform(1000, 1 << 44, 0.1)
+    np.testing.assert_allclose(fsr.gains, 1.0 + draw, rtol=0, atol=1e-15)
+    assert fsr._config.max_force == 25.0
+    rr = built.diagram.GetSubsystemByName("rolling_resistance")
+    assert rr._config.c_rr == built.parts["plant_c_rr"] != 0.07
+    assert abs(built.parts["plant_c_rr"] / 0.07 - 1.0) <= 0.3
+
+
+def test_plant_gain_errors_come_on_top_of_the_sensors():
+    """sensors.fsr's gain_error list and gain_error_range draw stay; the
+    plant's draw is added: gain_k = 1 + g_k + u_k(seed, 1 << 40) +
+    v_k(seed, 1 << 44); the saturation is the smaller of the two max_force."""
+    g = [0.02, -0.02, 0.0, 0.0, 0.0, 0.0, 0.0, 0.05]
+    plant = PlantConfig(sensors=PlantSensorsConfig(fsr_gain_error_range=0.1,
+                                                   fsr_max_force=25.0))
+    fsr, _ = plant.sensor_configs(FsrSensorsConfig(gain_error=g, gain_error_range=0.05,
+                                                   max_force=20.0), ImuConfig(), seed=7)
+    np.testing.assert_allclose(fsr.gain_error, np.array(g) + _uniform(7, 1 << 44, 0.1),
+                               rtol=0, atol=1e-15)
+    assert (fsr.gain_error_range, fsr.max_force) == (0.05, 20.0)
+    b = make_diagram(parse_scenario(
+        "model: multibody\nduration: 1.0\nrandom_seed: 7\n"
+        f"sensors: {{fsr: {{gain_error: {g}, gain_error_range: 0.05}}}}\n"
+        "plant: {sensors: {fsr_gain_error_range: 0.1, fsr_max_force: 25.0}}\n"))
+    expected = 1.0 + np.array(g) + _uniform(7, 1 << 44, 0.1) + _uniform(7, 1 << 40, 0.05)
+    np.testing.assert_allclose(b.parts["fsr"].gains, expected, rtol=0, atol=1e-15)
+    assert b.parts["fsr"]._config.max_force == 25.0
+    for bad in ("{fsr_gain_error_range: 1.0}", "{fsr_max_force: 0.0}"):
+        with pytest.raises(ScenarioError, match="plant.sensors.fsr_"):
+            parse_scenario(f"model: multibody\nplant: {{sensors: {bad}}}\n")
+
+
+def test_fsr_readings_saturate_at_the_plant_range():
+    """Standing 0.3 s (about 6.6 N on each of the 8 FSRs) with
+    plant.sensors.fsr_max_force 5 N: no reading above 5 N, and the loaded
+    sensors read exactly 5 N."""
+    r = simulate(parse_scenario(
+        "model: multibody\nduration: 0.3\nplant: {sensors: {fsr_max_force: 5.0}}\n"),
+        probes=lambda builder, measured, stack: {"raw": measured.extra["fsr_forces_raw"]})
+    f = np.asarray(r.series["raw"])
+    f = f if f.shape[0] == 8 else f.T
+    assert f.max() == 5.0
+    assert np.count_nonzero(f[:, -1] == 5.0) >= 4
+
+
 def test_plate_sole_and_cart_terms_are_in_the_plant(built):
     """The soles touch the floor at their corners (no FSR sphere collides);
     the cart has two swivel casters and a handle spring."""
@@ -41,10 +106,14 @@ def test_plate_sole_and_cart_terms_are_in_the_plant(built):
 
 def test_off_by_default():
     """A scenario without ``plant:`` has FSR spheres, fixed wheels, no handle
-    spring and no sensor latency."""
+    spring, no sensor latency, unit FSR gains, no FSR saturation and the
+    floor's nominal C_rr."""
     b = make_diagram(parse_scenario("model: multibody\nduration: 1.0\n"))
     assert b.parts["fsr"]._config.sole == "spheres"
     assert b.parts["fsr"]._config.latency_ticks == 0
+    assert b.parts["fsr"].gains == [1.0] * 8
+    assert b.parts["fsr"]._config.max_force == math.inf
+    assert b.parts["plant_c_rr"] == 0.07
     assert b.parts["cart"].caster_joints == []
     assert b.parts["cart"].handle_spring is None
 
@@ -53,6 +122,7 @@ def test_off_by_default():
     ("model: multibody\nsensors: {fsr: {latency_ticks: 2}}", "plant.sensors.fsr_latency_ticks"),
     ("model: multibody\nsensors: {fsr: {sole: plate}}", "plant.sole"),
     ("model: multibody\nplant: {sole: box}", "plant.sole must be"),
+    ("model: multibody\nplant: {floor_seed: -2}", "plant.floor_seed must be"),
     ("model: reduced\nprofile: paper\nplant: {masses: {mass_rel: 0.1}}",
      "need model: multibody"),
 ])
