@@ -231,6 +231,8 @@ plant:
     imu_latency_ticks: 0
     fsr_nonlinearity: 0.0
     fsr_hysteresis: 0.0
+    fsr_gain_error_range: 0.0
+    fsr_max_force: .inf
   sole: spheres
   cart:
     viscous_drag: 0.0
@@ -243,3 +245,9 @@ plant:
     handle_vertical_stiffness: 0.0
     handle_preload: 0.0
     handle_vertical_damping: 0.0
+    c_rr_spread: 0.0
+    load_exponent: 0.0
+    speed_reference: 0.0
+    breakaway: 0.0
+    breakaway_omega: 0.2
+  floor_seed: -1

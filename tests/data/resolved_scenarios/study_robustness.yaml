@@ -226,6 +226,8 @@ plant:
     imu_latency_ticks: 1
     fsr_nonlinearity: 0.05
     fsr_hysteresis: 0.03
+    fsr_gain_error_range: 0.1
+    fsr_max_force: 25.0
   sole: plate
   cart:
     viscous_drag: 0.1
@@ -238,3 +240,9 @@ plant:
     handle_vertical_stiffness: 200.0
     handle_preload: 2.0
     handle_vertical_damping: 2.0
+    c_rr_spread: 0.3
+    load_exponent: 0.1
+    speed_reference: 1.0
+    breakaway: 0.5
+    breakaway_omega: 0.2
+  floor_seed: -1
