@@ -236,10 +236,10 @@ def test_the_gate_agrees_with_the_true_cart_speed():
     gearbox play: stop-and-go), 7 s, from 2 s on (the walk started): against
     the true chassis speed (evaluation only) delayed by the gate's 3 ticks
     (2 of the 5-tick slope, 1 of the state output), gate and truth agree on
-    "rolling" (faster than 5 mm/s) at >= 93 % of the ticks (measured 95.8 %)
-    with an rms speed error <= 8 mm/s (5.7); undelayed they agree at >= 80 %
-    (84.0 %); the weight is 0 at >= 12 % of the ticks (17.8 %: the stops;
-    the true speed is below 2 mm/s at 18.2 %) and 1 at >= 60 % (73.4 %)."""
+    "rolling" (faster than 5 mm/s) at >= 93 % of the ticks (measured 95.4 %)
+    with an rms speed error <= 8 mm/s (5.9); undelayed they agree at >= 80 %
+    (85.2 %); the weight is 0 at >= 12 % of the ticks (18.4 %: the stops;
+    the true speed is below 2 mm/s at 18.2 %) and 1 at >= 60 % (73.6 %)."""
     s = load_scenario("study_robustness")
     s.load.mass_kg = 2.0
     s.duration = 7.0
