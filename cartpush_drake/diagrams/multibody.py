@@ -49,6 +49,7 @@ from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import add_cart, attach_hands
+from cartpush_drake.robots.cart_realism import plant_c_rr
 from cartpush_drake.robots.dropped_load import add_drop_load, exclude_robot_collisions
 from cartpush_drake.robots.floor import add_floor
 from cartpush_drake.robots.mass_perturbation import perturbed_links
@@ -61,6 +62,7 @@ from cartpush_drake.robots.servos import (
 from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
+from cartpush_drake.systems.contact_cop import ContactCop
 from cartpush_drake.systems.encoders import JointEncoders
 from cartpush_drake.systems.fsr_fault_detector import (
     FsrFaultDetector,
@@ -191,7 +193,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     # 2. The NAO's sensors: FSRs (ZMP, foot forces), IMU, joint encoders.
     seed = scenario.random_seed
     sensors = scenario.sensors
-    fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu)
+    fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu, seed)
     fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(
         plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
@@ -266,10 +268,12 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
                "imu_roll_pitch_yaw": imu.roll_pitch_yaw_port, **extra},
         robot=(plant, nao))
 
-    # 4. The cart's rolling resistance (C++ systems at the plant rate).
+    # 4. The cart's rolling resistance (C++ systems at the plant rate) on the
+    #    simulated floor: its C_rr drawn around the nominal (plant.floor_seed).
     if cart is not None:
+        parts["plant_c_rr"] = plant_c_rr(scenario)
         add_rolling_resistance(builder, plant, cart, RollingResistanceConfig(
-            c_rr=scenario.floor.c_rr(), omega_eps=mb.rolling_omega_eps, period=T))
+            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T))
 
     # 5. The control stack, and the walking IK that turns the CoM plan into
     #    joint targets for the in-plant PD.
@@ -303,7 +307,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(plant.get_state_output_port(nao), friction.nao_state_input)
         builder.Connect(friction.actuation_output, plant.get_actuation_input_port(nao))
 
-    # 6. Evaluation only: the true state, the fall test, the true push.
+    # 6. Evaluation only: the true state, the fall test, the true push, the
+    #    true centre of pressure.
     monitor = builder.AddNamedSystem("walk_monitor", WalkMonitor(
         plant, nao, cart=None if cart is None else cart.model_instance,
         chassis=None if cart is None else cart.chassis,
@@ -320,6 +325,13 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         "torso": monitor.torso_output, "feet": monitor.feet_output,
         "com_true": monitor.com_true_output, "cart_x": monitor.cart_x_output,
     }
+    true_cop = builder.AddNamedSystem("contact_cop", ContactCop(
+        plant, scene_graph, nao, period=T))  # the judge's CoP, from the contact forces
+    builder.Connect(plant.get_contact_results_output_port(),
+                    true_cop.contact_results_input)
+    builder.Connect(plant.get_body_poses_output_port(), true_cop.body_poses_input)
+    signals.update(cop_true=true_cop.cop_output, cop_margin=true_cop.margin_output,
+                   cop_normal_force=true_cop.normal_force_output)
     if detector is not None:
         signals["fsr_faults"] = detector.faults_output
         signals["sensor_stale"] = health.stale_output

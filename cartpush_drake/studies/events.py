@@ -259,20 +259,17 @@ def phases(s, t: float) -> tuple[float | None, float | None]:
 def run_case(run: EventRun) -> dict:
     """Simulates one run (after its calibration walk, for a loaded start) and
     returns its figures per event (plain types)."""
-    import copy
-
     from cartpush_drake.simulation import simulate
     from cartpush_drake.studies.calibrate import calibrate, write_calibration
 
     cal_info, cal_path = None, ""
     if run.calibration_seed >= 0:
-        c = copy.deepcopy(run_scenario(run))
-        c.random_seed = run.calibration_seed
-        cal = calibrate(c, duration=run.calibration_duration)
+        cal = calibrate(run_scenario(run), duration=run.calibration_duration,
+                        seed=run.calibration_seed)
         fd, cal_path = tempfile.mkstemp(prefix="cartpush_events_cal_", suffix=".json")
         os.close(fd)
         write_calibration(cal, cal_path)
-        cal_info = {"seed": run.calibration_seed, "duration_s": run.calibration_duration,
+        cal_info = {"seed": cal.random_seed, "duration_s": run.calibration_duration,
                     "baseline_force_N": cal.baseline_force_N,
                     "baseline_acc_mps2": cal.baseline_acc_mps2,
                     "zmp_offset_x_m": cal.zmp_offset_x_m,
