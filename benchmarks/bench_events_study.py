@@ -9,7 +9,8 @@ study's JSON (per event the return time, the first published estimate, when
 and its error; per run the false triggers and falls; the summary overall and
 per kind, with never-returns and missing estimates as "inf").
 
-    python benchmarks/bench_events_study.py [--runs N] [--files-plant] [--out FILE]
+    python benchmarks/bench_events_study.py [--runs N] [--files-plant] [--identify-compensated]
+        [--out FILE]
 
 ``--files-plant`` runs the scenario files' own plant (the controller's model)
 and mu instead of the realistic plant and the unknown floors.
@@ -27,11 +28,15 @@ def main(argv=None) -> dict:
     p.add_argument("--runs", type=int, default=40)
     p.add_argument("--files-plant", action="store_true",
                    help="the scenario files' plant and mu (no realism, no unknown floor)")
+    p.add_argument("--identify-compensated", action="store_true",
+                   help="the floors' identification runs compensate their known load "
+                        "(default: no compensation, scheduler.trigger none)")
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     from cartpush_drake.studies import events
 
-    out, _ = events.run(seeds=a.runs, realistic=not a.files_plant)
+    out, _ = events.run(seeds=a.runs, realistic=not a.files_plant,
+                         identify_compensated=a.identify_compensated)
     return emit(out, a.out, indent=1, default=float)
 
 

@@ -113,14 +113,18 @@ def faults_section(out: dict, drake: str) -> dict:
     }
 
 
-#: The conditions of the held-out studies' tables.
-HELD_OUT_PLANT = ("the realistic plant (`plant: {preset: realistic}`: link masses ±10 % and "
-                  "CoMs ±5 mm, NAO servos with rotor inertia, friction and gearbox play, "
-                  "sensor latency, plate soles, casters, a handle spring) on an unknown floor: "
-                  "run k on floor k mod 10 (`plant.floor_seed` 7000 + k mod 10, the cart's "
-                  "rolling coefficient drawn from it); the robot's `robot.mu` is that floor's "
-                  "own identification (least squares on the observer's force rise with known "
-                  "loads, no compensation, tuning seeds)")
+def _held_out_plant(out: dict) -> str:
+    """The plant condition of a held-out study's tables."""
+    how = ("the known load compensated" if out.get("identify_compensated")
+           else "no compensation")
+    return ("the realistic plant (`plant: {preset: realistic}`: link masses ±10 % and CoMs "
+            "±5 mm, NAO servos with rotor inertia, friction and gearbox play, sensor latency, "
+            "FSR gain errors ±10 % and the 25 N range, plate soles, casters, a handle spring, "
+            "the drag law with breakaway, load and speed terms) on an unknown floor: run k on "
+            "floor k mod 10 (`plant.floor_seed` 7000 + k mod 10, the cart's rolling "
+            "coefficient drawn ±30 % from it); the robot's `robot.mu` is that floor's own "
+            "identification (least squares on the observer's force rise with known loads, "
+            f"{how}, tuning seeds)")
 
 
 def _inf(x, fmt="{:.2f}", scale=1.0) -> str:
@@ -197,7 +201,7 @@ def robustness_section(out: dict, drake: str) -> dict:
                        "mass_source": "estimated (the change detector triggers the "
                                       "compensation); the load at a time drawn uniformly over "
                                       "one gait cycle (two steps) from 7.65 s",
-                       "plant": HELD_OUT_PLANT,
+                       "plant": _held_out_plant(out),
                        "configuration": DEFAULT_CONFIGURATION + "; 2 cm steps, ZMP 30 mm "
                                         "ahead, hands 0.229 m high",
                        "seeds": f"reporting seeds only ({out['seeds']} per load: {per_load}); "
@@ -251,7 +255,7 @@ def events_study_section(out: dict, drake: str) -> dict:
     falls = "; ".join(f"seed {f['seed']} ({f['kind']}) at {f['fall_time_s']:.2f} s"
                       for f in s["falls"]) or "none"
     never = ", ".join(s["never_returned"]) or "none"
-    plant = HELD_OUT_PLANT if out["realistic_plant"] else (
+    plant = _held_out_plant(out) if out["realistic_plant"] else (
         "the controller's own model (no `plant:` realism), the files' mu")
     return {
         "title": "Loads that come and go, held out (`cartpush-drake study events`)",

@@ -214,12 +214,15 @@ def plan_runs(quick: bool = False, runs: int | None = None) -> list[EventRun]:
     return [draw_run(k, kinds[k % len(kinds)], quick) for k in range(n)]
 
 
-def plan_identification(runs: list[EventRun], quick: bool = False) -> list[IdentifyRun]:
-    """The identification runs of the (surface, floor) pairs ``runs`` walk on."""
+def plan_identification(runs: list[EventRun], quick: bool = False,
+                        compensated: bool = False) -> list[IdentifyRun]:
+    """The identification runs of the (surface, floor) pairs ``runs`` walk on
+    (``compensated``: the known load compensated in them)."""
     loads = IDENTIFY_LOADS_QUICK if quick else IDENTIFY_LOADS
     pairs = sorted({(r.surface, r.floor) for r in runs if r.realistic})
     return [IdentifyRun(f, m, IDENTIFY_BASE[surf] + 10 * f + j, quick=quick,
-                        scenario=IDENTIFY_FILES[surf], realistic=True, surface=surf)
+                        scenario=IDENTIFY_FILES[surf], realistic=True, surface=surf,
+                        compensate=compensated)
             for surf, f in pairs for j, m in enumerate(loads[surf])]
 
 
@@ -368,15 +371,17 @@ def targets(summary: dict) -> dict:
             "no_fall": not summary["falls"]}
 
 
-def run(quick: bool = False, seeds: int | None = None,
-        realistic: bool = True) -> tuple[dict, dict]:
+def run(quick: bool = False, seeds: int | None = None, realistic: bool = True,
+        identify_compensated: bool = False) -> tuple[dict, dict]:
     """The study: ``seeds`` runs (default 40; quick: 2 short runs), on the
     realistic plant and the unknown floors with their identified mu
-    (``realistic=False``: the scenario files' plant and mu)."""
+    (``realistic=False``: the scenario files' plant and mu;
+    ``identify_compensated``: the identification runs compensate their known
+    load)."""
     runs = plan_runs(quick, seeds)
     for r in runs:
         r.realistic = realistic
-    ident = plan_identification(runs, quick)
+    ident = plan_identification(runs, quick, identify_compensated)
     with shared_engine():
         id_recs = pool_map(identify_case, ident, desc="events: floors' mu")
         floors = identify_all(ident, id_recs)
@@ -387,7 +392,7 @@ def run(quick: bool = False, seeds: int | None = None,
     summary = summarise(recs)
     tg = targets(summary)
     out = {"study": "events", "quick": quick, "n_runs": len(runs),
-           "realistic_plant": realistic,
+           "realistic_plant": realistic, "identify_compensated": identify_compensated,
            "seed_split": seed_split([r.calibration_seed for r in runs if r.calibration_seed >= 0]
                                     + [r.seed for r in ident], [r.seed for r in runs]),
            "floors": list(floors.values()),

@@ -43,6 +43,9 @@ class IdentifyRun:
         realistic: replace the file's plant with ``PlantConfig.realistic()``
             (for files without ``plant: {preset: realistic}``).
         surface: a label of the floor kind the fit is for ("flat", "carpet").
+        compensate: the controller told the known load when it is put on
+            (``scheduler.trigger: time``, ``mass_source: given``) instead of
+            no compensation (``trigger: none``, the default).
     """
 
     floor: int
@@ -52,12 +55,14 @@ class IdentifyRun:
     scenario: str = "study_robustness.yaml"
     realistic: bool = False
     surface: str = "flat"
+    compensate: bool = False
 
 
 def identify_scenario(run: IdentifyRun):
     """The scenario of one identification run: ``run.scenario`` with its
-    schedule replaced by the known load at a step boundary, no compensation,
-    the floor's seed; the walk ends with the after-window."""
+    schedule replaced by the known load at a step boundary, no compensation
+    (``run.compensate``: the known load compensated from its time on), the
+    floor's seed; the walk ends with the after-window."""
     from cartpush_drake.gait import FootstepPlan
     from cartpush_drake.realism import PlantConfig
     from cartpush_drake.scenario import load_scenario
@@ -76,6 +81,9 @@ def identify_scenario(run: IdentifyRun):
         b = FootstepPlan(s.walk, IDENTIFY_LOAD_TIME + 10.0).step_boundaries()
         s.load.time = float(b[b >= IDENTIFY_LOAD_TIME - 1e-9][0])
     s.load.mass_kg = run.load_kg
+    if run.compensate:
+        s.scheduler.trigger, s.scheduler.trigger_time = "time", s.load.time
+        s.scheduler.mass_source, s.scheduler.given_mass_kg = "given", run.load_kg
     if not run.quick:
         s.duration = windows_for(s, FootstepPlan(s.walk, s.duration + 10.0))["after"][1] + 0.05
     s.name = f"identify_{run.surface}_floor{run.floor}_{run.load_kg:g}kg"
@@ -100,6 +108,7 @@ def identify_case(run: IdentifyRun) -> dict:
     w = windows_for(s, r.plan)
     rec = {"surface": run.surface, "floor": run.floor, "floor_seed": FLOOR_SEED_BASE + run.floor,
            "load_kg": run.load_kg, "seed": run.seed, "scenario": run.scenario,
+           "compensated": run.compensate,
            "fell": bool(m["fell"]), "plant_c_rr": m.get("plant_c_rr"),
            "windows_s": {k: list(v) for k, v in w.items()}}
     rec["valid"] = bool(not m["fell"] and t[-1] >= w["after"][1] - 1e-6)

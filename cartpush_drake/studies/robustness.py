@@ -314,10 +314,11 @@ def study_targets(entries: list[dict]) -> dict:
     }
 
 
-def plan_runs(quick: bool, seeds: int | None, loads) -> tuple[list[IdentifyRun],
-                                                              list[RobustnessRun]]:
+def plan_runs(quick: bool, seeds: int | None, loads, identify_compensated: bool = False
+              ) -> tuple[list[IdentifyRun], list[RobustnessRun]]:
     """The identification runs (the floors the reported runs use, two known
-    loads each) and the reported runs without their mu (set from the floors)."""
+    loads each; ``identify_compensated``: with the known load compensated) and
+    the reported runs without their mu (set from the floors)."""
     n = seeds or (2 if quick else SEEDS)
     if not 1 <= n <= 100:
         raise ValueError(f"robustness: seeds per load must be 1..100, got {n}")
@@ -331,17 +332,20 @@ def plan_runs(quick: bool, seeds: int | None, loads) -> tuple[list[IdentifyRun],
             runs.append(RobustnessRun(m, seed, quick=quick, floor_seed=FLOOR_SEED_BASE + f,
                                       load_time=t, floor=f))
     floors = sorted({r.floor for r in runs})
-    ident = [IdentifyRun(f, m, IDENTIFY_BASE + 10 * f + j, quick=quick)
+    ident = [IdentifyRun(f, m, IDENTIFY_BASE + 10 * f + j, quick=quick,
+                         compensate=identify_compensated)
              for f in floors for j, m in enumerate(IDENTIFY_LOADS)]
     return ident, runs
 
 
-def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict, dict]:
+def run(quick: bool = False, seeds: int | None = None, loads=None,
+        identify_compensated: bool = False) -> tuple[dict, dict]:
     """The study: ``seeds`` reporting seeds (default 40; quick 2) per load of
     ``loads`` (default 2, 5, 8 kg; quick 5 kg), each on its floor with the mu
-    of that floor's identification."""
+    of that floor's identification (no compensation in the identification
+    runs; ``identify_compensated``: the known load compensated)."""
     loads = tuple(loads or ((5.0,) if quick else LOADS))
-    ident, runs = plan_runs(quick, seeds, loads)
+    ident, runs = plan_runs(quick, seeds, loads, identify_compensated)
     with shared_engine():
         id_recs = pool_map(identify_case, ident, desc="robustness: floors' mu")
         floors = {k[1]: v for k, v in identify_all(ident, id_recs).items()}
@@ -354,6 +358,7 @@ def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict
     start, cycle = gait_cycle(base)
     n = len(runs) // len(loads)
     out = {"study": "robustness", "quick": quick, "scenario": SCENARIO, "seeds": n,
+           "identify_compensated": identify_compensated,
            "seed_split": seed_split([r.seed for r in ident], [r.seed for r in runs]),
            "floors": list(floors.values()),
            "load_time_window_s": [start, start + cycle],
@@ -373,7 +378,9 @@ def run(quick: bool = False, seeds: int | None = None, loads=None) -> tuple[dict
                          f"{FLOOR_SEED_BASE} + k mod {N_FLOORS}); the robot's mu is that "
                          "floor's least-squares fit of the observer's force rise on runs "
                          f"with known loads {', '.join(f'{m:g}' for m in IDENTIFY_LOADS)} kg "
-                         "(scheduler.trigger none, tuning seeds)",
+                         + ("(the known load compensated from its time on"
+                            if identify_compensated else "(scheduler.trigger none")
+                         + ", tuning seeds)",
                "p90": "90th percentile (linear interpolation; inf when it falls on or next "
                       "to an infinite entry)",
                "inf": "+inf is written as the string \"inf\" (JSON has no infinity)"},

@@ -222,8 +222,13 @@ def test_robustness_quick(tmp_path):
     compensation, 6 s after the load): robustness.json records the seed split
     (reporting 5000, 5001; tuning 3000-3011), each run's load phase in [0, 1)
     with its time, the floors' mu equal to the least-squares Σ m ΔF̂ / (g Σ m²)
-    of their recorded runs, each run's robot mu equal to its floor's fit, the
-    statistics and the targets; nobody falls and the plot is written."""
+    of their recorded runs and plausible (0.02-0.15), each run's robot mu its
+    floor's fit and its plant C_rr the floor's, its mass error from its
+    estimate, the median of two runs their mean, the failures counted from the
+    causes, the statistics and the targets; nobody falls, the plot is written
+    and the RESULTS section renders one row per load and per floor. (The quick
+    identification is too short for accurate estimates: the full study
+    reports those.)"""
     assert studies.run_study("robustness", tmp_path, quick=True) == 0
     out = json.loads((tmp_path / "robustness.json").read_text())
     assert out["seed_split"]["reporting_used"] == [5000, 5001]
@@ -243,7 +248,11 @@ def test_robustness_quick(tmp_path):
         assert r["load_time_s"] == pytest.approx(7.65 + 1.5 * r["load_phase"])
         assert r["mu_robot"] == pytest.approx(floors[r["floor"]]["mu_identified"])
         assert r["floor_seed"] == 7000 + r["floor"]
-        assert abs(r["mass_error_rel"]) <= 0.25
+        assert r["plant_c_rr"] == pytest.approx(floors[r["floor"]]["plant_c_rr"])
+        assert r["mass_error_rel"] == pytest.approx(r["mass_estimate_kg"] / 5.0 - 1.0)
+    errs = sorted(abs(r["mass_error_rel"]) for r in entry["runs"])
+    assert entry["mass_error_rel_median"] == pytest.approx(np.mean(errs))
+    assert entry["failures"] == sum(bool(r["failure_causes"]) for r in entry["runs"])
     for key in ("failures", "failures_by_cause", "mass_error_rel_median", "mass_error_rel_p90",
                 "false_triggers_per_10_runs", "first_estimate_error_rel_median",
                 "return_time_s_median", "return_time_s_p90",
@@ -254,6 +263,9 @@ def test_robustness_quick(tmp_path):
                                    "false_triggers_within_1_per_10_runs"}
     assert out["realism"]["plant"]["servos"]["enabled"] is True
     assert (tmp_path / "robustness.png").stat().st_size > 10_000
+    sec = _bench_module("results_sections").robustness_section(out, "1.51.1")
+    assert [r[:2] for r in sec["blocks"][0]["table"]["rows"]] == [["5 kg", "2"]]
+    assert len(sec["blocks"][4]["table"]["rows"]) == 2
 
 
 @pytest.mark.slow
@@ -265,7 +277,8 @@ def test_events_quick(tmp_path):
     phases, return time and first estimate, the seed split, the floors, the
     summary and the targets; each run's robot mu is its floor's fit, which is
     ΔF̂/(m g) of the floor's run, and the loaded start's calibration carries
-    that mu; no run falls. (The quick identification and calibration are too
+    that mu; no run falls; the RESULTS section renders a row per kind and the
+    overall row. (The quick identification and calibration are too
     short for accurate estimates: the full study reports those.)"""
     assert studies.run_study("events", tmp_path, quick=True) == 0
     out = json.loads((tmp_path / "events.json").read_text())
@@ -293,6 +306,9 @@ def test_events_quick(tmp_path):
         "return_median_within_4s", "return_p90_within_5s",
         "first_estimate_within_20pct_in_90pct", "no_fall"}
     assert (tmp_path / "events.png").stat().st_size > 10_000
+    sec = _bench_module("results_sections").events_study_section(out, "1.51.1")
+    assert [r[:3] for r in sec["blocks"][1]["table"]["rows"]] == [
+        ["`put_on`", "1", "1"], ["`loaded_start`", "1", "1"], ["**all**", "2", "2"]]
 
 
 def _bench_module(name: str):
