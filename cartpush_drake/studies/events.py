@@ -446,19 +446,22 @@ def plot(out: dict, extra: dict, folder: Path) -> None:
                for r in out["runs"] for e in r["events"]]
         finite = [abs(v) for _, v, _ in pts if math.isfinite(v)]
         top = 1.15 * max(finite + [line or 0.0, 1e-3])
+        total = {i: sum(p[0] == i for p in pts) for i, _, _ in pts}
         count: dict = {}
         for i, v, fell in pts:
             v = math.inf if math.isnan(v) else v  # none: drawn as never
             j = count[i] = count.get(i, -1) + 1
-            ax.plot(i - 0.2 + 0.08 * (j % 6), v if math.isfinite(v) else top,  # never: top
+            x = i + (0.3 * (j / (total[i] - 1) - 0.5) if total[i] > 1 else 0.0)
+            ax.plot(x, v if math.isfinite(v) else top,  # never: at the top edge
                     "x" if not math.isfinite(v) else ".", color="C3" if fell else "C0",
                     alpha=0.7)
+        ax.set_xlim(-0.6, len(kinds) - 0.4)
         if line is not None:
             ax.axhline(line, color="k", lw=0.8, ls="--")
             if key == "first_estimate_error_rel":
                 ax.axhline(-line, color="k", lw=0.8, ls="--")
         ax.set_ylim(-1.1 * top if key == "first_estimate_error_rel" else 0.0, 1.1 * top)
-        ax.set_xticks(range(len(kinds)), kinds, rotation=35, ha="right", fontsize=8)
+        ax.set_xticks(range(len(kinds)), kinds, rotation=30, ha="center", fontsize=8)
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     s = out["summary"]
