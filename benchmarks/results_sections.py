@@ -135,7 +135,7 @@ def _inf(x, fmt="{:.2f}", scale=1.0) -> str:
 
 
 def _apct(x) -> str:
-    """|relative| figure as a percentage ("∞" when it counts a failure)."""
+    """An absolute relative figure as a percentage ("∞" when it counts a failure)."""
     return "∞" if x == "inf" else _pct(x).lstrip("+")
 
 
@@ -170,7 +170,7 @@ def robustness_section(out: dict, drake: str) -> dict:
                      _apct(e["first_estimate_error_rel_median"]),
                      _num(e["false_triggers_per_10_runs"], "{:.1f}"),
                      _inf(e["return_time_s_median"]), _inf(e["return_time_s_p90"]),
-                     _inf(e["cop_margin_min_m_over_successes"], "{:.1f}", 1e3),
+                     _inf(e["cop_margin_min_m_over_successes"], "{:.2f}", 1e3),
                      "yes" if e["cop_margin_5mm_every_success"] else "no"])
         for f in e["failure_details"]:
             what = ", ".join(f["causes"]).replace("_", " ")
@@ -209,8 +209,8 @@ def robustness_section(out: dict, drake: str) -> dict:
                                 f"{_seed_ranges(split['tuning_used'])}. "
                                 + split["chosen_on_tuning"]},
         "blocks": [{"table": {"columns": ["load", "n", "failures (cause: seeds)",
-                                          "|mass error| median", "p90",
-                                          "first estimate |error| median",
+                                          "mass error median (abs.)", "p90",
+                                          "first estimate error median (abs.)",
                                           "false triggers / 10 runs", "return median [s]",
                                           "return p90 [s]", "true-CoP margin min [mm]",
                                           "every success ≥ 5 mm"],
@@ -225,6 +225,11 @@ def robustness_section(out: dict, drake: str) -> dict:
                             "3 mm of the no-load value; the CoP margin is over the successes."
                             f" Targets: {met}."},
                    {"text": "Failures: " + ("; ".join(details) if details else "none") + "."},
+                   {"text": "A foot on an edge of its contacts (true-CoP margin below 1 mm, "
+                            "e.g. at heel strike or toe-off; a margin of 0 there), the "
+                            "longest stretch: " + "; ".join(
+                                f"{e['mass_kg']:g} kg {_num(e.get('cop_edge_longest_s_max'))} s"
+                                for e in out["loads"]) + "."},
                    {"text": "The floors and the robot's identification of each (mu from the "
                             "observer's force rise; the last column the same fit on the true "
                             "push):"},
@@ -287,7 +292,7 @@ def events_study_section(out: dict, drake: str) -> dict:
                             f"cm; {r['after_s']:g} s walked after the last event."},
                    {"table": {"columns": ["kind", "runs", "events", "return median [s]",
                                           "return p90 [s]", "never back",
-                                          "first estimate |error| median",
+                                          "first estimate error median (abs.)",
                                           "first estimate within 20 %",
                                           "first estimate after [s], median",
                                           "false triggers", "falls"], "rows": rows}},

@@ -290,6 +290,8 @@ def run_case(run: EventRun) -> dict:
            "mu_robot": s.robot.mu, "plant_c_rr": m.get("plant_c_rr"),
            "fell": bool(m["fell"]), "fall_time_s": m["fall_time_s"],
            "success": m.get("success"), "cop_margin_min_m": m.get("cop_margin_min_m"),
+           "cop_outside_longest_s": m.get("cop_outside_longest_s"),
+           "cop_edge_longest_s": m.get("cop_edge_longest_s"),
            "false_triggers": int(m.get("false_triggers") or 0),
            "false_trigger_times_s": m.get("false_trigger_times_s", []),
            "estimate_valid": m.get("estimate_valid"), "warnings": m.get("warnings", []),

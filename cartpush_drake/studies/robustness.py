@@ -172,6 +172,8 @@ def run_case(run: RobustnessRun) -> dict:
            "success": m.get("success"), "cop_margin_min_m": m.get("cop_margin_min_m"),
            "cop_margin_min_time_s": m.get("cop_margin_min_time_s"),
            "cop_outside_longest_s": m.get("cop_outside_longest_s"),
+           "cop_edge_longest_s": m.get("cop_edge_longest_s"),
+           "cop_edge_fraction": m.get("cop_edge_fraction"),
            "zmp_margin_min_m": m.get("zmp_margin_min_m"),
            "trigger_time_s": m["trigger_time_s"], "detection_time_s": ev.get("detection_time_s"),
            "mass_estimate_kg": est,
@@ -266,6 +268,11 @@ def summarise(load: float, recs: list[dict]) -> dict:
         "cop_margin_min_m_over_successes": min(margins) if margins else None,
         "cop_margin_5mm_every_success": bool(successes) and len(margins) == len(successes)
         and min(margins) >= TARGET_COP_MARGIN_M,
+        "cop_edge_longest_s_max": max((r["cop_edge_longest_s"] for r in recs
+                                       if r.get("cop_edge_longest_s") is not None),
+                                      default=None),
+        "cop_edge_fraction_median": quantile([r["cop_edge_fraction"] for r in recs
+                                              if r.get("cop_edge_fraction") is not None], 0.5),
         "final_offset_mm_median": float(np.median(off)) if off else None,
         "final_offset_mm_p90": quantile(off, 0.9),
         "shift_over_prediction_median": float(np.median(shift)) if shift else None,

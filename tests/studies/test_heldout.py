@@ -265,7 +265,7 @@ def test_robustness_quick(tmp_path):
     assert (tmp_path / "robustness.png").stat().st_size > 10_000
     sec = _bench_module("results_sections").robustness_section(out, "1.51.1")
     assert [r[:2] for r in sec["blocks"][0]["table"]["rows"]] == [["5 kg", "2"]]
-    assert len(sec["blocks"][4]["table"]["rows"]) == 2
+    assert len(sec["blocks"][5]["table"]["rows"]) == 2
 
 
 @pytest.mark.slow
@@ -394,3 +394,31 @@ def test_events_section_renders_per_kind_and_overall():
     assert "seed 6001 (removed) at 12.00 s" in sec["blocks"][2]["text"]
     assert "unknown floor" in sec["conditions"]["plant"]
     assert sec["conditions"]["seeds"].startswith("reporting seeds only (6000–6001)")
+
+
+def test_section_tables_have_no_stray_pipes():
+    """No header or cell of the held-out sections' tables holds a "|" (it would
+    split the markdown column): checked on the synthetic outputs' sections."""
+    sections = _bench_module("results_sections")
+    recs = [_rec(5000 + k) for k in range(3)]
+    entry = robustness.summarise(2.0, recs)
+    out = common.json_infs({"loads": [entry], "seeds": 3, "floors": [],
+                            "targets": robustness.study_targets([entry]),
+                            "seed_split": common.seed_split([3000], [5000, 5001, 5002])})
+    ev = {"index": 0, "kind": "put_on", "seed": 6000, "fell": False, "fall_time_s": None,
+          "false_triggers": 0, "false_trigger_times_s": [],
+          "events": [{"time_s": 8.0, "return_time_s": 2.0, "first_estimate_error_rel": 0.1,
+                      "first_estimate_delay_s": 0.5}]}
+    s = events.summarise([ev])
+    eout = common.json_infs({
+        "n_runs": 1, "realistic_plant": True, "summary": s, "by_kind": {"put_on": s},
+        "targets": events.targets(s), "seed_split": common.seed_split([], [6000]),
+        "ranges": {"t0_s": 7.65, "mass_kg": [1.5, 6.0], "carpet_mass_kg": [1.5, 4.0],
+                   "two_loads_first_kg": [1.5, 3.0], "two_loads_added_kg": [1.5, 3.0],
+                   "gap_s": [6.0, 7.5], "ramp_s": [1.0, 3.0], "drop_height_m": [0.01, 0.05],
+                   "after_s": 8.0}})
+    for sec in (sections.robustness_section(out, "x"), sections.events_study_section(eout, "x")):
+        for b in sec["blocks"]:
+            if "table" in b:
+                cells = b["table"]["columns"] + [c for r in b["table"]["rows"] for c in r]
+                assert not [c for c in cells if "|" in str(c)]
