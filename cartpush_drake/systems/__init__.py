@@ -4,13 +4,14 @@ The paper's four systems (the same classes in the reduced and the multibody
 diagram): :class:`ForceObserver`, :class:`MassEstimator`, :class:`GainScheduler`,
 :class:`PreviewController`, fed by :class:`ZmpReference`. The reduced plant:
 :class:`CartLipmPlant`. The NAO's sensors and the multibody pieces:
-:class:`FsrSensors`, :class:`Imu`, :class:`KinematicCom`, :class:`WalkingIK`,
-:class:`RollingResistance`, :class:`HandForceSensor`.
+:class:`FsrSensors`, :class:`Imu`, :class:`FsrZmp`, :class:`KinematicCom`,
+:class:`WalkingIK`, :class:`RollingResistance`, :class:`HandForceSensor`.
 """
 
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig, CartLipmPlant
 from cartpush_drake.systems.force_observer import ForceObserver, ForceObserverConfig
 from cartpush_drake.systems.fsr_sensors import FsrSensors, FsrSensorsConfig
+from cartpush_drake.systems.fsr_zmp import FsrZmp
 from cartpush_drake.systems.gain_scheduler import GainScheduler, SchedulerConfig
 from cartpush_drake.systems.hand_force import HandForceSensor
 from cartpush_drake.systems.imu import Imu, ImuConfig
@@ -31,6 +32,7 @@ __all__ = [
     "ForceObserverConfig",
     "FsrSensors",
     "FsrSensorsConfig",
+    "FsrZmp",
     "GainScheduler",
     "HandForceSensor",
     "Imu",
