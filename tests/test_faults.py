@@ -9,11 +9,9 @@ import dataclasses as dc
 
 import numpy as np
 import pytest
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.analysis import Simulator
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
-from pydrake.systems.primitives import ConstantValueSource, LogVectorOutput
+from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
 
 from cartpush_drake.evaluation.metrics import faults_detected
 from cartpush_drake.gait import FootstepPlan, WalkConfig
@@ -22,8 +20,7 @@ from cartpush_drake.scenario import ScenarioError, load_scenario, parse_scenario
 from cartpush_drake.systems.fsr_fault_detector import FsrFaultDetector
 
 PLAN = FootstepPlan(WalkConfig(step_length=0.03, zmp_forward_offset=0.015), 10.0)
-#: The feet of the synthetic walk: foot bodies 0 (left) and 1 (right), fixed.
-FEET = [RigidTransform([0.0, 0.05, N.FOOT_HEIGHT]), RigidTransform([0.0, -0.05, N.FOOT_HEIGHT])]
+#: The FSR sites of the synthetic walk (its feet fixed at y = ±0.05 m) [m].
 SITES = np.array([[x, y + (0.05 if k < 4 else -0.05)]
                   for k, (x, y) in enumerate(N.FSR_POSITIONS[n] for n in N.FSR_NAMES)])
 W = 5.305 * 9.81
@@ -88,12 +85,12 @@ def run_detector(fault=None, duration=8.0, noise=0.3):
     forces (8, K), zmp (2, K)) logged every 10 ms."""
     builder = DiagramBuilder()
     src = builder.AddSystem(SyntheticFsrs(fault, noise))
-    det = builder.AddSystem(FsrFaultDetector(PLAN, (0, 1)))
+    det = builder.AddSystem(FsrFaultDetector(PLAN))
     builder.Connect(src.GetOutputPort("fsr"), det.fsr_forces_input)
     builder.Connect(src.GetOutputPort("zmp"), det.zmp_input)
     builder.Connect(src.GetOutputPort("feet"), det.foot_forces_input)
-    poses = builder.AddSystem(ConstantValueSource(AbstractValue.Make(FEET)))
-    builder.Connect(poses.get_output_port(), det.body_poses_input)
+    sites = builder.AddSystem(ConstantVectorSource(SITES.ravel()))
+    builder.Connect(sites.get_output_port(), det.fsr_sites_input)
     logs = [LogVectorOutput(p, builder, publish_period=0.01) for p in
             (det.faults_output, det.fsr_forces_output, det.zmp_output)]
     sim = Simulator(builder.Build())

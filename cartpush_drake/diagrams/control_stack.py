@@ -4,8 +4,9 @@
 ← MassEstimator ← ForceObserver to a builder and wires them among themselves
 and to the sensor side, a :class:`Measured` record of output ports. The
 reduced diagram passes the CartLipmPlant's "measured" outputs, the multibody
-diagram the FSR ZMP, the kinematic CoM from the encoders and the IMU, the IMU
-CoM acceleration and the measured hand height. Nothing else reaches the
+diagram the FSR ZMP the robot computes (``FsrZmp``: readings, encoders, IMU
+and the footstep plan), the kinematic CoM from the encoders and the IMU, the
+IMU CoM acceleration and the measured hand height. Nothing else reaches the
 observer or the estimator.
 
 A study or a user replaces the force observer through ``observer``: any

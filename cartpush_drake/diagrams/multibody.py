@@ -6,19 +6,32 @@ Diagram (every controller and estimator at the NAO's 10 ms control period)::
          ▲               ▲   gains        ▲ foot_forces      │
          └ zmp_offset ─ GainScheduler ◄─ MassEstimator ◄─ ForceObserver
                                                    ▲ (measured signals only)
-                 FsrSensors, Imu, encoders → KinematicCom ┘
+      FSR readings, Imu, encoders → FsrZmp (ZMP), KinematicCom ┘
                  RollingResistance (wheel torques) → plant
 
 With ``sensors.fault_detection`` an :class:`FsrFaultDetector` sits after the
 FSR tare and feeds every FSR consumer (KinematicCom, the observer's ZMP, the
-FSR total, the walking IK's foot forces) with the corrected readings.
+FSR total, the walking IK's foot forces) with the corrected readings; while
+an FSR is excluded its ZMP weighs them at FsrZmp's sites (``fsr_sites``).
+FsrZmp itself weighs the untared readings (the tare feeds KinematicCom, the
+FSR total and the detector).
 
-The observer side sees only what a NAO has (FSRs, IMU, joint encoders):
-``KinematicCom`` turns encoders, IMU orientation and FSRs into the measured
-CoM, lever arm (hand height) and CoM acceleration. Ground truth (the
-:class:`WalkMonitor`'s true state, the push read back from the hand
-constraints, the true load) is only logged, never wired into estimation or
-control.
+The robot side sees only what a NAO has: the 8 FSR readings, the IMU and the
+joint encoders (the robot side reads no plant port and no sensor model's
+output but its readings).
+:class:`FsrSensors` is the plant-side sensor model: its ``fsr_forces`` are the
+readings, its world CoPs and ZMP (at the true contact points) feed no robot
+system. The FSR ZMP and foot forces the robot works with come from
+:class:`~cartpush_drake.systems.fsr_zmp.FsrZmp`: the readings weighed at the
+FSR sites of the soles, placed by the encoders' and the IMU attitude's
+kinematics, with the support foot (the larger FSR sum) at its planned
+position of the footstep plan: the world of the robot's belief, the world
+frame while the feet are where they were planned (the ``zmp_measured`` of the
+logs). ``KinematicCom`` turns encoders, IMU orientation and FSRs into the
+measured CoM (in that same frame), lever arm (hand height) and CoM
+acceleration. Ground truth (the :class:`WalkMonitor`'s true state, the push
+read back from the hand constraints, the true load) is only logged, never
+wired into estimation or control.
 
 The walking settings (PD gains, 0.75 s steps with 0.15 s double support, the
 ZMP reference ahead of the ankle, whole-body CoM correction, hands following
@@ -68,6 +81,7 @@ from cartpush_drake.systems.fsr_fault_detector import (
 )
 from cartpush_drake.systems.fsr_sensors import FsrSensors
 from cartpush_drake.systems.fsr_tare import FsrTare
+from cartpush_drake.systems.fsr_zmp import FsrZmp
 from cartpush_drake.systems.hand_force import HandForceSensor
 from cartpush_drake.systems.imu import Imu
 from cartpush_drake.systems.joint_friction import JointFriction
@@ -188,7 +202,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     parts: dict = {"scene_graph": scene_graph, "nao": nao, "cart": cart,
                    "hand_height": hand_height, "drop_box": physics.drop_box, "links": links}
 
-    # 2. The NAO's sensors: FSRs (ZMP, foot forces), IMU, joint encoders.
+    # 2. The NAO's sensors: FSRs (8 readings), IMU, joint encoders; the FSR ZMP
+    #    and foot forces the robot computes from them (FsrZmp, no plant pose).
     seed = scenario.random_seed
     sensors = scenario.sensors
     fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu)
@@ -219,19 +234,25 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         builder.Connect(fsr.fsr_forces_port, tare.fsr_forces_input)
         fsr_port = tare.fsr_forces_tared_output
         extra["fsr_tare_offsets"] = tare.offsets_output
-    zmp_port, foot_port = fsr.zmp_port, fsr.foot_forces_port
+    # the FSR ZMP in the world of the robot's belief (the untared readings, as
+    # the FSR model's own world ZMP, which stays for evaluation only)
+    fsr_zmp = builder.AddNamedSystem("fsr_zmp", FsrZmp(
+        plant, nao, plan, period=T, min_load=fsr_cfg.min_load))
+    builder.Connect(fsr.fsr_forces_port, fsr_zmp.fsr_forces_input)
+    builder.Connect(joint_port, fsr_zmp.joint_positions_input)
+    builder.Connect(imu.orientation_port, fsr_zmp.imu_orientation_input)
+    zmp_port, foot_port = fsr_zmp.zmp_output, fsr_zmp.foot_forces_output
+    parts["fsr_zmp"] = fsr_zmp
     detector = None
     if sensors.fault_detection:  # after the tare, before every consumer
         g_z = float(-scenario.floor.gravity_vector()[2])  # the normal load per kg
         detector = builder.AddNamedSystem("fsr_fault_detector", FsrFaultDetector(
-            plan, [int(plant.GetBodyByName(b, nao).index())
-                   for b in (nao_model.LEFT_FOOT_BODY, nao_model.RIGHT_FOOT_BODY)],
-            FsrFaultDetectorConfig(period=T, robot_mass=scenario.observer.robot_mass,
-                                   gravity=g_z)))
+            plan, FsrFaultDetectorConfig(period=T, robot_mass=scenario.observer.robot_mass,
+                                         gravity=g_z)))
         builder.Connect(fsr_port, detector.fsr_forces_input)
-        builder.Connect(fsr.zmp_port, detector.zmp_input)
-        builder.Connect(fsr.foot_forces_port, detector.foot_forces_input)
-        builder.Connect(plant.get_body_poses_output_port(), detector.body_poses_input)
+        builder.Connect(zmp_port, detector.zmp_input)
+        builder.Connect(foot_port, detector.foot_forces_input)
+        builder.Connect(fsr_zmp.fsr_sites_output, detector.fsr_sites_input)
         fsr_port, zmp_port = detector.fsr_forces_output, detector.zmp_output
         foot_port = detector.foot_forces_output
         extra["fsr_faults"] = detector.faults_output

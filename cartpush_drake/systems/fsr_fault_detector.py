@@ -44,11 +44,12 @@ output *is* its input, bit for bit):
   scaled to the foot's share) leaves the CoP biased towards them. With
   excluded FSRs in both feet the weight cannot be shared out: they read 0
   (no reconstruction).
-* ``zmp``: the CoP of the corrected readings at the FSR sites on the soles
-  (``nao.FSR_POSITIONS`` on the foot bodies' poses from ``body_poses``: the
-  world frame of the FSR ZMP, which ``FsrSensors`` also builds from the
-  plant's contact points and poses); the input ZMP while nothing is excluded
-  (or the corrected total is below ``min_load``);
+* ``zmp``: the CoP of the corrected readings at the FSR sites of the
+  ``fsr_sites`` input (the sites of ``nao.FSR_POSITIONS`` placed by
+  :class:`~cartpush_drake.systems.fsr_zmp.FsrZmp` in the frame of its ZMP,
+  the world of the robot's belief: encoders, IMU attitude and the planned
+  support foot, no pose of the simulated robot); the input ZMP while nothing
+  is excluded (or the corrected total is below ``min_load``);
 * ``foot_forces``: each foot's corrected sum (the input while nothing is
   excluded). Both are built from the corrected tared readings, not as the
   input plus a correction: the tare keeps learning a faulty sensor's in-air
@@ -65,12 +66,9 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
-from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform
 from pydrake.systems.framework import BasicVector, LeafSystem
 
 from cartpush_drake.dynamics import GRAVITY
-from cartpush_drake.robots import nao as nao_model
 
 N_FSR = 8  # 4 per foot, left first (``nao.FSR_NAMES``)
 
@@ -132,7 +130,7 @@ class FsrFaultDetector(LeafSystem):
         - fsr_forces
         - zmp
         - foot_forces
-        - body_poses
+        - fsr_sites
         output_ports:
         - fsr_forces
         - zmp
@@ -141,22 +139,20 @@ class FsrFaultDetector(LeafSystem):
 
     Ports:
         fsr_forces (in): the 8 tared readings [N] (``FsrTare``, or the FSRs).
-        zmp (in): the FSR ZMP (x, y) [m] (``FsrSensors.zmp``).
-        foot_forces (in): the feet's summed readings [N] (``FsrSensors``).
-        body_poses (in): ``plant.get_body_poses_output_port()`` (the feet's
-            poses, for the FSR sites; read only while an FSR is excluded).
+        zmp (in): the FSR ZMP (x, y) [m] (``FsrZmp.zmp``).
+        foot_forces (in): the feet's summed readings [N] (``FsrZmp``).
+        fsr_sites (in): the 8 FSR sites (x, y) in the frame of the ``zmp``
+            input, ``[x_0, y_0, …, x_7, y_7]`` [m] (``FsrZmp.fsr_sites``; read
+            only while an FSR is excluded).
         fsr_forces, zmp, foot_forces (out): corrected (module doc).
         faults: 1 per excluded FSR [-].
 
     Args:
         plan: the footstep plan (the planned swings).
-        foot_bodies: the body indices of the left and right foot
-            (``nao.LEFT_FOOT_BODY``, ``RIGHT_FOOT_BODY``) in ``body_poses``.
         config: the thresholds.
     """
 
-    def __init__(self, plan, foot_bodies: tuple[int, int],
-                 config: FsrFaultDetectorConfig | None = None):
+    def __init__(self, plan, config: FsrFaultDetectorConfig | None = None):
         super().__init__()
         self._config = config = config or FsrFaultDetectorConfig()
         config.validate()
@@ -170,15 +166,11 @@ class FsrFaultDetector(LeafSystem):
             [(fs.t_lift - m * (fs.t_land - fs.t_lift), fs.t_land + m * (fs.t_land - fs.t_lift))
              for fs in plan.footsteps if fs.side == side], dtype=float).reshape(-1, 2)
             for side in "LR"}
-        self._foot_bodies = tuple(int(b) for b in foot_bodies)
-        self._sites = [np.array([*nao_model.FSR_POSITIONS[name], -nao_model.FOOT_HEIGHT])
-                       for name in nao_model.FSR_NAMES]
 
         self.fsr_forces_input = self.DeclareVectorInputPort("fsr_forces", N_FSR)
         self.zmp_input = self.DeclareVectorInputPort("zmp", 2)
         self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
-        self.body_poses_input = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self.fsr_sites_input = self.DeclareVectorInputPort("fsr_sites", 2 * N_FSR)
         self._excluded_index = self.DeclareDiscreteState(N_FSR)
         # flatness: each reading's anchor value and the ticks it stayed there
         self._anchor_index = self.DeclareDiscreteState(N_FSR)
@@ -259,9 +251,7 @@ class FsrFaultDetector(LeafSystem):
         if g is None or g.sum() < self._config.min_load:
             output.SetFromVector(self.zmp_input.Eval(context))
             return
-        poses = self.body_poses_input.Eval(context)
-        sites = np.array([poses[self._foot_bodies[k // 4]].multiply(self._sites[k])[:2]
-                          for k in range(N_FSR)])
+        sites = np.asarray(self.fsr_sites_input.Eval(context)).reshape(N_FSR, 2)
         output.SetFromVector((g @ sites) / g.sum())
 
     # -- detection (periodic update) --------------------------------------------

@@ -1,4 +1,11 @@
-"""NAO's 8 foot force-sensitive resistors (FSRs), CoPs and measured ZMP.
+"""NAO's 8 foot force-sensitive resistors (FSRs): readings, and their world CoPs and ZMP.
+
+A plant-side sensor model: the robot side reads its ``fsr_forces`` only (the
+readings). Its CoPs and ZMP are placed at the simulated robot's true contact
+points and foot poses, ground truth of what the readings measure, for
+evaluation; the FSR ZMP a NAO computes itself, from the readings, its
+encoders, its IMU and its footstep plan, is
+:class:`~cartpush_drake.systems.fsr_zmp.FsrZmp`'s.
 
 Each FSR is one collision sphere of the NAO model (``l_fsr_front_left`` …,
 radius 5 mm, bottom on the sole plane; ``cartpush_drake.robots.nao.FSR_NAMES``), so
@@ -168,8 +175,9 @@ class FsrSensors(LeafSystem):
             ``sole="spheres"``, where it gives the position of FSRs that are
             not in contact; required with ``sole="plate"``).
         fsr_forces: 8 readings [N], order :data:`FSR_NAMES`.
-        cop_left, cop_right: world (x, y) of each foot's CoP [m].
-        zmp: world (x, y) of the CoP of all 8 readings [m].
+        cop_left, cop_right: world (x, y) of each foot's CoP [m] (at the true
+            contact points: evaluation only).
+        zmp: world (x, y) of the CoP of all 8 readings [m] (evaluation only).
         foot_forces: summed readings (left, right) [N].
     """
 

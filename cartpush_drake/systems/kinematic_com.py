@@ -13,7 +13,9 @@ kinematic context of the plant (a scratch context, not state):
 * ``com_measured = zmp_measured + (c − p)_xy`` with z the CoM height above the
   loaded soles (the soles' heights weighted by their FSR sums), so that
   ``c − p`` and ``c_z`` are purely measured while the absolute position shares
-  the frame of the FSR ZMP input (world);
+  the frame of the FSR ZMP input (in the multibody diagram
+  :class:`~cartpush_drake.systems.fsr_zmp.FsrZmp`'s: the world of the robot's
+  belief, anchored at the support foot's planned position);
 * ``hand_height``: the mean height of the two hand points above the loaded
   soles [m] (the lever arm of the push);
 * ``com_acc_measured``: the torso acceleration in world from the accelerometer,
@@ -64,7 +66,8 @@ class KinematicCom(LeafSystem):
         imu_linear_acceleration: accelerometer specific force in the torso
             frame [m/s²] (reads (0, 0, +g) at rest).
         fsr_forces: the 8 FSR readings in ``nao.FSR_NAMES`` order [N].
-        zmp_measured: the FSR ZMP (x, y) [m] (FsrSensors' ``zmp``, world).
+        zmp_measured: the FSR ZMP (x, y) [m] (FsrZmp's ``zmp``: the world of
+            the robot's belief).
         com_measured: (x, y, z) [m]: x, y = zmp_measured + (c − p); z = the
             CoM height above the loaded soles.
         com_minus_zmp: (c − p)_xy in the level frame [m].

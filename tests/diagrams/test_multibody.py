@@ -85,7 +85,7 @@ def test_measured_com_matches_truth(short_walk):
 
 # Systems whose inputs must carry measured signals only.
 _CONTROL = ("walking_ik", "preview_controller", "gain_scheduler", "zmp_reference",
-            "kinematic_com", "force_observer", "mass_estimator")
+            "kinematic_com", "fsr_zmp", "force_observer", "mass_estimator")
 # What the NAO measures (sensor systems) and the controllers' own outputs.
 _ALLOWED_SOURCES = set(_CONTROL) | {"fsr_sensors", "imu", "joint_encoders"}
 
@@ -131,12 +131,9 @@ def test_wiring_with_realistic_sensors_uses_measured_signals_only():
     scenario = load_scenario("study_mass_accuracy")
     assert scenario.sensors.tare.enabled and scenario.sensors.encoders.resolution > 0
     diagram = make_multibody_diagram(scenario).diagram
-    derived = ("encoder_quantizer", "fsr_tare", "sensor_health", "fsr_total", "rolling_gate",
-               "sample_weight_mux", "sample_weight_product")
-    # the fault detector is sensor-side like fsr_sensors: it places the FSR
-    # sites on the feet's poses, as the sensors do, so its inputs are not checked
-    allowed = _ALLOWED_SOURCES | set(derived) | {"fsr_fault_detector"}
-    _check_wiring(diagram, allowed, _CONTROL + derived)
+    derived = ("encoder_quantizer", "fsr_tare", "fsr_fault_detector", "sensor_health",
+               "fsr_total", "rolling_gate", "sample_weight_mux", "sample_weight_product")
+    _check_wiring(diagram, _ALLOWED_SOURCES | set(derived), _CONTROL + derived)
     names = {src.get_name() for (src, _) in diagram.connection_map().values()}
     assert {"encoder_quantizer", "fsr_tare"} <= names
 

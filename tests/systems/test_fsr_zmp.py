@@ -1,6 +1,8 @@
 """FsrZmp, the robot-side FSR ZMP: its ports, hand-computed updates (the
 support sole on its planned position, the other following the kinematics,
-the IMU's attitude) and the hold of unloaded feet."""
+the IMU's attitude), the hold of unloaded feet, and agreement with the FSR
+model's world ZMP (true contact points and foot poses) relative to the
+support foot in full physics, standing and walking."""
 
 from __future__ import annotations
 
@@ -14,6 +16,8 @@ from pydrake.multibody.plant import MultibodyPlant
 
 from cartpush_drake.gait import FootstepPlan, WalkConfig
 from cartpush_drake.robots import nao as N
+from cartpush_drake.scenario import parse_scenario
+from cartpush_drake.simulation import simulate
 from cartpush_drake.systems.fsr_zmp import FsrZmp
 
 #: The default plan: the feet at (0, ±0.05) m until the left one lifts at
@@ -144,3 +148,59 @@ def test_a_bad_period_is_refused():
     plant.Finalize()
     with pytest.raises(ValueError, match="FsrZmp: period must be > 0 s"):
         FsrZmp(plant, nao, PLAN, period=0.0)
+
+
+#: Agreement bound of the local ZMP [m]: the FSR model's world ZMP weighs the
+#: readings at the 5 mm spheres' contact points, FsrZmp at the sensor sites
+#: on the sole plane (they part by the sphere radius times the foot's tilt).
+AGREEMENT = 1e-4
+
+
+@pytest.fixture(scope="module")
+def walk():
+    """8 s in full physics, ideal sensors, flat ground, the paper's robot side
+    (1.5 s stand, then 3 cm steps), with the FSR model's world ZMP, CoPs and
+    foot forces logged beside the robot-side ones."""
+    def probe(builder, measured, stack):
+        fsr = measured.extra["fsr_forces_raw"].get_system()
+        robot = measured.extra["foot_forces"].get_system()  # FsrZmp (no fault detector)
+        return {"zmp_world": fsr.zmp_port, "cop_left_world": fsr.cop_left_port,
+                "cop_right_world": fsr.cop_right_port, "foot_forces_world": fsr.foot_forces_port,
+                "cop_left": robot.cop_left_output, "cop_right": robot.cop_right_output}
+
+    return simulate(parse_scenario("""
+profile: paper
+sensors: {preset: ideal}
+duration: 8.0
+walk: {step_length: 0.03, zmp_forward_offset: 0.015}
+"""), probes=probe)
+
+
+def test_the_robot_side_zmp_agrees_with_the_world_fsr_zmp(walk):
+    """Each tick after the first 50 ms: the robot-side ZMP minus the support
+    sole's planned position (plan at t − 10 ms) equals the FSR model's world
+    ZMP minus the true support sole within AGREEMENT (0.1 mm) in x and y,
+    standing (t < 1.5 s) and walking; the feet's sums are the FSR model's bit
+    for bit; each loaded foot's CoP agrees the same way; and the robot-side
+    ZMP is not the world one (the feet are off their plan by up to a
+    fraction of a millimetre)."""
+    s, plan = walk.series, walk.plan
+    t = s["t"]
+    np.testing.assert_array_equal(s["foot_forces"], s["foot_forces_world"])
+    left = s["foot_forces"][0] >= s["foot_forces"][1]
+    planned = np.array([[*plan.feet_positions(ti - 0.01)["L"][:2],
+                         *plan.feet_positions(ti - 0.01)["R"][:2]] for ti in t]).T
+    a_plan = np.where(left, planned[0:2], planned[2:4])
+    a_true = np.where(left, s["feet"][0:2], s["feet"][3:5])
+    after = t > 0.05
+    stand, walking = after & (t < plan.t_walk), after & (t >= plan.t_walk)
+    assert stand.sum() > 140 and walking.sum() > 600
+    d = (s["zmp_measured"] - a_plan) - (s["zmp_world"] - a_true)
+    for phase in (stand, walking):
+        assert np.abs(d[:, phase]).max() < AGREEMENT
+    for k, name in enumerate(("cop_left", "cop_right")):
+        loaded = after & (s["foot_forces"][k] > 5.0)
+        assert loaded.sum() > 300
+        d = (s[name] - a_plan) - (s[f"{name}_world"] - a_true)
+        assert np.abs(d[:, loaded]).max() < AGREEMENT, name
+    assert np.abs(s["zmp_measured"] - s["zmp_world"])[:, after].max() > 1e-5
