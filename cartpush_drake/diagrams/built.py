@@ -1,9 +1,10 @@
-"""What a diagram factory returns: the diagram and named handles, one vocabulary."""
+"""What a diagram factory returns: the diagram and named handles, one vocabulary;
+and the sides of its systems (:class:`SystemSides`: what the robot may read)."""
 
 from __future__ import annotations
 
 import dataclasses as dc
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 
 import numpy as np
 from pydrake.systems.framework import Diagram, DiagramBuilder, OutputPort
@@ -12,6 +13,9 @@ from pydrake.systems.primitives import LogVectorOutput, Multiplexer, VectorLogSi
 from cartpush_drake.diagrams.control_stack import ControlStack, Measured
 from cartpush_drake.gait import FootstepPlan
 from cartpush_drake.scenario import Scenario
+
+#: The systems :func:`add_loggers` adds (evaluation).
+LOGGER_SYSTEMS = frozenset({"logged_signals", "signal_log"})
 
 #: ``probes(builder, measured, stack) -> {name: port}``: extra signals to log
 #: (e.g. a study's alternative observers, added to the builder by the probe).
@@ -46,6 +50,63 @@ class BuiltDiagram:
     plant: object
     log: SignalLog
     parts: dict = dc.field(default_factory=dict)
+
+
+@dc.dataclass(frozen=True)
+class SystemSides:
+    """Every system of a diagram, by name, on its side of the robot's sensors.
+
+    The robot side (estimation and control: what runs on the NAO) may read its
+    own systems' outputs and the sensors' readings, nothing else: not the
+    plant's ports (state, poses, contact results, reaction forces), not what a
+    sensor model computes from them besides its readings, not the evaluation
+    systems. The other sides may read anything.
+
+    Attributes:
+        plant: the simulated world: the plant, the scene graph and the
+            plant-side realism around them (e.g. the rolling resistance, the
+            gearbox play, joint friction).
+        sensors: the sensor models, each with the names of the output ports
+            that are its readings (what the robot may read of it).
+        evaluation: ground truth for the metrics, the loggers, the visualizer.
+        robot: estimation and control.
+    """
+
+    plant: frozenset[str]
+    sensors: Mapping[str, frozenset[str]]
+    evaluation: frozenset[str]
+    robot: frozenset[str]
+
+    def __post_init__(self):
+        sides = (self.plant, frozenset(self.sensors), self.evaluation, self.robot)
+        twice = sorted(set().union(*(a & b for i, a in enumerate(sides)
+                                     for b in sides[i + 1:])))
+        if twice:
+            raise ValueError(f"systems on two sides: {', '.join(twice)}")
+
+    def names(self) -> frozenset[str]:
+        """Every classified system name."""
+        return self.plant | frozenset(self.sensors) | self.evaluation | self.robot
+
+    def unclassified(self, diagram: Diagram) -> list[str]:
+        """The names of the ``diagram``'s systems on no side (sorted)."""
+        return sorted(s.get_name() for s in diagram.GetSystems()
+                      if s.get_name() not in self.names())
+
+    def leaks(self, diagram: Diagram) -> list[str]:
+        """Every input of a robot-side system of ``diagram`` that is fed by
+        neither a robot-side system nor a sensor's reading, as
+        ``"system.input <- source.output"`` (sorted)."""
+        out = []
+        for (dst, i), (src, j) in diagram.connection_map().items():
+            if dst.get_name() not in self.robot:
+                continue
+            name, port = src.get_name(), src.get_output_port(j).get_name()
+            if name in self.robot or port in self.sensors.get(name, ()):
+                continue
+            out.append(f"{dst.get_name()}.{dst.get_input_port(i).get_name()} <- "
+                       f"{name}.{port}")
+        return sorted(out)
 
 
 @dc.dataclass

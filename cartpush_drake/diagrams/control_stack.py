@@ -50,6 +50,13 @@ from cartpush_drake.systems.preview_controller import PreviewController
 from cartpush_drake.systems.rolling_gate import RollingGate
 from cartpush_drake.systems.zmp_reference import ZmpReference
 
+#: The names of the systems :func:`add_control_stack` adds (all on the robot
+#: side, :class:`~cartpush_drake.diagrams.built.SystemSides`); a replacement
+#: observer is named ``force_observer`` unless it has a name of its own.
+STACK_SYSTEMS = frozenset({"zmp_reference", "gain_scheduler", "preview_controller",
+                           "force_observer", "mass_estimator", "rolling_gate",
+                           "sample_weight_mux", "sample_weight_product"})
+
 #: The observer input ports the stack connects, by name, to :class:`Measured`.
 OBSERVER_INPUTS = {"zmp_measured": "zmp", "com_measured": "com",
                    "com_acc_measured": "com_acc", "lever_arm": "lever_arm",

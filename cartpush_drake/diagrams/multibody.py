@@ -17,8 +17,8 @@ FsrZmp itself weighs the untared readings (the tare feeds KinematicCom, the
 FSR total and the detector).
 
 The robot side sees only what a NAO has: the 8 FSR readings, the IMU and the
-joint encoders (the robot side reads no plant port and no sensor model's
-output but its readings).
+joint encoders (:data:`SIDES` names every system's side; the robot side reads
+no plant port and no sensor model's output but its readings).
 :class:`FsrSensors` is the plant-side sensor model: its ``fsr_forces`` are the
 readings, its world CoPs and ZMP (at the true contact points) feed no robot
 system. The FSR ZMP and foot forces the robot works with come from
@@ -50,8 +50,15 @@ from pydrake.multibody.plant import AddMultibodyPlant
 from pydrake.systems.framework import DiagramBuilder
 from pydrake.systems.primitives import MatrixGain
 
-from cartpush_drake.diagrams.built import BuiltDiagram, Probes, add_loggers
+from cartpush_drake.diagrams.built import (
+    LOGGER_SYSTEMS,
+    BuiltDiagram,
+    Probes,
+    SystemSides,
+    add_loggers,
+)
 from cartpush_drake.diagrams.control_stack import (
+    STACK_SYSTEMS,
     Measured,
     ObserverFactory,
     add_control_stack,
@@ -96,6 +103,30 @@ from cartpush_drake.systems.walking_ik import WalkingIK
 
 #: Meshcat publish rate of the recording [Hz].
 RECORDING_FPS = 32.0
+
+#: Every system :func:`make_multibody_diagram` adds, by name, on its side
+#: (:class:`~cartpush_drake.diagrams.built.SystemSides`): the robot side reads
+#: the 8 FSR readings, the IMU and the joint encoders and its own systems'
+#: outputs only. A system added to the diagram is added here too
+#: (``tests/test_robot_side_inputs.py`` fails on an unclassified one).
+SIDES = SystemSides(
+    plant=frozenset({
+        "plant", "scene_graph",
+        # the cart's rolling resistance (systems/rolling_resistance.py)
+        "rolling_resistance", "rolling_resistance_omega", "rolling_resistance_mux",
+        "rolling_resistance_tanh", "rolling_resistance_embed",
+        # the servos' plant-side realism: the gearbox play, dry joint friction
+        "backlash", "joint_friction"}),
+    sensors={"fsr_sensors": frozenset({"fsr_forces"}),
+             "imu": frozenset({"angular_velocity", "linear_acceleration", "orientation",
+                               "roll_pitch_yaw"}),
+             "joint_encoders": frozenset({"y0"}),
+             "encoder_quantizer": frozenset({"joint_positions"})},
+    evaluation=LOGGER_SYSTEMS | {"walk_monitor", "hand_force_sensor",
+                                 "meshcat_visualizer(visualizer)"},
+    robot=STACK_SYSTEMS | {"fsr_tare", "fsr_zmp", "fsr_fault_detector", "sensor_health",
+                           "kinematic_com", "fsr_total", "walking_ik",
+                           "backlash_compensation"})
 
 
 def nominal_hand_height(scenario: Scenario) -> float:

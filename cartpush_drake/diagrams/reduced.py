@@ -9,8 +9,15 @@ from __future__ import annotations
 
 from pydrake.systems.framework import DiagramBuilder
 
-from cartpush_drake.diagrams.built import BuiltDiagram, Probes, add_loggers
+from cartpush_drake.diagrams.built import (
+    LOGGER_SYSTEMS,
+    BuiltDiagram,
+    Probes,
+    SystemSides,
+    add_loggers,
+)
 from cartpush_drake.diagrams.control_stack import (
+    STACK_SYSTEMS,
     Measured,
     ObserverFactory,
     add_control_stack,
@@ -19,6 +26,15 @@ from cartpush_drake.diagrams.control_stack import (
 from cartpush_drake.preview import GainTable
 from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.cart_lipm_plant import CartLipmPlant
+
+#: The reduced diagram's systems by side: the CartLipmPlant is its own sensor
+#: model, the robot side reads its measured outputs only (not its true ZMP,
+#: push or load).
+SIDES = SystemSides(
+    plant=frozenset(),
+    sensors={"cart_lipm_plant": frozenset({"zmp_measured", "com_measured",
+                                           "com_acc_measured", "lever_arm"})},
+    evaluation=LOGGER_SYSTEMS, robot=STACK_SYSTEMS)
 
 
 def make_reduced_diagram(scenario: Scenario, *, table: GainTable | None = None,

@@ -197,6 +197,7 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
         scaled_w = builder.AddSystem(MatrixGain(select))
         scaled_w.set_name("rolling_resistance_omega")
         mux = builder.AddSystem(Multiplexer([nw, nw]))
+        mux.set_name("rolling_resistance_mux")
         u = [Variable(f"w{k}") for k in range(nw)]
         a = [Variable(f"a{k}") for k in range(nw)]
         law = builder.AddSystem(SymbolicVectorSystem(
