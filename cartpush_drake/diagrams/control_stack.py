@@ -4,8 +4,9 @@
 ← MassEstimator ← ForceObserver to a builder and wires them among themselves
 and to the sensor side, a :class:`Measured` record of output ports. The
 reduced diagram passes the CartLipmPlant's "measured" outputs, the multibody
-diagram the FSR ZMP, the kinematic CoM from the encoders and the IMU, the IMU
-CoM acceleration and the measured hand height. Nothing else reaches the
+diagram the FSR ZMP the robot computes (``FsrZmp``: readings, encoders, IMU
+and the footstep plan), the kinematic CoM from the encoders and the IMU, the
+IMU CoM acceleration and the measured hand height. Nothing else reaches the
 observer or the estimator.
 
 A study or a user replaces the force observer through ``observer``: any
@@ -48,6 +49,13 @@ from cartpush_drake.systems.mass_estimator import MassEstimator
 from cartpush_drake.systems.preview_controller import PreviewController
 from cartpush_drake.systems.rolling_gate import RollingGate
 from cartpush_drake.systems.zmp_reference import ZmpReference
+
+#: The names of the systems :func:`add_control_stack` adds (all on the robot
+#: side, :class:`~cartpush_drake.diagrams.built.SystemSides`); a replacement
+#: observer is named ``force_observer`` unless it has a name of its own.
+STACK_SYSTEMS = frozenset({"zmp_reference", "gain_scheduler", "preview_controller",
+                           "force_observer", "mass_estimator", "rolling_gate",
+                           "sample_weight_mux", "sample_weight_product"})
 
 #: The observer input ports the stack connects, by name, to :class:`Measured`.
 OBSERVER_INPUTS = {"zmp_measured": "zmp", "com_measured": "com",
