@@ -19,8 +19,9 @@ models where both have the signal):
 * ``deviation`` (2, K) the ZMP deviation the metrics judge (reduced:
   zmp_true − zmp_ref; multibody: (CoP_true − S_true) − (ZMP_plan − S_plan),
   the true centre of pressure of the feet's contact forces against the
-  soles' true positions); multibody also ``deviation_robot_view`` (2, K), the
-  same with the measured FSR ZMP (what the robot sees);
+  soles' true positions); multibody also ``deviation_robot_view`` (2, K),
+  what the robot sees: the measured FSR ZMP (in the robot's belief, its
+  support sole on the plan) minus the plan's, ZMP_meas − ZMP_plan;
   ``local_zmp_x``, ``local_ref_x`` (K,) actual (true) and planned ZMP x
   relative to the support point [m];
 * ``force_true``, ``force_estimate`` (2, K) [N]; ``mass_true``,
@@ -262,7 +263,9 @@ def _multibody_series(s: dict, plan: FootstepPlan) -> dict:
     # the judge: the true CoP of the contact forces; the FSR ZMP is the robot's view
     s["deviation"] = local_zmp_deviation(s["cop_true"], s["support_measured"],
                                          s["zmp_plan"], s["support"])
-    s["deviation_robot_view"] = local_zmp_deviation(s["zmp_measured"], s["support_measured"],
+    # the FSR ZMP is in the robot's belief (its support sole on the plan), so its
+    # support point is the planned one: d = ZMP_meas − ZMP_plan
+    s["deviation_robot_view"] = local_zmp_deviation(s["zmp_measured"], s["support"],
                                                     s["zmp_plan"], s["support"])
     s["local_zmp_x"] = s["cop_true"][0] - s["support_measured"][0]
     s["local_ref_x"] = s["zmp_plan"][0] - s["support"][0]

@@ -55,17 +55,22 @@ def ideal_walk():
                                                      bias=[], quantization=0.0))
     s.sensors.tare.enabled = False
     s.duration = 4.0
-    return simulate(s)
+
+    def probes(builder, measured, stack):  # the FSR model's world ZMP (evaluation)
+        return {"fsr_world_zmp": builder.GetSubsystemByName("fsr_sensors").zmp_port}
+
+    return simulate(s, probes=probes)
 
 
 def test_true_cop_is_the_fsr_zmp_of_ideal_sphere_sensors(ideal_walk):
     """With ideal FSRs whose spheres are the soles' only contacts, the FSR
-    ZMP (FsrSensors, contact forces of the FSR geometries) and the judge's
+    model's world ZMP (FsrSensors, contact forces of the FSR geometries, at
+    the true contact points) and the judge's
     CoP (ContactCop, feet–floor contacts) are two computations of one
     quantity: they agree to 1e-9 m at every tick after the first."""
     s = ideal_walk.series
     k = s["t"] > 0.05
-    assert np.max(np.abs(s["cop_true"][:, k] - s["zmp_measured"][:, k])) < 1e-9
+    assert np.max(np.abs(s["cop_true"][:, k] - s["fsr_world_zmp"][:, k])) < 1e-9
     # and the weight the floor carries is the robot's and the hands' share
     assert 40.0 < float(np.median(s["cop_normal_force"][k])) < 70.0
 

@@ -124,7 +124,7 @@ SIDES = SystemSides(
                                "roll_pitch_yaw"}),
              "joint_encoders": frozenset({"y0"}),
              "encoder_quantizer": frozenset({"joint_positions"})},
-    evaluation=LOGGER_SYSTEMS | {"walk_monitor", "hand_force_sensor",
+    evaluation=LOGGER_SYSTEMS | {"walk_monitor", "hand_force_sensor", "contact_cop",
                                  "meshcat_visualizer(visualizer)"},
     robot=STACK_SYSTEMS | {"fsr_tare", "fsr_zmp", "fsr_fault_detector", "sensor_health",
                            "kinematic_com", "fsr_total", "walking_ik",
