@@ -9,7 +9,7 @@ study's JSON (per event the return time, the first published estimate, when
 and its error; per run the false triggers and falls; the summary overall and
 per kind, with never-returns and missing estimates as "inf").
 
-    python benchmarks/bench_events_study.py [--runs N] [--files-plant] [--identify-compensated]
+    python benchmarks/bench_events_study.py [--runs N] [--files-plant] [--identify-uncompensated]
         [--out FILE]
 
 ``--files-plant`` runs the scenario files' own plant (the controller's model)
@@ -28,9 +28,11 @@ def main(argv=None) -> dict:
     p.add_argument("--runs", type=int, default=40)
     p.add_argument("--files-plant", action="store_true",
                    help="the scenario files' plant and mu (no realism, no unknown floor)")
-    p.add_argument("--identify-compensated", action="store_true",
-                   help="the floors' identification runs compensate their known load "
-                        "(default: no compensation, scheduler.trigger none)")
+    p.add_argument("--identify-uncompensated", dest="identify_compensated",
+                   action="store_false",
+                   help="the floors' identification runs without compensation "
+                        "(scheduler.trigger none; default: the known load compensated, "
+                        "the conditions the identified mu is used in)")
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     from cartpush_drake.studies import events

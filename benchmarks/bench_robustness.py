@@ -10,7 +10,7 @@ known-load runs on tuning seeds), two runs at a time. Prints the study's JSON
 percentiles with failures as "inf", every run; per floor the true C_rr and
 the mu identified).
 
-    python benchmarks/bench_robustness.py [--seeds N] [--identify-compensated] [--out FILE]
+    python benchmarks/bench_robustness.py [--seeds N] [--identify-uncompensated] [--out FILE]
 """
 
 import argparse
@@ -23,9 +23,11 @@ from _common import emit
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--seeds", type=int, default=40)
-    p.add_argument("--identify-compensated", action="store_true",
-                   help="the floors' identification runs compensate their known load "
-                        "(default: no compensation, scheduler.trigger none)")
+    p.add_argument("--identify-uncompensated", dest="identify_compensated",
+                   action="store_false",
+                   help="the floors' identification runs without compensation "
+                        "(scheduler.trigger none; default: the known load compensated, "
+                        "the conditions the identified mu is used in)")
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     from cartpush_drake.studies import robustness

@@ -374,7 +374,7 @@ def targets(summary: dict) -> dict:
 
 
 def run(quick: bool = False, seeds: int | None = None, realistic: bool = True,
-        identify_compensated: bool = False) -> tuple[dict, dict]:
+        identify_compensated: bool = True) -> tuple[dict, dict]:
     """The study: ``seeds`` runs (default 40; quick: 2 short runs), on the
     realistic plant and the unknown floors with their identified mu
     (``realistic=False``: the scenario files' plant and mu;

@@ -4,8 +4,10 @@ A floor is ``plant.floor_seed = FLOOR_SEED_BASE + k`` (k = 0..9): the
 realistic plant draws the cart's rolling coefficient from it (``plant_c_rr``
 in a run's metrics). The robot does not know it; as a user would on a new
 floor (Hawley & Suleiman's Fig. 3, with least squares), it walks the floor
-with known loads put on at a step boundary and no compensation
-(``scheduler.trigger: none``) and fits mu to the observer's force rise:
+with known loads put on at a step boundary (the studies tell the controller
+the known load, ``IdentifyRun.compensate``, so that the walk is compensated as
+it is when the fit is used; without it, ``scheduler.trigger: none``) and fits
+mu to the observer's force rise:
 ``ΔF̂_i = m_i mu g`` over whole-step windows (:func:`~cartpush_drake.studies.common.windows_for`:
 4 steps before the load, 4 steps from 1.5 s after it; quick: 2 and 2, from
 ``common._shorten``), by :func:`~cartpush_drake.studies.identify_mu.fit_mu`.

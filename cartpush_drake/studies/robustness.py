@@ -321,7 +321,7 @@ def study_targets(entries: list[dict]) -> dict:
     }
 
 
-def plan_runs(quick: bool, seeds: int | None, loads, identify_compensated: bool = False
+def plan_runs(quick: bool, seeds: int | None, loads, identify_compensated: bool = True
               ) -> tuple[list[IdentifyRun], list[RobustnessRun]]:
     """The identification runs (the floors the reported runs use, two known
     loads each; ``identify_compensated``: with the known load compensated) and
@@ -346,7 +346,7 @@ def plan_runs(quick: bool, seeds: int | None, loads, identify_compensated: bool 
 
 
 def run(quick: bool = False, seeds: int | None = None, loads=None,
-        identify_compensated: bool = False) -> tuple[dict, dict]:
+        identify_compensated: bool = True) -> tuple[dict, dict]:
     """The study: ``seeds`` reporting seeds (default 40; quick 2) per load of
     ``loads`` (default 2, 5, 8 kg; quick 5 kg), each on its floor with the mu
     of that floor's identification (no compensation in the identification
