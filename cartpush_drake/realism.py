@@ -112,8 +112,8 @@ class PlantConfig:
     """How the simulated world differs from the controller's model (all off).
 
     Args:
-        masses: link masses and CoMs of the simulated NAO, drawn per run from
-            ``random_seed``.
+        masses: link masses and CoMs of the simulated NAO, drawn per robot
+            (``robot_seed``).
         servos: the joint servos' lower stiffness, the motors' rotor inertia
             reflected through the gear ratios, joint friction and backlash
             (``ServoConfig.nao()`` is the realistic set).
@@ -132,6 +132,12 @@ class PlantConfig:
             and different ``random_seed`` share one floor, e.g. to identify
             it with some seeds and test on it with others
             (:func:`~cartpush_drake.robots.cart_realism.plant_c_rr`).
+        robot_seed: the seed of the simulated robot's own hardware draws (its
+            link masses and CoMs, ``masses``; the gearbox play, ``servos``;
+            the FSRs' gain errors, ``sensors.fsr_gain_error_range``), >= 0, or
+            −1 for the run's ``random_seed``: runs with one robot seed and
+            different ``random_seed`` are one robot with other sensor noise,
+            e.g. to identify its floor with some seeds and test it with others.
     """
 
     masses: MassPerturbationConfig = dc.field(default_factory=MassPerturbationConfig)
@@ -140,6 +146,12 @@ class PlantConfig:
     sole: str = "spheres"
     cart: CartRealismConfig = dc.field(default_factory=CartRealismConfig)
     floor_seed: int = -1
+    robot_seed: int = -1
+
+    def hardware_seed(self, random_seed: int) -> int:
+        """The seed of the robot's hardware draws: ``robot_seed``, or
+        ``random_seed`` when it is −1."""
+        return int(random_seed) if self.robot_seed < 0 else int(self.robot_seed)
 
     @classmethod
     def realistic(cls) -> PlantConfig:
@@ -182,10 +194,11 @@ class PlantConfig:
         self.cart.validate()
         if self.sole not in ("spheres", "plate"):
             raise ValueError(f"plant.sole must be spheres|plate, got {self.sole!r}")
-        if isinstance(self.floor_seed, bool) or not (
-                isinstance(self.floor_seed, int) and self.floor_seed >= -1):
-            raise ValueError(f"plant.floor_seed must be an integer >= 0 (or -1: the run's "
-                             f"random_seed), got {self.floor_seed!r}")
+        for name in ("floor_seed", "robot_seed"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (isinstance(v, int) and v >= -1):
+                raise ValueError(f"plant.{name} must be an integer >= 0 (or -1: the run's "
+                                 f"random_seed), got {v!r}")
 
 
 @dc.dataclass

@@ -230,7 +230,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     hand_height, X_WC_nominal = physics.hand_height, physics.X_WC_nominal
     realism = scenario.plant
     masses = scenario.plant.masses
-    links = (perturbed_links(plant, nao, masses, scenario.random_seed)
+    hardware = realism.hardware_seed(scenario.random_seed)  # the simulated robot's own draws
+    links = (perturbed_links(plant, nao, masses, hardware)
              if masses.active else {})
     parts: dict = {"scene_graph": scene_graph, "nao": nao, "cart": cart,
                    "hand_height": hand_height, "drop_box": physics.drop_box, "links": links}
@@ -239,7 +240,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     #    and foot forces the robot computes from them (FsrZmp, no plant pose).
     seed = scenario.random_seed
     sensors = scenario.sensors
-    fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu, seed)
+    fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu, hardware)
     fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(
         plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
@@ -348,7 +349,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     servos = realism.servos
     if servos.has_backlash:  # the gearbox play, as a dead band on the target
         play = builder.AddNamedSystem("backlash", Backlash(
-            backlash_widths(plant, nao, servos, seed=scenario.random_seed), period=T))
+            backlash_widths(plant, nao, servos, seed=hardware), period=T))
         builder.Connect(desired, play.desired_state_input)
         desired = play.desired_state_output
     builder.Connect(desired, plant.get_desired_state_input_port(nao))

@@ -62,6 +62,7 @@ from cartpush_drake.studies.floors import (
     IdentifyRun,
     identify_all,
     identify_case,
+    place_on_floor,
 )
 
 #: The JSON file the study writes.
@@ -240,7 +241,7 @@ def run_scenario(run: EventRun, calibration_file: str = ""):
     s.estimator.calibration_file = calibration_file
     if run.realistic:
         s.plant = PlantConfig.realistic()
-        s.plant.floor_seed = FLOOR_SEED_BASE + run.floor
+        place_on_floor(s, FLOOR_SEED_BASE + run.floor)  # and that floor's robot
     if run.mu is not None:
         s.robot.mu = run.mu
     s.name = f"events_{run.kind}_{run.index}"

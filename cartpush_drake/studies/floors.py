@@ -2,7 +2,9 @@
 
 A floor is ``plant.floor_seed = FLOOR_SEED_BASE + k`` (k = 0..9): the
 realistic plant draws the cart's rolling coefficient from it (``plant_c_rr``
-in a run's metrics). The robot does not know it; as a user would on a new
+in a run's metrics); robot k walks it (``plant.robot_seed = ROBOT_SEED_BASE +
+k``: its own link masses, gearbox play and FSR gains), in every run and in the
+identification alike. The robot does not know it; as a user would on a new
 floor (Hawley & Suleiman's Fig. 3, with least squares), it walks the floor
 with known loads put on at a step boundary (the studies tell the controller
 the known load, ``IdentifyRun.compensate``, so that the walk is compensated as
@@ -23,9 +25,22 @@ import math
 from cartpush_drake.studies.common import _shorten, windows_for
 from cartpush_drake.studies.identify_mu import fit_mu
 
-#: Floor ``k`` has ``plant.floor_seed = FLOOR_SEED_BASE + k``, k < N_FLOORS.
+#: Floor ``k`` has ``plant.floor_seed = FLOOR_SEED_BASE + k``, k < N_FLOORS,
+#: and is walked by robot ``k`` (``plant.robot_seed = ROBOT_SEED_BASE + k``:
+#: its link masses, gearbox play and FSR gains), so that a floor's
+#: identification is that robot's own, on other noise seeds than its runs.
 N_FLOORS = 10
 FLOOR_SEED_BASE = 7000
+ROBOT_SEED_BASE = 8000
+
+
+def place_on_floor(s, floor_seed: int) -> None:
+    """Puts scenario ``s`` on the floor of ``floor_seed`` (``FLOOR_SEED_BASE
+    + k``) with that floor's robot (``ROBOT_SEED_BASE + k``); −1 leaves both
+    to the run's ``random_seed``."""
+    s.plant.floor_seed = int(floor_seed)
+    s.plant.robot_seed = (-1 if floor_seed < 0
+                          else ROBOT_SEED_BASE + int(floor_seed) - FLOOR_SEED_BASE)
 
 #: When an identification run's known load is put on: the first step boundary
 #: at or after this [s] (the robustness study's 7.65 s).
@@ -73,7 +88,7 @@ def identify_scenario(run: IdentifyRun):
     if run.realistic:
         s.plant = PlantConfig.realistic()
     s.random_seed = run.seed
-    s.plant.floor_seed = FLOOR_SEED_BASE + run.floor
+    place_on_floor(s, FLOOR_SEED_BASE + run.floor)
     s.scheduler.trigger = "none"
     s.estimator.calibration_file = ""
     s.load.events = []

@@ -60,6 +60,7 @@ from cartpush_drake.studies.floors import (
     IdentifyRun,
     identify_all,
     identify_case,
+    place_on_floor,
 )
 
 #: The JSON file the study writes.
@@ -138,7 +139,7 @@ def study_scenario(run: RobustnessRun):
     s.load.mass_kg = run.load_kg
     if run.load_time is not None:
         s.load.time = run.load_time
-    s.plant.floor_seed = run.floor_seed
+    place_on_floor(s, run.floor_seed)  # and that floor's robot
     if run.mu is not None:
         s.robot.mu = run.mu
     if run.quick:

@@ -131,3 +131,30 @@ def test_realism_lives_in_the_plant_section(text, message):
     for the multibody model: a one-line error says where."""
     with pytest.raises(ScenarioError, match=message):
         parse_scenario(text)
+
+
+def test_robot_seed_fixes_the_robot_and_leaves_the_noise_to_random_seed():
+    """plant.robot_seed draws the simulated robot's hardware: two runs with
+    one robot seed and different random_seed have the same plant FSR gain
+    errors (drawn from the robot seed's stream 1 << 44) and the same link
+    masses, while −1 (the default) takes the run's random_seed."""
+    def built(text):
+        return make_diagram(parse_scenario(
+            "model: multibody\nduration: 1.0\n" + text +
+            "plant: {sensors: {fsr_gain_error_range: 0.1}, "
+            "masses: {mass_rel: 0.1, com_offset_m: 0.005}, robot_seed: RS}\n"
+            .replace("RS", text.split("#")[1].strip())))
+
+    a = built("random_seed: 3 # 42\n")
+    b = built("random_seed: 4 # 42\n")
+    c = built("random_seed: 42 # -1\n")
+    np.testing.assert_allclose(a.parts["fsr"].gains, 1.0 + _uniform(42, 1 << 44, 0.1),
+                               rtol=0, atol=1e-15)
+    assert a.parts["fsr"].gains == b.parts["fsr"].gains == c.parts["fsr"].gains
+    la, lb, lc = (x.parts["links"] for x in (a, b, c))
+    assert la.keys() == lb.keys() == lc.keys() and len(la) > 10
+    for name in la:
+        assert la[name][0] == lb[name][0] == lc[name][0]
+        np.testing.assert_array_equal(la[name][1], lb[name][1])
+    with pytest.raises(ScenarioError, match="plant.robot_seed"):
+        parse_scenario("model: multibody\nplant: {robot_seed: -2}\n")

@@ -246,3 +246,4 @@ plant:
     breakaway: 0.5
     breakaway_omega: 0.2
   floor_seed: -1
+  robot_seed: -1

@@ -247,3 +247,4 @@ plant:
     breakaway: 0.0
     breakaway_omega: 0.2
   floor_seed: -1
+  robot_seed: -1
