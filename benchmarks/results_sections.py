@@ -414,3 +414,34 @@ def studies_section(out: dict, drake: str) -> dict:
                        "rows": slope_rows}},
         ],
     }
+
+
+def mu_sensitivity_section(out: dict, drake: str) -> dict:
+    """``mu_sensitivity`` from ``bench_mu_sensitivity.py``'s output."""
+    rows = [[f"{r['mu_factor']:g} ({r['robot_mu']:.4f})",
+             "–" if r["mass_estimate_kg"] is None else f"{r['mass_estimate_kg']:.2f} kg",
+             _pct(r["mass_error_rel"]), _pct(r["expected_error_rel"]),
+             _num(r["final_minus_no_load_mm"], "{:+.2f}"), _num(r["return_time_s"]),
+             str(r["false_triggers"]), "yes" if r["fell"] else "no"]
+            for r in out["rows"]]
+    return {
+        "title": "Sensitivity to a wrong mu (`benchmarks/bench_mu_sensitivity.py`, "
+                 f"`{out['scenario']}`)",
+        "order": 72, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_mu_sensitivity.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS,
+                       "mass_source": "estimated (the change detector), 5 kg at 7.65 s",
+                       "plant": "the controller's own model, C_rr 0.07; the robot is told "
+                                "robot.mu = factor × 0.07",
+                       "configuration": DEFAULT_CONFIGURATION,
+                       "seeds": "the scenario's own random_seed"},
+        "blocks": [{"table": {"columns": ["mu factor (robot.mu)", "final estimate", "error",
+                                          "1/factor − 1", "final − no-load ZMP x [mm]",
+                                          "return [s]", "false triggers", "fell"],
+                              "rows": rows}},
+                   {"text": "Eq. (3) divides the force rise by mu g: the estimate's error "
+                            "follows 1/factor − 1. The friction offset of the ZMP reference "
+                            "is mu·m̂, the push the observer saw, whatever the factor; the "
+                            "load's inertia in the controller's model scales with m̂. The "
+                            "ZMP figures are the true centre of pressure's."}],
+    }

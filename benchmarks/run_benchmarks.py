@@ -72,6 +72,8 @@ def gather(out: Path) -> dict:
                             ("faults", "faults", sections.faults_section),
                             ("robustness", "robustness", sections.robustness_section),
                             ("events_study", "events_study", sections.events_study_section),
+                            ("mu_sensitivity", "mu_sensitivity",
+                             sections.mu_sensitivity_section),
                             ("scenarios", "scenario_files", sections.scenarios_section),
                             ("studies", "mass_accuracy", sections.studies_section)):
         data = load(name)

@@ -25,7 +25,6 @@ SATELLITES: dict[str, str] = {
                                        "plant beside the multibody one; make_diagram dispatches",
     "cartpush_drake.diagrams.picture": "Graphviz rendering of a diagram (the CLI's picture "
                                        "command), no part of building one",
-    "cartpush_drake.studies.calibrate": "one study per module; the CLI dispatches",
     "cartpush_drake.studies.show_models": "one study per module; the CLI dispatches",
     "cartpush_drake.sweep.worker": "what a Dask worker process imports, kept apart from the "
                                    "client-side engine",
