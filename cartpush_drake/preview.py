@@ -22,6 +22,7 @@ which is block-diagonal because the axes decouple.
 
 import dataclasses as dc
 import json
+import math
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +54,9 @@ class PreviewConfig:
             Z_c, the paper's form; ``hand_height`` is the robot's nominal hand
             height, resolved by the multibody diagram factory).
         friction_coefficient: mu used by the controller's friction offset [-].
+        table_max_mass_kg: the heaviest load of the gain table [kg] (the
+            table: 0 kg to this, 1 kg apart, this included; the scheduler
+            clamps a heavier estimate to it). The paper's table ends at 8 kg.
     """
 
     period: float = 0.01  # [s]
@@ -65,6 +69,7 @@ class PreviewConfig:
     R: float = 1e-6
     lever_arm: LeverArmConfig = dc.field(default_factory=LeverArmConfig)
     friction_coefficient: float = 0.07  # [-]
+    table_max_mass_kg: float = 8.0  # [kg]
 
     def validate(self) -> None:
         """Raise ValueError on settings the preview design cannot use."""
@@ -76,6 +81,9 @@ class PreviewConfig:
             raise ValueError("preview: R > 0, Qe > 0, Qx >= 0")
         if not self.friction_coefficient >= 0:
             raise ValueError("preview.friction_coefficient must be >= 0")
+        if not 0 <= self.table_max_mass_kg <= 50:
+            raise ValueError(f"preview.table_max_mass_kg must be in [0, 50] kg, "
+                             f"got {self.table_max_mass_kg}")
         self.lever_arm.validate("preview.lever_arm")
 
     @property
@@ -242,8 +250,18 @@ def interpolate_gains(a: PreviewGains, b: PreviewGains, s: float) -> PreviewGain
     )
 
 
+def default_table_masses(max_mass_kg: float) -> np.ndarray:
+    """The masses of a default gain table [kg]: 0, 1, 2, ... up to
+    ``max_mass_kg``, which is the last entry even when not a whole number."""
+    m = np.arange(0.0, math.floor(max_mass_kg + 1e-9) + 1.0)
+    if max_mass_kg - m[-1] > 1e-9:
+        m = np.append(m, float(max_mass_kg))
+    return m
+
+
 class GainTable:
-    """Preview gains precomputed over a grid of load masses (default 0–8 kg, 1 kg).
+    """Preview gains precomputed over a grid of load masses (default 0 kg to the
+    config's ``table_max_mass_kg``, 1 kg apart, the last one included).
 
     Look-ups: ``nearest`` (the paper's choice), ``interpolate`` (linear between
     the two neighbours) or ``recompute`` (solve the DARE for the exact mass).
@@ -254,7 +272,8 @@ class GainTable:
 
     def __init__(self, config: PreviewConfig, masses=None):
         self.config = config
-        m = np.arange(0.0, 8.0 + 1e-9, 1.0) if masses is None else np.asarray(masses)
+        m = default_table_masses(config.table_max_mass_kg) if masses is None \
+            else np.asarray(masses)
         if m.ndim != 1 or len(m) < 1 or np.any(np.diff(m) <= 0) or m[0] < 0:
             raise ValueError("gain-table masses must be increasing and >= 0")
         self.masses = m.astype(float)

@@ -11,6 +11,7 @@ from cartpush_drake.preview import (
     PreviewConfig,
     axis_gains,
     compute_preview_gains,
+    default_table_masses,
 )
 from cartpush_drake.scenario import parse_scenario
 from cartpush_drake.simulation import simulate as run_reduced
@@ -64,6 +65,26 @@ def test_gain_scaling_invariance():
     b = axis_gains(0.01, 0.3, 150, Qe=1e3, R=1e-3)
     np.testing.assert_allclose(b.Gx, a.Gx, rtol=1e-6)
     np.testing.assert_allclose(b.Gp, a.Gp, rtol=1e-5, atol=1e-6 * abs(a.Gp).max())
+
+
+def test_gain_table_reaches_table_max_mass():
+    """preview.table_max_mass_kg sets the default table: 0-12 kg in 1 kg steps
+    for 12, the last entry 8.5 kg for 8.5 (not a whole number); a 12 kg table
+    looks 11 kg up as 11 kg, where the default (8 kg) clamps it to 8 kg; a
+    negative maximum is refused."""
+    import dataclasses as dc
+
+    assert default_table_masses(12.0).tolist() == [float(m) for m in range(13)]
+    assert default_table_masses(8.5).tolist() == [float(m) for m in range(9)] + [8.5]
+    assert default_table_masses(0.0).tolist() == [0.0]
+    assert PreviewConfig().table_max_mass_kg == 8.0
+    small = dc.replace(CONFIG, horizon=0.2)  # a short preview: a quick DARE
+    table = GainTable(dc.replace(small, table_max_mass_kg=12.0))
+    assert table.mass_range == (0.0, 12.0) and table.clamp(11.0) == 11.0
+    assert table.lookup(11.0, "nearest").mass_kg == 11.0
+    assert GainTable(small).clamp(11.0) == 8.0
+    with pytest.raises(ValueError, match="table_max_mass_kg"):
+        dc.replace(CONFIG, table_max_mass_kg=-1.0).validate()
 
 
 def test_gain_table_lookup_modes(tmp_path):

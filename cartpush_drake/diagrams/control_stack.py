@@ -123,7 +123,8 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
         preview: the controller's preview settings with the lever arm resolved
             to a value or Z_c (default ``scenario.preview``).
         plan: the footstep plan (default: from ``scenario.walk``).
-        table: the preview gain table (default: computed, 0–8 kg).
+        table: the preview gain table (default: computed, 0 kg to
+            ``preview.table_max_mass_kg``).
         observer: a replacement for :class:`ForceObserver` (default: the
             project's, configured by ``scenario.observer``).
 

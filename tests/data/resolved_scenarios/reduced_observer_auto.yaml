@@ -37,6 +37,7 @@ preview:
     source: com_height
     value: 0.0
   friction_coefficient: 0.07
+  table_max_mass_kg: 8.0
 scheduler:
   mode: interpolate
   trigger: auto
