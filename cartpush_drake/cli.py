@@ -191,9 +191,10 @@ def _cmd_feasibility(args) -> int:
           f"({table['runs_executed']} run now) in {table['wall_time_s']:.0f} s on "
           f"{table['workers']} workers")
     for c in table["cells"]:
-        v = "none" if c["max_load_kg"] is None else f"{c['max_load_kg']:.2f} kg"
+        v = "none" if c["max_load_kg"] is None else \
+            f"{'at least ' if c['capped'] else ''}{c['max_load_kg']:g} kg"
         print(f"  C_rr {c['c_rr']:<5g} slope {c['slope_deg']:+5.1f}° step "
-              f"{100 * c['step_length_m']:g} cm: {v}")
+              f"{100 * c['step_length_m']:g} cm: {v} ({c['runs']} runs)")
     print(f"  {out / feasibility.JSON_NAME}")
     return 0
 
@@ -327,10 +328,10 @@ def build_parser() -> argparse.ArgumentParser:
     dg.set_defaults(func=_cmd_diagram)
 
     fe = sub.add_parser("feasibility", help="the largest safe load by floor, slope and step "
-                        "length (bisection on the sweep engine)")
+                        "length (every load of a 1 kg grid over 5 seeds, on the sweep engine)")
     fe.add_argument("--out", required=True, help="output folder (continued, never replaced)")
     fe.add_argument("--quick", action="store_true",
-                    help="the 2 x 2 corner map (C_rr 0.03/0.15, -5/+5 deg, 3 cm steps, 1 kg grid)")
+                    help="the short map (C_rr 0.07, 0/+5 deg, 3 cm steps; 0 and 4 kg, 2 seeds)")
     _add_engine_arguments(fe)
     fe.set_defaults(func=_cmd_feasibility)
     return p

@@ -1,39 +1,78 @@
-"""The feasibility map: the bisection, the table, the query and the prediction."""
+"""The feasibility map: the seeds per load, the rising search without a
+monotonicity assumption, the gains up to the heaviest load, the conservative
+query, the table and the prediction."""
 
+import itertools
 import json
 import math
+import subprocess
+import sys
 
+import numpy as np
 import pytest
 
 from cartpush_drake import feasibility
-from cartpush_drake.feasibility import FeasibilityConfig, max_load, predicted_max_load
+from cartpush_drake.feasibility import (
+    REPORTING_SEEDS_START,
+    FeasibilityConfig,
+    max_load,
+    predicted_max_load,
+)
 from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_TOE_X
 
+#: The fake world's cell whose 2 kg load fails for one seed (a hole below
+#: loads that pass: the verdict must stop under it).
+HOLE = (0.03, -5.0, 0.02)
 
-def _true_limit(c_rr: float, slope_deg: float, step: float) -> float:
-    """The fake world's largest safe load [kg] of a cell."""
-    return 10.0 - 40.0 * c_rr - 0.8 * slope_deg + 50.0 * (step - 0.03)
+
+def _limit(c_rr: float, slope_deg: float, step: float, seed: int) -> float:
+    """The fake world's largest safe load [kg] of a cell for one seed: the
+    cell's trend plus a seed offset of (seed mod 5 − 2) × 0.3 + 0.05 kg (no
+    limit on the 1 kg grid: no ties)."""
+    return 10.0 - 40.0 * c_rr - 0.8 * slope_deg + 50.0 * (step - 0.03) \
+        + 0.3 * (seed % 5 - 2) + 0.05
 
 
 def _fake_simulate():
-    """A stand-in for ``simulate``: safe (margin ≥ 5 mm, no fall) up to the
-    cell's ``_true_limit``; beyond it the margin shrinks and 2 kg beyond it
-    the robot falls (a closure, so cloudpickle sends it by value to the
-    workers)."""
+    """A stand-in for ``simulate``: the true CoP margin is 5 mm at the seed's
+    ``_limit`` and shrinks by 2 mm per kg beyond it; 2 kg beyond it the robot
+    falls; in ``HOLE`` the 2 kg load fails for seed mod 5 = 3; a load above the
+    gain table (``preview.table_max_mass_kg``) fails (a closure, so cloudpickle
+    sends it by value to the workers)."""
 
     def simulate(scenario, record=False):
         import types
 
-        fl = scenario.floor
+        fl, m, seed = scenario.floor, scenario.load.mass_kg, scenario.random_seed
         limit = 10.0 - 40.0 * fl.rolling_coefficient - 0.8 * fl.slope_deg \
-            + 50.0 * (scenario.walk.step_length - 0.03)
-        over = scenario.load.mass_kg - limit
-        metrics = {"fell": over > 2.0, "fall_time_s": 9.0 if over > 2.0 else None,
-                   "zmp_margin_min_m": 0.005 - 0.002 * over, "mass_estimate_kg": 1.0,
-                   "hand_height_m": 0.22}
+            + 50.0 * (scenario.walk.step_length - 0.03) + 0.3 * (seed % 5 - 2) + 0.05
+        over = m - limit
+        margin = 0.005 - 0.002 * over
+        cell = (fl.rolling_coefficient, fl.slope_deg, scenario.walk.step_length)
+        if cell == (0.03, -5.0, 0.02) and m == 2.0 and seed % 5 == 3:
+            margin = -0.001
+        if m > scenario.preview.table_max_mass_kg:
+            margin = -0.002
+        fell = over > 2.0
+        metrics = {"fell": fell, "fall_time_s": 9.0 if fell else None,
+                   "cop_margin_min_m": margin, "success": not fell and margin > -0.0015,
+                   "cop_outside_longest_s": 0.0, "zmp_margin_min_m": margin + 0.001,
+                   "mass_estimate_kg": m, "hand_height_m": 0.22,
+                   "plant_c_rr": fl.rolling_coefficient * (1.0 + 0.01 * (seed % 5))}
         return types.SimpleNamespace(metrics=metrics, recording_html=None)
 
     return simulate
+
+
+def _expected(cell, seeds, loads):
+    """The verdict and the first unsafe load of a cell of the fake world,
+    computed load by load from ``_limit`` (every seed must keep 5 mm)."""
+    for i, m in enumerate(loads):
+        for s in seeds:
+            bad = m > _limit(*cell, s) + 1e-9 or (cell == HOLE and m == 2.0 and s % 5 == 3)
+            if bad:
+                return (None if i == 0 else loads[i - 1]), m
+    return loads[-1], None
 
 
 @pytest.fixture(scope="module")
@@ -44,46 +83,133 @@ def client():
         yield c
 
 
+CONFIG = FeasibilityConfig(c_rr=(0.03, 0.15), slopes_deg=(-5.0, 5.0), step_lengths_m=(0.02, 0.04))
+
+
 @pytest.fixture(scope="module")
 def fake_map(client, tmp_path_factory):
     out = tmp_path_factory.mktemp("feasibility") / "map"
-    config = FeasibilityConfig(c_rr=(0.03, 0.15), slopes_deg=(-5.0, 5.0),
-                               step_lengths_m=(0.02, 0.04), resolution_kg=0.25)
-    table = feasibility.run(out, config, client=client, progress=False,
+    table = feasibility.run(out, CONFIG, client=client, progress=False,
                             simulate_fn=_fake_simulate())
-    return out, config, table
+    return out, table
 
 
-def test_bisection_finds_the_largest_safe_load_of_every_cell(fake_map):
-    """Each cell's max_load_kg is the largest 0.25 kg grid load at or below the
-    fake world's limit (capped at 12 kg), found in at most 1 + ceil(log2(49))
-    runs, with the margin of that run; a cell safe at 12 kg takes one run; a
-    cell unsafe even empty has none."""
-    _, config, table = fake_map
+def test_every_load_up_to_the_verdict_is_safe_for_every_seed(fake_map):
+    """Each cell's max_load_kg is the largest load of the 1 kg grid up to which
+    every load keeps the 5 mm margin for each of the cell's 5 seeds (computed
+    from the fake world's limits); a lighter failing load caps it (the hole at
+    2 kg gives 1 kg, though 3-8 kg would pass); loads are tried in rising order
+    and none above the first unsafe one; capped cells are safe up to 12 kg."""
+    _, table = fake_map
+    loads = [float(x) for x in range(13)]
     assert len(table["cells"]) == 8
     for c in table["cells"]:
-        limit = _true_limit(c["c_rr"], c["slope_deg"], c["step_length_m"])
-        if limit < 0.0:
-            assert c["max_load_kg"] is None and c["margin_mm"] is None
-            continue
-        expected = min(math.floor(limit / 0.25 + 1e-9) * 0.25, 12.0)
-        assert c["max_load_kg"] == pytest.approx(expected)
-        assert c["runs"] <= 1 + math.ceil(math.log2(49))
-        if limit >= 12.0:
-            assert c["runs"] == 1 and c["capped"]
-        assert c["margin_mm"] == pytest.approx(5.0 - 2.0 * (expected - limit))
-        assert c["margin_mm"] >= 5.0 - 1e-9
+        cell = (c["c_rr"], c["slope_deg"], c["step_length_m"])
+        best, unsafe = _expected(cell, c["seeds"], loads)
+        assert c["max_load_kg"] == best, cell
+        assert c["first_unsafe_load_kg"] == unsafe
+        assert c["capped"] == (unsafe is None)
+        tried = [t["load_kg"] for t in c["tried"]]
+        assert tried == loads[:len(tried)]
+        assert tried[-1] == (12.0 if unsafe is None else unsafe)
+        assert all(t["passed"] and t["success_fraction"] == 1.0 for t in c["tried"]
+                   if t["load_kg"] != unsafe)
+        if best is not None:
+            at_best = next(t for t in c["tried"] if t["load_kg"] == best)
+            assert at_best["seeds_run"] == 5
+            assert c["margin_mm"] == pytest.approx(min(
+                5.0 - 2.0 * (best - _limit(*cell, s)) for s in c["seeds"]))
+    hole = next(c for c in table["cells"]
+                if (c["c_rr"], c["slope_deg"], c["step_length_m"]) == HOLE)
+    assert hole["max_load_kg"] == 1.0 and hole["first_unsafe_load_kg"] == 2.0
+
+
+def test_a_load_stops_at_its_first_failing_seed(fake_map):
+    """At the first unsafe load the seeds run up to the first one that fails
+    (its failures: exactly the last run); every safe load ran its 5 seeds; the
+    cell's runs are the sum."""
+    _, table = fake_map
+    for c in table["cells"]:
+        for t in c["tried"]:
+            ok = [r["succeeded"] for r in t["runs"]]
+            assert [r["seed"] for r in t["runs"]] == c["seeds"][:len(ok)]
+            if t["load_kg"] == c["first_unsafe_load_kg"]:
+                assert not ok[-1] and all(ok[:-1]) and not t["passed"]
+            else:
+                assert len(ok) == 5 and all(ok)
+        assert c["runs"] == sum(t["seeds_run"] for t in c["tried"])
+    assert table["runs_total"] == sum(c["runs"] for c in table["cells"])
+    assert table["runs_executed"] == table["runs_total"]
+
+
+def test_seeds_phases_and_the_runs_overrides(fake_map):
+    """The seeds are the reporting range (>= 10000), contiguous per cell and
+    distinct across cells, recorded in seed_split; each run's load time is
+    7.65 s plus its phase (in [0, 1)) times two steps of 0.75 s, and the run
+    was simulated with it, with the robot told the cell's C_rr, the plant's
+    floor drawn from the seed (±30 %) and the gain table up to 12 kg."""
+    out, table = fake_map
+    seeds = [s for c in table["cells"] for s in c["seeds"]]
+    assert seeds == list(range(REPORTING_SEEDS_START, REPORTING_SEEDS_START + 40))
+    assert table["seed_split"]["reporting"] == [10000, 10039]
+    assert table["seed_split"]["tuning"] == [0, 9999]
+    assert table["settings"]["seeds_per_load"] == 5 and table["settings"]["safe_fraction"] == 1.0
+    runs = {json.loads(p.read_text())["run_key"]: json.loads(p.read_text())["overrides"]
+            for p in (out / "runs").glob("*/run.json")}
+    phases = []
+    for c in table["cells"]:
+        for t in c["tried"]:
+            for r in t["runs"]:
+                assert 0.0 <= r["phase"] < 1.0
+                assert r["load_time_s"] == pytest.approx(7.65 + 1.5 * r["phase"], abs=1e-9)
+                ov = runs[r["run_key"]]
+                assert ov["load.time"] == r["load_time_s"] and ov["random_seed"] == r["seed"]
+                assert ov["load.mass_kg"] == t["load_kg"] and ov["robot.mu"] == c["c_rr"]
+                assert ov["plant.cart.c_rr_spread"] == 0.3 and ov["plant.floor_seed"] == -1
+                assert ov["preview.table_max_mass_kg"] == 12.0
+                phases.append(r["phase"])
+        # one seed, one phase, whatever the load
+        by_seed = {}
+        for t in c["tried"]:
+            for r in t["runs"]:
+                assert by_seed.setdefault(r["seed"], r["phase"]) == r["phase"]
+    assert min(phases) < 0.2 and max(phases) > 0.8
+    assert "robot_mu" in table["conditions"] and "plant_c_rr" in table["conditions"]
+
+
+def test_a_safe_fraction_below_one_tolerates_a_failing_seed(client, tmp_path):
+    """safe_fraction 0.8 with 5 seeds: a load with one failing seed is safe
+    (fraction 0.8) and the search goes on, a second failure stops it: the
+    verdict follows the second-lowest seed limit; the hole (one failing seed
+    at 2 kg) no longer caps its cell."""
+    config = FeasibilityConfig(c_rr=(0.03, 0.15), slopes_deg=(-5.0,), step_lengths_m=(0.02,),
+                               safe_fraction=0.8)
+    table = feasibility.run(tmp_path / "map", config, client=client, progress=False,
+                            simulate_fn=_fake_simulate())
+    hole, other = table["cells"]
+    assert (hole["c_rr"], other["c_rr"]) == (0.03, 0.15)
+    two = next(t for t in hole["tried"] if t["load_kg"] == 2.0)
+    assert two["passed"] and two["success_fraction"] == pytest.approx(0.8)
+    for c in (hole, other):
+        limits = sorted(_limit(c["c_rr"], -5.0, 0.02, s) for s in c["seeds"])
+        assert c["max_load_kg"] == min(math.floor(limits[1]), 12.0)
+    assert hole["capped"] and other["max_load_kg"] == 7.0
+    last = other["tried"][-1]
+    assert not last["passed"] and [r["succeeded"] for r in last["runs"]] == [False, False]
 
 
 def test_table_and_heat_maps_are_written(fake_map):
-    """feasibility.json holds the cells with the issue's keys and the settings;
-    one heat map per step length; the folder is a sweep folder."""
-    out, config, table = fake_map
+    """feasibility.json holds the cells with their keys, the settings, the
+    conditions and the seed split; one heat map per step length; the folder is
+    a sweep folder."""
+    out, table = fake_map
     on_disk = json.loads((out / "feasibility.json").read_text())
     assert on_disk["cells"][0].keys() >= {"c_rr", "slope_deg", "step_length_m", "max_load_kg",
-                                          "margin_mm", "runs", "predicted_max_load_kg"}
+                                          "margin_mm", "runs", "predicted_max_load_kg",
+                                          "capped", "first_unsafe_load_kg", "seeds", "tried"}
     assert on_disk["settings"]["margin_m"] == 0.005
-    assert on_disk["settings"]["resolution_kg"] == 0.25
+    assert on_disk["settings"]["resolution_kg"] == 1.0
+    assert on_disk["conditions"]["gain_table_max_kg"] == 12.0
     assert sorted(p.name for p in out.glob("feasibility_step*.png")) == [
         "feasibility_step20mm.png", "feasibility_step40mm.png"]
     assert (out / "results.parquet").is_file()
@@ -91,32 +217,155 @@ def test_table_and_heat_maps_are_written(fake_map):
 
 def test_a_second_run_reuses_every_finished_run(fake_map, client):
     """Computing the same map into the same folder again runs nothing new and
-    gives the same table."""
-    out, config, table = fake_map
+    gives the same verdicts."""
+    out, table = fake_map
 
     def never(scenario, record=False):
         raise AssertionError("a finished run was simulated again")
 
-    again = feasibility.run(out, config, client=client, progress=False, simulate_fn=never)
+    again = feasibility.run(out, CONFIG, client=client, progress=False, simulate_fn=never)
     assert again["runs_executed"] == 0
     assert [c["max_load_kg"] for c in again["cells"]] == [c["max_load_kg"]
                                                           for c in table["cells"]]
 
 
-def test_max_load_interpolates_the_table(fake_map):
-    """The query returns the cells' values at the grid points, the trilinear
-    mean between them, and refuses a point outside the grid."""
-    out, _, table = fake_map
+def test_run_success_needs_the_true_cop():
+    """A run succeeds only when it finished, its success metric holds and the
+    true CoP margin is at least the margin: the robot's view (zmp_margin_min_m)
+    does not count, a missing or NaN CoP margin fails."""
+    good = {"status": "ok", "fell": False, "success": True, "cop_margin_min_m": 0.006,
+            "zmp_margin_min_m": -0.01}
+    assert feasibility.run_succeeded(good, 0.005)
+    assert not feasibility.run_succeeded({**good, "cop_margin_min_m": 0.0049}, 0.005)
+    assert not feasibility.run_succeeded({**good, "cop_margin_min_m": float("nan")}, 0.005)
+    assert not feasibility.run_succeeded({**good, "cop_margin_min_m": None}, 0.005)
+    assert not feasibility.run_succeeded({**good, "success": False}, 0.005)
+    assert not feasibility.run_succeeded({**good, "success": None}, 0.005)
+    assert not feasibility.run_succeeded({**good, "status": "fell"}, 0.005)
+    assert not feasibility.run_succeeded({**good, "status": "error"}, 0.005)
+
+
+def _synthetic_table(rng):
+    """A 3 × 5 × 3 table of random verdicts (one cell without a safe load
+    removed from the random part: all have one), some capped at 12 kg."""
+    axes = ((0.03, 0.07, 0.15), (-5.0, -2.5, 0.0, 2.5, 5.0), (0.02, 0.03, 0.04))
+    cells = []
+    for a, b, c in itertools.product(*axes):
+        v = float(rng.integers(0, 13))
+        cells.append({"c_rr": a, "slope_deg": b, "step_length_m": c, "max_load_kg": v,
+                      "capped": v == 12.0})
+    return axes, {"cells": cells, "settings": {"max_load_kg": 12.0}}
+
+
+def test_max_load_never_exceeds_the_smallest_neighbour():
+    """At 2000 random points (a quarter of them on grid lines) of a random
+    table, max_load is at most every cell of the enclosing grid box (found here
+    by scanning each axis for the grid values at or below and at or above the
+    point) and at most the trilinear interpolation; at each grid point it is
+    the cell's own value."""
+    rng = np.random.default_rng(7)
+    axes, table = _synthetic_table(rng)
     cells = {(c["c_rr"], c["slope_deg"], c["step_length_m"]): c["max_load_kg"]
              for c in table["cells"]}
+    for _ in range(2000):
+        p = [float(rng.uniform(ax[0], ax[-1])) if rng.uniform() > 0.25
+             else float(rng.choice(ax)) for ax in axes]
+        around = [sorted({max(v for v in ax if v <= x), min(v for v in ax if v >= x)})
+                  for ax, x in zip(axes, p, strict=True)]
+        box = [cells[k] for k in itertools.product(*around)]
+        got = max_load(*p, table)
+        assert got <= min(box) + 1e-12
+        assert got == min(box)
+        # the trilinear value of the same box
+        tri = 0.0
+        for k in itertools.product(*around):
+            w = 1.0
+            for ax_pts, x, v in zip(around, p, k, strict=True):
+                if len(ax_pts) == 2:
+                    lo, hi = ax_pts
+                    w *= (hi - x) / (hi - lo) if v == lo else (x - lo) / (hi - lo)
+            tri += w * cells[k]
+        assert got <= tri + 1e-9
+    for k, v in cells.items():
+        assert max_load(*k, table) == v
+
+
+def test_max_load_errors_and_capped_lower_bound(fake_map):
+    """Outside the grid: one line naming the axis and its range; next to a
+    cell with no safe load: an error; between two capped cells the result is
+    the cap (a lower bound), between a capped and a measured cell the measured
+    one."""
+    out, table = fake_map
     path = out / "feasibility.json"
-    assert max_load(0.03, -5.0, 0.02, path) == pytest.approx(cells[(0.03, -5.0, 0.02)])
-    with pytest.raises(ValueError, match="no safe load"):
-        max_load(0.09, 0.0, 0.03, path)  # one corner (0.15, 5°, 2 cm) has none
-    a, b = cells[(0.03, -5.0, 0.04)], cells[(0.15, -5.0, 0.04)]
-    assert max_load(0.09, -5.0, 0.04, path) == pytest.approx(0.5 * (a + b))
-    with pytest.raises(ValueError, match="slope_deg 6 is outside"):
+    cells = {(c["c_rr"], c["slope_deg"], c["step_length_m"]): c for c in table["cells"]}
+    with pytest.raises(ValueError, match=r"^slope_deg 6 is outside the table \(-5 to 5\)$"):
         max_load(0.07, 6.0, 0.03, path)
+    with pytest.raises(ValueError, match="c_rr nan is outside"):
+        max_load(float("nan"), 0.0, 0.03, path)
+    assert cells[(0.15, 5.0, 0.02)]["max_load_kg"] is None
+    with pytest.raises(ValueError, match="no safe load"):
+        max_load(0.09, 0.0, 0.03, path)
+    a, b = cells[(0.03, -5.0, 0.04)], cells[(0.15, -5.0, 0.04)]
+    assert a["capped"] and not b["capped"]
+    assert max_load(0.09, -5.0, 0.04, path) == b["max_load_kg"]
+    assert max_load(0.03, -5.0, 0.04, path) == 12.0
+
+
+def test_the_map_schedules_heavy_loads_as_themselves():
+    """A run of the map (11 kg, the nominal floor) builds its gain table up to
+    12 kg: the scheduler, given an estimate of 11 kg, ramps to 11 kg and uses
+    the 11 kg gains; the paper's 0-8 kg table would schedule 8 kg."""
+    import dataclasses as dc
+
+    from pydrake.systems.analysis import Simulator
+
+    from cartpush_drake.diagrams.multibody import controller_preview, nominal_hand_height
+    from cartpush_drake.preview import GainTable
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.sweep import apply_overrides
+    from cartpush_drake.systems.gain_scheduler import GainScheduler
+
+    config = FeasibilityConfig()
+    base = load_scenario(config.base)
+    ov = feasibility.run_overrides(config, (0.07, 0.0, 0.03), 11.0, 10000, 8.0,
+                                   max(config.max_load_kg, base.estimator.max_mass_kg))
+    s = apply_overrides(base, ov)
+    assert s.estimator.max_mass_kg >= 11.0
+
+    def scheduled(table):
+        dut = GainScheduler(table, s.scheduler, s.preview.period)
+        sim = Simulator(dut)
+        ctx = sim.get_mutable_context()
+        dut.mass_estimate_input.FixValue(ctx, [11.0])
+        dut.estimate_count_input.FixValue(ctx, [1.0])
+        sim.AdvanceTo(10.0)
+        return dut.scheduled_mass_output.Eval(ctx)[0], dut.gains_output.Eval(ctx).mass_kg
+
+    preview = controller_preview(s, nominal_hand_height(s))  # as the multibody factory
+    table = GainTable(preview)
+    assert table.mass_range == (0.0, 12.0)
+    m, gains_mass = scheduled(table)
+    assert m == pytest.approx(11.0, abs=1e-9) and gains_mass == pytest.approx(11.0)
+    paper = GainTable(dc.replace(preview, table_max_mass_kg=8.0))
+    assert paper.mass_range == (0.0, 8.0) and scheduled(paper)[0] == pytest.approx(8.0)
+
+
+def test_config_checks():
+    """A seed in the tuning range, a top load off the grid, no seeds, or a
+    fraction outside (0, 1] are one-line errors; the full map's loads are
+    0-12 kg, 1 kg apart; --quick is 2 cells, 2 loads, 2 seeds."""
+    for bad, needle in ((dict(seed_start=9999), "tuning range"),
+                        (dict(max_load_kg=12.5), "whole number"),
+                        (dict(seeds_per_load=0), "seeds_per_load"),
+                        (dict(safe_fraction=0.0), "safe_fraction")):
+        with pytest.raises(ValueError, match=needle):
+            FeasibilityConfig(**bad).validate()
+    assert list(FeasibilityConfig().loads()) == [float(x) for x in range(13)]
+    q = FeasibilityConfig.quick()
+    q.validate()
+    assert len(q.cells()) == 2 and list(q.loads()) == [0.0, 4.0] and q.seeds_per_load == 2
+    assert FeasibilityConfig().allowed_failures() == 0
+    assert FeasibilityConfig(safe_fraction=0.8).allowed_failures() == 1
 
 
 def test_prediction_against_a_hand_computation():
@@ -134,28 +383,37 @@ def test_prediction_against_a_hand_computation():
         5.3 * math.cos(th) * (SOLE_TOE_X - 0.03 - 0.005) / (0.22 * -k))
 
 
-def test_quick_config_is_the_corner_map():
-    """--quick: the lightest and heaviest floor, the steepest down- and uphill,
-    one step length: 4 cells."""
-    q = FeasibilityConfig.quick()
-    assert q.cells() == [(0.03, -5.0, 0.03), (0.03, 5.0, 0.03), (0.15, -5.0, 0.03),
-                         (0.15, 5.0, 0.03)]
-    assert FeasibilityConfig().loads()[-1] == 12.0 and len(FeasibilityConfig().loads()) == 49
-
-
 @pytest.mark.slow
-def test_one_cell_in_full_physics(client, tmp_path):
-    """One real cell (the nominal floor, level, 3 cm steps) on a 4 kg grid with
-    12 s runs: the bisection runs at most 3 multibody runs and the result is a
-    load of the grid whose run kept the 5 mm margin."""
-    config = FeasibilityConfig(c_rr=(0.07,), slopes_deg=(0.0,), step_lengths_m=(0.03,),
-                               resolution_kg=4.0, duration=12.0)
-    table = feasibility.run(tmp_path / "map", config, client=client, progress=False)
-    (cell,) = table["cells"]
-    assert cell["runs"] <= 3
-    assert cell["max_load_kg"] in (0.0, 4.0, 8.0, 12.0)
-    assert cell["margin_mm"] >= 5.0
-    assert cell["predicted_max_load_kg"] > 0.0
+def test_quick_map_in_full_physics(tmp_path):
+    """`cartpush-drake feasibility --quick` (2 cells, 0 and 4 kg, 2 seeds, on
+    2 workers): each cell's verdict follows from its runs' metrics in
+    results.parquet by the criterion (recomputed here: status ok, success,
+    cop_margin_min_m >= 5 mm, both seeds), the plant's C_rr of each run is
+    within ±30 % of the cell's 0.07, and the seeds are the reporting range."""
+    import pandas as pd
+
+    out = tmp_path / "map"
+    proc = subprocess.run([sys.executable, "-m", "cartpush_drake.cli", "feasibility",
+                           "--out", str(out), "--quick", "--workers", "2", "--quiet"],
+                          capture_output=True, text=True, timeout=600)
+    assert proc.returncode == 0, proc.stderr
+    table = json.loads((out / "feasibility.json").read_text())
+    df = pd.read_parquet(out / "results.parquet").set_index("run_key")
+    assert len(table["cells"]) == 2 and table["runs_total"] <= 8
+    for c in table["cells"]:
+        verdict = None
+        for t in c["tried"]:
+            rows = [df.loc[r["run_key"]] for r in t["runs"]]
+            ok = [r["status"] == "ok" and bool(r["success"]) and r["cop_margin_min_m"] >= 0.005
+                  for r in rows]
+            assert [r["succeeded"] for r in t["runs"]] == ok
+            assert all(0.7 * 0.07 - 1e-9 <= r["plant_c_rr"] <= 1.3 * 0.07 + 1e-9 for r in rows)
+            if len(ok) < 2 or not all(ok):
+                break
+            verdict = t["load_kg"]
+        assert c["max_load_kg"] == verdict
+        assert all(s >= REPORTING_SEEDS_START for s in c["seeds"])
+    assert table["run_wall_time_s_mean"] > 0
 
 
 def test_bundled_map_follows_the_support_polygon_trend():

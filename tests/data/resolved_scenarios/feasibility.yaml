@@ -38,7 +38,7 @@ preview:
     source: hand_height
     value: 0.0
   friction_coefficient: 0.07
-  table_max_mass_kg: 8.0
+  table_max_mass_kg: 12.0
 scheduler:
   mode: interpolate
   trigger: change
