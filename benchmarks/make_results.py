@@ -72,10 +72,12 @@ def _feasibility_table(data: dict) -> list[str]:
             for x in slopes:
                 cell = cells[(step, c_rr, x)]
                 load = cell["max_load_kg"]
-                shown = "none" if load is None else f"{load:.2f}"
+                shown = "none" if load is None else \
+                    f"{'≥' if cell.get('capped') else ''}{load:.2f}"
                 row.append(f"{shown} ({cell['predicted_max_load_kg']:.1f})")
             rows.append(row)
-    return ["Largest safe load [kg] (in brackets the support-polygon prediction, capped at "
+    return ["Largest safe load [kg] (≥: safe at the grid's top load, a lower bound; in "
+            "brackets the support-polygon prediction, capped at "
             f"the {s['max_load_kg']:g} kg of the grid):", ""] + _table(cols, rows)
 
 
