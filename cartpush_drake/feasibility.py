@@ -13,12 +13,17 @@ the base scenario's ``load.time``; the phase and the time are recorded per
 run) and the floor the plant draws (see below). A run **succeeds** when it did
 not fall, its ``success`` metric holds (the true centre of pressure of the
 feet's contact forces left the contact hull for no more than 50 ms) and the
-true CoP's smallest margin inside that hull, ``cop_margin_min_m``, is at least
-``margin_m``. A load is **safe** when at least ``safe_fraction`` of its seeds
-succeed (default 1.0: every seed). The seeds are taken from a reporting range
-(``seed_start`` on) disjoint from the seeds the project's scenarios and
-studies were tuned on (below :data:`REPORTING_SEEDS_START`); the JSON records
-both (``seed_split``) and every run's seed.
+true CoP did not rest on an edge of that hull (within 1 mm) for longer than
+``edge_limit_s`` (``cop_edge_longest_s``: a foot on its edge for longer is
+tipping). The per-tick margin ``cop_margin_min_m`` is not the judge by
+default: the gait rests each foot on an edge of its contacts at every
+step's transition, so its smallest value is 0 in every walking run;
+``cop_margin_m`` adds it when set. A load is **safe** when at least
+``safe_fraction`` of its seeds succeed (default 1.0: every seed). The seeds
+are taken from a reporting range (``seed_start`` on) disjoint from the seeds
+the project's scenarios and studies were tuned on (below
+:data:`REPORTING_SEEDS_START`); the JSON records both (``seed_split``) and
+every run's seed.
 
 **The search assumes no monotonicity**: a cell's loads are tested in rising
 order, each with its seeds one after the other, and the cell stops at the
@@ -92,12 +97,19 @@ class FeasibilityConfig:
         slopes_deg: the inclines, positive uphill [deg].
         step_lengths_m: the step lengths [m].
         resolution_kg: the load grid's spacing [kg]: 1 kg, the scale of the
-            seed-to-seed scatter of the largest safe load (a finer grid would
-            resolve the particular seeds, not the cell).
+            seed-to-seed scatter of the largest safe load
+            (``benchmarks/RESULTS.md``; a finer grid would resolve the
+            particular seeds, not the cell).
         max_load_kg: the heaviest load tested, a whole number of
             ``resolution_kg`` [kg].
-        margin_m: the smallest margin of the true CoP inside the contact hull
-            a successful run keeps [m].
+        margin_m: the prediction's margin to the sole's edge
+            (:func:`predicted_max_load`) [m].
+        edge_limit_s: the longest stretch a successful run's true CoP rests
+            on an edge of its contacts (``cop_edge_longest_s``) [s]; 0.1 s is
+            twice the stretch of the unloaded gait's own step transitions
+            (``benchmarks/RESULTS.md``).
+        cop_margin_m: when set, a successful run's smallest true-CoP margin
+            (``cop_margin_min_m``) is at least this [m]; None: not required.
         duration: each run's length [s].
         base: the base scenario (a bundled name or a path).
         seeds_per_load: the seeds (worlds) each load is judged on.
@@ -119,6 +131,8 @@ class FeasibilityConfig:
     resolution_kg: float = 1.0  # [kg]
     max_load_kg: float = 12.0  # [kg]
     margin_m: float = 0.005  # [m]
+    edge_limit_s: float = 0.1  # [s]
+    cop_margin_m: float | None = None  # [m]
     duration: float = 20.0  # [s]
     base: str = BASE_SCENARIO
     seeds_per_load: int = 5
@@ -160,6 +174,9 @@ class FeasibilityConfig:
                              f"got {self.c_rr_spread}")
         if not self.margin_m >= 0:
             raise ValueError(f"feasibility.margin_m must be >= 0 m, got {self.margin_m}")
+        if not self.edge_limit_s >= 0:
+            raise ValueError(f"feasibility.edge_limit_s must be >= 0 s, "
+                             f"got {self.edge_limit_s}")
 
     def loads(self) -> np.ndarray:
         """The load grid, 0 to ``max_load_kg`` [kg]."""
@@ -211,13 +228,24 @@ def run_overrides(config: FeasibilityConfig, cell: tuple[float, float, float], l
             "preview.table_max_mass_kg": float(table_max_kg)}
 
 
-def run_succeeded(row: dict, margin_m: float) -> bool:
+def run_succeeded(row: dict, edge_limit_s: float, cop_margin_m: float | None = None) -> bool:
     """Whether a run succeeded: it finished (``status`` ok: no fall, no error),
-    its ``success`` metric is true and the true CoP's smallest margin
-    ``cop_margin_min_m`` is at least ``margin_m`` [m]."""
-    m = row.get("cop_margin_min_m")
-    return (row.get("status") == "ok" and not row.get("fell") and row.get("success") is not None
-            and bool(row.get("success")) and m is not None and bool(m >= margin_m))
+    its ``success`` metric is true, its true CoP rested on an edge of its
+    contacts for at most ``edge_limit_s`` (``cop_edge_longest_s``) [s], and,
+    when ``cop_margin_m`` is given, its smallest true-CoP margin
+    ``cop_margin_min_m`` is at least that [m]. A missing or NaN figure fails."""
+    def at_most(key, limit):
+        v = row.get(key)
+        return v is not None and bool(v <= limit)
+
+    def at_least(key, limit):
+        v = row.get(key)
+        return v is not None and bool(v >= limit)
+
+    return (row.get("status") == "ok" and not row.get("fell")
+            and row.get("success") is not None and bool(row.get("success"))
+            and at_most("cop_edge_longest_s", edge_limit_s + 1e-9)
+            and (cop_margin_m is None or at_least("cop_margin_min_m", cop_margin_m)))
 
 
 @dc.dataclass
@@ -332,7 +360,7 @@ def run(out_dir: str | Path, config: FeasibilityConfig | None = None, *,
                                 plots=False, progress=progress, simulate_fn=simulate_fn)
             n_runs += res.executed
             for (cell, seed, t_load, _, _), row in zip(batch, res.rows, strict=True):
-                ok = run_succeeded(row, config.margin_m)
+                ok = run_succeeded(row, config.edge_limit_s, config.cop_margin_m)
                 window = config.load_window_steps * base.walk.step_period
                 cell.record(_run_entry(row, ok, float(loads[cell.load]), seed, t_load,
                                        base.load.time, window), ok, config, len(loads))
@@ -366,6 +394,8 @@ def _run_entry(row: dict, ok: bool, load_kg: float, seed: int, t_load: float,
             "success": None if row.get("success") is None else bool(row.get("success")),
             "cop_margin_mm": _mm(row.get("cop_margin_min_m")),
             "cop_outside_longest_s": num("cop_outside_longest_s"),
+            "cop_edge_longest_s": num("cop_edge_longest_s"),
+            "cop_edge_fraction": num("cop_edge_fraction"),
             "zmp_margin_mm": _mm(row.get("zmp_margin_min_m")),
             "plant_c_rr": num("plant_c_rr"), "mass_estimate_kg": num("mass_estimate_kg"),
             "hand_height_m": num("hand_height_m"), "run_key": row.get("run_key")}
@@ -374,6 +404,11 @@ def _run_entry(row: dict, ok: bool, load_kg: float, seed: int, t_load: float,
 def _min_or_none(values):
     values = [v for v in values if v is not None]
     return min(values) if values else None
+
+
+def _max_or_none(values):
+    values = [v for v in values if v is not None]
+    return max(values) if values else None
 
 
 def _table(config, base, cells, loads, wall, n_workers, n_runs, wall_times,
@@ -399,6 +434,8 @@ def _table(config, base, cells, loads, wall, n_workers, n_runs, wall_times,
                           "seeds_run": len(t["runs"]), "successes": n_ok,
                           "success_fraction": n_ok / len(t["runs"]),
                           "cop_margin_min_mm": _min_or_none(r["cop_margin_mm"] for r in t["runs"]),
+                          "edge_longest_s": _max_or_none(r["cop_edge_longest_s"]
+                                                         for r in t["runs"]),
                           "runs": t["runs"]})
         entries.append({
             "c_rr": c.c_rr, "slope_deg": c.slope_deg, "step_length_m": c.step_length_m,
@@ -407,6 +444,7 @@ def _table(config, base, cells, loads, wall, n_workers, n_runs, wall_times,
             "first_unsafe_load_kg": None if c.first_unsafe is None
             else float(loads[c.first_unsafe]),
             "margin_mm": _min_or_none(r["cop_margin_mm"] for r in best),
+            "edge_longest_s": _max_or_none(r["cop_edge_longest_s"] for r in best),
             "robot_view_margin_mm": _min_or_none(r["zmp_margin_mm"] for r in best),
             "runs": len(runs),
             "seeds": [config.seed(c.index, k) for k in range(config.seeds_per_load)],
@@ -421,8 +459,10 @@ def _table(config, base, cells, loads, wall, n_workers, n_runs, wall_times,
                         for k, v in dc.asdict(config).items()},
                      "criterion": "a load is safe when at least safe_fraction of its "
                                   "seeds_per_load runs succeed: no fall, success (the true "
-                                  "CoP outside the contact hull for at most 50 ms) and "
-                                  "cop_margin_min_m >= margin_m",
+                                  "CoP outside the contact hull for at most 50 ms), "
+                                  "cop_edge_longest_s <= edge_limit_s (the true CoP on an "
+                                  "edge of the contacts no longer than that) and, when "
+                                  "cop_margin_m is set, cop_margin_min_m >= cop_margin_m",
                      "search": "loads in rising order on the resolution grid; max_load_kg is "
                                "the largest load up to which every tested load is safe (no "
                                "monotonicity assumed); a load stops at its first failing "

@@ -33,11 +33,20 @@ def _limit(c_rr: float, slope_deg: float, step: float, seed: int) -> float:
         + 0.3 * (seed % 5 - 2) + 0.05
 
 
+def _edge(m: float, limit: float) -> float:
+    """The fake world's longest stretch of the true CoP on an edge [s]: 0.05 s
+    up to 2 kg below the seed's limit, then 0.02 s per kg, so 0.09 s at the
+    limit; beyond it 0.15 s plus 0.05 s per kg (above the 0.1 s limit)."""
+    over = m - limit
+    return 0.05 + 0.02 * max(0.0, over + 2.0) if over <= 0 else 0.15 + 0.05 * over
+
+
 def _fake_simulate():
-    """A stand-in for ``simulate``: the true CoP margin is 5 mm at the seed's
-    ``_limit`` and shrinks by 2 mm per kg beyond it; 2 kg beyond it the robot
-    falls; in ``HOLE`` the 2 kg load fails for seed mod 5 = 3; a load above the
-    gain table (``preview.table_max_mass_kg``) fails (a closure, so cloudpickle
+    """A stand-in for ``simulate``: the true CoP rests on an edge as ``_edge``
+    says (within the 0.1 s limit up to the seed's ``_limit``); 2 kg beyond it
+    the robot falls; the per-tick CoP margin is -0.6 µm as in a walking run;
+    in ``HOLE`` the 2 kg load fails for seed mod 5 = 3; a load above the gain
+    table (``preview.table_max_mass_kg``) fails (a closure, so cloudpickle
     sends it by value to the workers)."""
 
     def simulate(scenario, record=False):
@@ -47,16 +56,17 @@ def _fake_simulate():
         limit = 10.0 - 40.0 * fl.rolling_coefficient - 0.8 * fl.slope_deg \
             + 50.0 * (scenario.walk.step_length - 0.03) + 0.3 * (seed % 5 - 2) + 0.05
         over = m - limit
-        margin = 0.005 - 0.002 * over
+        edge = 0.05 + 0.02 * max(0.0, over + 2.0) if over <= 0 else 0.15 + 0.05 * over
         cell = (fl.rolling_coefficient, fl.slope_deg, scenario.walk.step_length)
         if cell == (0.03, -5.0, 0.02) and m == 2.0 and seed % 5 == 3:
-            margin = -0.001
+            edge = 0.3
         if m > scenario.preview.table_max_mass_kg:
-            margin = -0.002
+            edge = 0.5
         fell = over > 2.0
         metrics = {"fell": fell, "fall_time_s": 9.0 if fell else None,
-                   "cop_margin_min_m": margin, "success": not fell and margin > -0.0015,
-                   "cop_outside_longest_s": 0.0, "zmp_margin_min_m": margin + 0.001,
+                   "cop_margin_min_m": -6e-7, "success": not fell,
+                   "cop_outside_longest_s": 0.0, "cop_edge_longest_s": edge,
+                   "cop_edge_fraction": 0.04, "zmp_margin_min_m": 0.005 - 0.002 * over,
                    "mass_estimate_kg": m, "hand_height_m": 0.22,
                    "plant_c_rr": fl.rolling_coefficient * (1.0 + 0.01 * (seed % 5))}
         return types.SimpleNamespace(metrics=metrics, recording_html=None)
@@ -66,7 +76,7 @@ def _fake_simulate():
 
 def _expected(cell, seeds, loads):
     """The verdict and the first unsafe load of a cell of the fake world,
-    computed load by load from ``_limit`` (every seed must keep 5 mm)."""
+    computed load by load from ``_limit`` (every seed must stay within it)."""
     for i, m in enumerate(loads):
         for s in seeds:
             bad = m > _limit(*cell, s) + 1e-9 or (cell == HOLE and m == 2.0 and s % 5 == 3)
@@ -96,8 +106,9 @@ def fake_map(client, tmp_path_factory):
 
 def test_every_load_up_to_the_verdict_is_safe_for_every_seed(fake_map):
     """Each cell's max_load_kg is the largest load of the 1 kg grid up to which
-    every load keeps the 5 mm margin for each of the cell's 5 seeds (computed
-    from the fake world's limits); a lighter failing load caps it (the hole at
+    every load keeps the true CoP off an edge for at most 0.1 s for each of
+    the cell's 5 seeds (computed from the fake world's limits), with the
+    longest edge stretch of those seeds at that load; a lighter failing load caps it (the hole at
     2 kg gives 1 kg, though 3-8 kg would pass); loads are tried in rising order
     and none above the first unsafe one; capped cells are safe up to 12 kg."""
     _, table = fake_map
@@ -117,8 +128,9 @@ def test_every_load_up_to_the_verdict_is_safe_for_every_seed(fake_map):
         if best is not None:
             at_best = next(t for t in c["tried"] if t["load_kg"] == best)
             assert at_best["seeds_run"] == 5
-            assert c["margin_mm"] == pytest.approx(min(
-                5.0 - 2.0 * (best - _limit(*cell, s)) for s in c["seeds"]))
+            assert c["edge_longest_s"] == pytest.approx(max(
+                _edge(best, _limit(*cell, s)) for s in c["seeds"]))
+            assert c["edge_longest_s"] <= 0.1 and c["margin_mm"] == pytest.approx(-6e-4)
     hole = next(c for c in table["cells"]
                 if (c["c_rr"], c["slope_deg"], c["step_length_m"]) == HOLE)
     assert hole["max_load_kg"] == 1.0 and hole["first_unsafe_load_kg"] == 2.0
@@ -231,18 +243,23 @@ def test_a_second_run_reuses_every_finished_run(fake_map, client):
 
 def test_run_success_needs_the_true_cop():
     """A run succeeds only when it finished, its success metric holds and the
-    true CoP margin is at least the margin: the robot's view (zmp_margin_min_m)
-    does not count, a missing or NaN CoP margin fails."""
-    good = {"status": "ok", "fell": False, "success": True, "cop_margin_min_m": 0.006,
-            "zmp_margin_min_m": -0.01}
-    assert feasibility.run_succeeded(good, 0.005)
-    assert not feasibility.run_succeeded({**good, "cop_margin_min_m": 0.0049}, 0.005)
-    assert not feasibility.run_succeeded({**good, "cop_margin_min_m": float("nan")}, 0.005)
-    assert not feasibility.run_succeeded({**good, "cop_margin_min_m": None}, 0.005)
-    assert not feasibility.run_succeeded({**good, "success": False}, 0.005)
-    assert not feasibility.run_succeeded({**good, "success": None}, 0.005)
-    assert not feasibility.run_succeeded({**good, "status": "fell"}, 0.005)
-    assert not feasibility.run_succeeded({**good, "status": "error"}, 0.005)
+    true CoP rested on an edge for at most the limit (and, when asked, kept
+    the CoP margin): the robot's view (zmp_margin_min_m) does not count; a
+    missing or NaN figure fails."""
+    good = {"status": "ok", "fell": False, "success": True, "cop_edge_longest_s": 0.1,
+            "cop_margin_min_m": -6e-7, "zmp_margin_min_m": -0.01}
+    ok = feasibility.run_succeeded
+    assert ok(good, 0.1)
+    assert not ok({**good, "cop_edge_longest_s": 0.11}, 0.1)
+    assert not ok({**good, "cop_edge_longest_s": float("nan")}, 0.1)
+    assert not ok({**good, "cop_edge_longest_s": None}, 0.1)
+    assert not ok({**good, "success": False}, 0.1)
+    assert not ok({**good, "success": None}, 0.1)
+    assert not ok({**good, "status": "fell"}, 0.1)
+    assert not ok({**good, "status": "error"}, 0.1)
+    assert not ok(good, 0.1, cop_margin_m=0.005)
+    assert ok({**good, "cop_margin_min_m": 0.005}, 0.1, cop_margin_m=0.005)
+    assert not ok({**good, "cop_margin_min_m": None}, 0.1, cop_margin_m=0.0)
 
 
 def _synthetic_table(rng):
@@ -388,9 +405,9 @@ def test_quick_map_in_full_physics(tmp_path):
     """`cartpush-drake feasibility --quick` (2 cells, 0 and 4 kg, 2 seeds, on
     2 workers): each cell's verdict follows from its runs' metrics in
     results.parquet by the criterion (recomputed here: status ok, success,
-    cop_margin_min_m >= 5 mm, both seeds), the plant's C_rr of each run is
+    cop_edge_longest_s <= 0.1 s, both seeds), the plant's C_rr of each run is
     within ±30 % of the cell's 0.07, and the seeds are the reporting range."""
-    import pandas as pd
+    from cartpush_drake.sweep.table import read_table
 
     out = tmp_path / "map"
     proc = subprocess.run([sys.executable, "-m", "cartpush_drake.cli", "feasibility",
@@ -398,13 +415,13 @@ def test_quick_map_in_full_physics(tmp_path):
                           capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
     table = json.loads((out / "feasibility.json").read_text())
-    df = pd.read_parquet(out / "results.parquet").set_index("run_key")
+    by_key = {r["run_key"]: r for r in read_table(out / "results.parquet")}
     assert len(table["cells"]) == 2 and table["runs_total"] <= 8
     for c in table["cells"]:
         verdict = None
         for t in c["tried"]:
-            rows = [df.loc[r["run_key"]] for r in t["runs"]]
-            ok = [r["status"] == "ok" and bool(r["success"]) and r["cop_margin_min_m"] >= 0.005
+            rows = [by_key[r["run_key"]] for r in t["runs"]]
+            ok = [r["status"] == "ok" and bool(r["success"]) and r["cop_edge_longest_s"] <= 0.1
                   for r in rows]
             assert [r["succeeded"] for r in t["runs"]] == ok
             assert all(0.7 * 0.07 - 1e-9 <= r["plant_c_rr"] <= 1.3 * 0.07 + 1e-9 for r in rows)
