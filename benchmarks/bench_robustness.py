@@ -1,12 +1,16 @@
-"""The robustness study at full size: ``cartpush-drake study robustness`` with 20 seeds per load.
+"""The held-out robustness study at full size: `study robustness` with 40 seeds per load.
 
 ``diagrams/study_robustness.yaml`` (the default robot-side configuration on
 the realistic plant: every ``plant:`` term on, realistic sensors, the
-estimated mass) at 2, 5 and 8 kg, seeds 1000–1019, 1100–1119, 1200–1219, two
-runs at a time. Prints the study's JSON (per load the medians, 90th
-percentiles, worst values, falls, every run).
+estimated mass) at 2, 5 and 8 kg on reporting seeds 5000–5039, 5100–5139,
+5200–5239, the load at any phase of a gait cycle, each run on one of ten
+unknown floors with the robot's mu from that floor's identification (20
+known-load runs on tuning seeds), two runs at a time. Prints the study's JSON
+(per load the failures by cause with their seeds, the medians and 90th
+percentiles with failures as "inf", every run; per floor the true C_rr and
+the mu identified).
 
-    python benchmarks/bench_robustness.py [--seeds N] [--out FILE]
+    python benchmarks/bench_robustness.py [--seeds N] [--identify-uncompensated] [--out FILE]
 """
 
 import argparse
@@ -18,12 +22,17 @@ from _common import emit
 
 def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--seeds", type=int, default=20)
+    p.add_argument("--seeds", type=int, default=40)
+    p.add_argument("--identify-uncompensated", dest="identify_compensated",
+                   action="store_false",
+                   help="the floors' identification runs without compensation "
+                        "(scheduler.trigger none; default: the known load compensated, "
+                        "the conditions the identified mu is used in)")
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     from cartpush_drake.studies import robustness
 
-    out, _ = robustness.run(seeds=a.seeds)
+    out, _ = robustness.run(seeds=a.seeds, identify_compensated=a.identify_compensated)
     return emit(out, a.out, indent=1, default=float)
 
 
