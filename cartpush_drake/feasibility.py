@@ -17,13 +17,14 @@ true CoP did not rest on an edge of that hull (within 1 mm) for longer than
 ``edge_limit_s`` (``cop_edge_longest_s``: a foot on its edge for longer is
 tipping). The per-tick margin ``cop_margin_min_m`` is not the judge by
 default: the gait rests each foot on an edge of its contacts at every
-step's transition, so its smallest value is 0 in every walking run;
+step's transition, so its smallest value is about 0 in every walking run;
 ``cop_margin_m`` adds it when set. A load is **safe** when at least
-``safe_fraction`` of its seeds succeed (default 1.0: every seed). The seeds
-are taken from a reporting range (``seed_start`` on) disjoint from the seeds
-the project's scenarios and studies were tuned on (below
-:data:`REPORTING_SEEDS_START`); the JSON records both (``seed_split``) and
-every run's seed.
+``safe_fraction`` of its seeds succeed (default 1.0: every seed). The map's
+seeds (``seed_start`` on, at least :data:`REPORTING_SEEDS_START`) are
+disjoint from every seed the project uses: the tuning range
+:data:`TUNING_SEEDS`, on which the map's own settings (the grid, the edge
+limit) were chosen, and the held-out studies' reporting seeds, floors and
+robots; the JSON records the split (``seed_split``) and every run's seed.
 
 **The search assumes no monotonicity**: a cell's loads are tested in rising
 order, each with its seeds one after the other, and the cell stops at the
@@ -80,9 +81,13 @@ from cartpush_drake.robots.nao import SOLE_HEEL_X, SOLE_TOE_X
 DEFAULT_TABLE = "feasibility.json"
 JSON_NAME = "feasibility.json"
 BASE_SCENARIO = "feasibility"
-#: The seeds below this are the tuning range (the bundled scenarios' and the
-#: studies' ``random_seed``s, 0 to a few thousand); the map's seeds start here
-#: or above.
+#: The project's tuning range of seeds (inclusive; the held-out studies' split,
+#: :data:`cartpush_drake.studies.common.TUNING_SEEDS`, a sibling this module
+#: does not import): the map's resolution and edge limit were chosen on it.
+TUNING_SEEDS = (1000, 4999)
+#: The map's seeds start here or above: above the bundled scenarios' and the
+#: studies' seeds, the tuning range, the held-out studies' reporting range
+#: (5000-6999) and their floors' and robots' seeds (7000 on).
 REPORTING_SEEDS_START = 10_000
 #: The random stream of a run's load phase (drawn from its seed).
 _PHASE_STREAM = 0x10AD
@@ -166,7 +171,7 @@ class FeasibilityConfig:
                              f"got {self.safe_fraction}")
         if self.seed_start < REPORTING_SEEDS_START:
             raise ValueError(f"feasibility.seed_start must be >= {REPORTING_SEEDS_START} "
-                             f"(the seeds below are the tuning range), got {self.seed_start}")
+                             f"(the seeds below are the project's), got {self.seed_start}")
         if not self.load_window_steps >= 0:
             raise ValueError("feasibility.load_window_steps must be >= 0")
         if not 0 <= self.c_rr_spread < 1:
@@ -491,9 +496,13 @@ def _table(config, base, cells, loads, wall, n_workers, n_runs, wall_times,
             "estimator_max_mass_kg": base.estimator.max_mass_kg,
             "plant": "the base scenario's (the controller's own model but for the floor)",
         },
-        "seed_split": {"tuning": [0, REPORTING_SEEDS_START - 1], "reporting": [first, last],
+        "seed_split": {"tuning": list(TUNING_SEEDS), "reporting": [first, last],
                        "rule": "cell j's runs use seeds seed_start + j * seeds_per_load + k, "
-                               "k < seeds_per_load, the same for each of its loads"},
+                               "k < seeds_per_load, the same for each of its loads",
+                       "chosen_on_tuning": "the load grid (resolution_kg) and the edge "
+                                           "limit (edge_limit_s) were chosen on runs of "
+                                           "tuning seeds; no setting was chosen on the "
+                                           "map's seeds, which no other study uses"},
         "wall_time_s": wall, "workers": n_workers, "runs_executed": n_runs,
         "runs_total": sum(e["runs"] for e in entries),
         "run_wall_time_s_mean": float(np.mean(wall_times)) if wall_times else None,

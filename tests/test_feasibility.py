@@ -155,8 +155,9 @@ def test_a_load_stops_at_its_first_failing_seed(fake_map):
 
 
 def test_seeds_phases_and_the_runs_overrides(fake_map):
-    """The seeds are the reporting range (>= 10000), contiguous per cell and
-    distinct across cells, recorded in seed_split; each run's load time is
+    """The seeds are the map's range (>= 10000: above the project's tuning
+    range, the same as the held-out studies', and their reporting range),
+    contiguous per cell and distinct across cells, recorded in seed_split; each run's load time is
     7.65 s plus its phase (in [0, 1)) times two steps of 0.75 s, and the run
     was simulated with it, with the robot told the cell's C_rr, the plant's
     floor drawn from the seed (±30 %) and the gain table up to 12 kg."""
@@ -164,7 +165,10 @@ def test_seeds_phases_and_the_runs_overrides(fake_map):
     seeds = [s for c in table["cells"] for s in c["seeds"]]
     assert seeds == list(range(REPORTING_SEEDS_START, REPORTING_SEEDS_START + 40))
     assert table["seed_split"]["reporting"] == [10000, 10039]
-    assert table["seed_split"]["tuning"] == [0, 9999]
+    from cartpush_drake.studies.common import REPORTING_SEEDS, TUNING_SEEDS
+
+    assert table["seed_split"]["tuning"] == list(TUNING_SEEDS) == [1000, 4999]
+    assert REPORTING_SEEDS[1] < REPORTING_SEEDS_START  # the studies' reporting seeds
     assert table["settings"]["seeds_per_load"] == 5 and table["settings"]["safe_fraction"] == 1.0
     runs = {json.loads(p.read_text())["run_key"]: json.loads(p.read_text())["overrides"]
             for p in (out / "runs").glob("*/run.json")}
@@ -368,10 +372,10 @@ def test_the_map_schedules_heavy_loads_as_themselves():
 
 
 def test_config_checks():
-    """A seed in the tuning range, a top load off the grid, no seeds, or a
+    """A seed below the map's range, a top load off the grid, no seeds, or a
     fraction outside (0, 1] are one-line errors; the full map's loads are
     0-12 kg, 1 kg apart; --quick is 2 cells, 2 loads, 2 seeds."""
-    for bad, needle in ((dict(seed_start=9999), "tuning range"),
+    for bad, needle in ((dict(seed_start=9999), "the project.s"),
                         (dict(max_load_kg=12.5), "whole number"),
                         (dict(seeds_per_load=0), "seeds_per_load"),
                         (dict(safe_fraction=0.0), "safe_fraction")):
