@@ -28,7 +28,7 @@ was chosen on the tuning seeds are written into ``robustness.json``).
   error or a time a run does not have counts as +inf.
 
 Per load the study writes ``n``, the failures by cause with their seeds, the
-median and 90th percentile of |mass error| (the estimate at the end) over all
+median and 90th percentile of the absolute mass error (the estimate at the end) over all
 runs, the false triggers per 10 runs, the first published estimate's error,
 the return times, the smallest true-CoP margin over the successes and whether
 every success keeps 5 mm; per floor the true rolling coefficient, the mu
@@ -295,7 +295,7 @@ def _le(x, limit) -> bool:
 
 
 def load_targets(entry: dict) -> dict:
-    """One load's targets: no failure (asked at 2 and 5 kg), |mass error|
+    """One load's targets: no failure (asked at 2 and 5 kg), the absolute mass error
     median <= 5 % and p90 <= 10 % (failures as +inf), <= 1 false trigger per
     10 runs."""
     return {"no_failure": entry["failures"] == 0,

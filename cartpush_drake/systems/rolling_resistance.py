@@ -76,7 +76,7 @@ class RollingResistanceConfig:
         load_exponent: α of the coefficient C_rr·(N_k/N_ref)^α [-] (0: C_rr).
         load_reference: N_ref [N], > 0 with α > 0; 0 lets
             :func:`add_rolling_resistance` use the empty cart's mean wheel load
-            m_cart·|g_z|/4.
+            m_cart·abs(g_z)/4.
         speed_reference: v_ref of the speed factor 1 + r|ω|/v_ref on the load
             term [m/s] (0: none).
         breakaway: b of the breakaway factor 1 + b·exp(−|ω|/ω_b) [-] (0: none).
@@ -241,7 +241,7 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
             defaults (τ_b, α, v_ref, b, ω_b) are used.
         config: Coefficient, regularisation, period, mode and the terms; a
             ``load_reference`` of 0 becomes the empty cart's mean wheel load
-            ``cart.config.own_mass``·|g_z|/4 (g from the finalized plant).
+            ``cart.config.own_mass``·abs(g_z)/4 (g from the finalized plant).
         connect: Connect the torque to the plant's applied generalized force
             input (set False to sum it with other generalized forces yourself).
 
