@@ -14,6 +14,22 @@ def emit(result: dict, out: Path | None, **json_kwargs) -> dict:
     return result
 
 
+def held_out_parser(description: str, count: str, default: int, help_count: str):
+    """The command line of a held-out study benchmark: ``--COUNT N``,
+    ``--identify-uncompensated`` (``identify_compensated`` False) and ``--out FILE``."""
+    import argparse
+
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument(f"--{count}", type=int, default=default, help=help_count)
+    p.add_argument("--identify-uncompensated", dest="identify_compensated",
+                   action="store_false",
+                   help="the floors' identification runs without compensation "
+                        "(scheduler.trigger none; default: the known load compensated, "
+                        "the conditions the identified mu is used in)")
+    p.add_argument("--out", type=Path, default=None)
+    return p
+
+
 def scenario_set_main(argv, description: str, names: list[str], run_one, summary) -> dict:
     """The command line of a scenario-set benchmark: ``[NAME ...] [--out FILE]``;
     ``run_one(name) -> {name: figures}`` two at a time, then

@@ -16,24 +16,15 @@ per kind, with never-returns and missing estimates as "inf").
 and mu instead of the realistic plant and the unknown floors.
 """
 
-import argparse
 import sys
-from pathlib import Path
 
-from _common import emit
+from _common import emit, held_out_parser
 
 
 def main(argv=None) -> dict:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--runs", type=int, default=40)
+    p = held_out_parser(__doc__.splitlines()[0], "runs", 40, "runs of the events kinds")
     p.add_argument("--files-plant", action="store_true",
                    help="the scenario files' plant and mu (no realism, no unknown floor)")
-    p.add_argument("--identify-uncompensated", dest="identify_compensated",
-                   action="store_false",
-                   help="the floors' identification runs without compensation "
-                        "(scheduler.trigger none; default: the known load compensated, "
-                        "the conditions the identified mu is used in)")
-    p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     from cartpush_drake.studies import events
 

@@ -13,22 +13,13 @@ the mu identified).
     python benchmarks/bench_robustness.py [--seeds N] [--identify-uncompensated] [--out FILE]
 """
 
-import argparse
 import sys
-from pathlib import Path
 
-from _common import emit
+from _common import emit, held_out_parser
 
 
 def main(argv=None) -> dict:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--seeds", type=int, default=40)
-    p.add_argument("--identify-uncompensated", dest="identify_compensated",
-                   action="store_false",
-                   help="the floors' identification runs without compensation "
-                        "(scheduler.trigger none; default: the known load compensated, "
-                        "the conditions the identified mu is used in)")
-    p.add_argument("--out", type=Path, default=None)
+    p = held_out_parser(__doc__.splitlines()[0], "seeds", 40, "reporting seeds per load")
     a = p.parse_args(argv)
     from cartpush_drake.studies import robustness
 

@@ -187,21 +187,27 @@ def test_quantile_with_infinite_entries():
         "a": ["inf", 1.0, None], "b": -math.inf}
 
 
-def test_event_summary_counts_never_returns_and_missing_estimates():
-    """Synthetic events summary: of 5 events (one never back, one without a
-    first estimate, one 30 % off) the return median and p90 include +inf, the
-    first estimate is within 20 % in 3 of 5 (0.6 < 0.9: target missed), a run
-    that fell is listed and the no-fall target fails."""
+def _event_records() -> list[dict]:
+    """Two synthetic events-study runs with 5 events: one never back, one
+    without a first estimate, one 30 % off; the second run fell."""
     def ev(ret, err):
         return {"time_s": 8.0, "return_time_s": ret, "first_estimate_error_rel": err,
                 "first_estimate_delay_s": None if err is None else 0.6}
 
-    recs = [{"index": 0, "kind": "put_on", "seed": 6000, "fell": False, "fall_time_s": None,
+    return [{"index": 0, "kind": "put_on", "seed": 6000, "fell": False, "fall_time_s": None,
              "false_triggers": 0, "false_trigger_times_s": [],
              "events": [ev(2.0, 0.05), ev(None, -0.1)]},
             {"index": 1, "kind": "removed", "seed": 6001, "fell": True, "fall_time_s": 12.0,
              "false_triggers": 1, "false_trigger_times_s": [11.0],
              "events": [ev(3.0, None), ev(4.0, 0.3), ev(1.0, 0.02)]}]
+
+
+def test_event_summary_counts_never_returns_and_missing_estimates():
+    """Synthetic events summary: of 5 events (one never back, one without a
+    first estimate, one 30 % off) the return median and p90 include +inf, the
+    first estimate is within 20 % in 3 of 5 (0.6 < 0.9: target missed), a run
+    that fell is listed and the no-fall target fails."""
+    recs = _event_records()
     s = events.summarise(recs)
     assert s["events"] == 5 and s["return_time_s_median"] == 3.0
     assert s["return_time_s_p90"] == math.inf
@@ -366,16 +372,7 @@ def test_events_section_renders_per_kind_and_overall():
     the fall listed; conditions as the robustness section's."""
     sections = _bench_module("results_sections")
 
-    def ev(ret, err):
-        return {"time_s": 8.0, "return_time_s": ret, "first_estimate_error_rel": err,
-                "first_estimate_delay_s": None if err is None else 0.6}
-
-    recs = [{"index": 0, "kind": "put_on", "seed": 6000, "fell": False, "fall_time_s": None,
-             "false_triggers": 0, "false_trigger_times_s": [],
-             "events": [ev(2.0, 0.05), ev(None, -0.1)]},
-            {"index": 1, "kind": "removed", "seed": 6001, "fell": True, "fall_time_s": 12.0,
-             "false_triggers": 1, "false_trigger_times_s": [11.0],
-             "events": [ev(3.0, None), ev(4.0, 0.3), ev(1.0, 0.02)]}]
+    recs = _event_records()
     s = events.summarise(recs)
     out = common.json_infs({
         "n_runs": 2, "realistic_plant": True, "summary": s,
