@@ -27,8 +27,9 @@ of the CoM computation; the fixed-point iteration on the torso's world x, y is
 the same. The arm angles, relative to the torso, are unchanged, so the hands
 keep the handle pose in the torso frame and turn with it: the yaw couple of
 the two hands' ball constraints steers the cart. Their move is along torso x
-by ``(δ − δ_0)·(cos ψ_T, sin ψ_T)`` (δ = CoM − torso in world, δ_0 its value
-at t = 0), which is the expression above at ψ_T = 0. With every yaw exactly 0
+by ``δ·(cos ψ_T, sin ψ_T) − δ_0,x`` (δ = CoM − torso in world, δ_0 its value
+at t = 0, when ψ_T = 0), which is the expression above at ψ_T = 0: δ turns
+with the robot, δ_0 was taken along the start heading. With every yaw exactly 0
 the legs come from ``leg_ik`` as before (bit for bit).
 
 The ``desired_state`` output is a first-order hold between the targets of
@@ -379,8 +380,10 @@ class WalkingIK(LeafSystem):
         q[self._leg6_qi["L"]] = sol.left
         q[self._leg6_qi["R"]] = sol.right
         if self._config.hands_follow_com:
-            d = np.asarray(delta, dtype=float) - self._delta0
-            hand_dx = float(d[0] * np.cos(psi) + d[1] * np.sin(psi))
+            # δ along the torso's x now, less δ_0 along its x at t = 0 (ψ = 0):
+            # δ turns with the robot, δ_0 does not
+            hand_dx = float(delta[0] * np.cos(psi) + delta[1] * np.sin(psi)
+                            - self._delta0[0])
             q[self._arm_qi] = self._arm_angles(hand_dx)
         self._plant.SetPositions(self._kin, self._nao, q)
         com = self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])

@@ -216,3 +216,28 @@ def test_walking_ik_on_a_straight_route_is_the_straight_ik_bit_for_bit(nao_plant
         out.append(ctx.get_discrete_state(0).get_value().copy())
         assert dut.GetOutputPort("torso_yaw").Eval(ctx)[0] == 0.0
     np.testing.assert_array_equal(out[0], out[1])
+
+
+@pytest.mark.parametrize("psi", [0.5, np.pi / 2, np.pi])
+def test_arm_pose_does_not_drift_with_the_heading(nao_plant, psi):
+    """The same stance turned about world z by ψ (soles, yaws and CoM target
+    rotated together) gives the same arm joint angles as at ψ = 0 (to 1e-8
+    rad), so the hands hold the handle where they held it before the turn:
+    the hands' move along torso x is δ's component along the torso heading
+    less δ_0's along the start heading (δ turns with the robot, δ_0 does not;
+    taking δ − δ_0 along the heading moved the hands 19 mm forward over two
+    90° turns)."""
+    plant, nao = nao_plant
+    dut, _ = _walking_ik(plant, nao)
+    feet = {"L": np.array([0.03, 0.05, 0.0]), "R": np.array([0.0, -0.05, 0.0])}
+    target = np.array([0.025, 0.004])
+    eps = 1e-12  # a nonzero yaw takes the coupled (turning) legs
+    q0, _, _ = dut.solve(target, feet, yaws={"L": eps, "R": eps}, iterations=20)
+    c, s = np.cos(psi), np.sin(psi)
+    rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    feet_w = {side: rot @ p for side, p in feet.items()}
+    q1, _, _ = dut.solve(rot[:2, :2] @ target, feet_w,
+                         yaws={"L": psi + eps, "R": psi + eps}, iterations=20)
+    arms = dut._arm_qi
+    np.testing.assert_allclose(q1[arms], q0[arms], atol=1e-8)
+    assert np.abs(q0[arms] - dut._q_nom[arms]).max() > 1e-3  # the hands did move
