@@ -709,11 +709,13 @@ class _Feet:
 
 
 def _bout(feet: _Feet, walk: WalkConfig, t_start: float, s_start: float, s_end: float,
-          target, out: list[RouteFootstep]) -> float:
+          target, out: list[RouteFootstep], goals: tuple[float, ...] = ()) -> float:
     """Footsteps from feet together at ``s_start`` to feet together at ``s_end``,
     as FootstepPlan times them from ``t_start`` (its ``t_walk``); each lands at
-    ``target(t_land)`` (None: as far as the limits allow). Returns the time the
-    feet are together again (FootstepPlan's ``t_end_walk``)."""
+    ``target(t_land)`` (None: as far as the limits allow). Each foot lands on
+    every arc length of ``goals`` it would otherwise step over (the feet side by
+    side there: the pair's heading is the goal's). Returns the time the feet are
+    together again (FootstepPlan's ``t_end_walk``)."""
     w = walk
     ss = w.step_period - w.double_support
     t_first = t_start + w.double_support
@@ -729,6 +731,11 @@ def _bout(feet: _Feet, walk: WalkConfig, t_start: float, s_start: float, s_end: 
             s_new = s_stance  # the closing step
         else:
             goal = (s_stance + w.step_length) if target is None else target(t0 + ss)
+            for s_goal in goals:  # the first goal this foot has not landed on
+                if s_goal > s_feet[side] + _REACH:
+                    if goal > s_goal + _REACH:
+                        goal = s_goal
+                    break
             s_new = feet.landing(side, s_stance, goal, s_end)
         reached[side] = reached[other] or abs(s_new - s_end) <= _REACH
         s_feet[side] = s_new
@@ -748,7 +755,10 @@ def footsteps_along(path: CartPath, walk: WalkConfig, cart_offset: float,
     the path. Waypoint mode: one walk from the start to the path's end, each
     footstep as far as the limits allow (``walk.step_length`` on straights,
     shorter on arcs), the last one closing the feet; ``walk.n_steps`` is not
-    used (the route sets the count). Velocity mode: one walk per stretch between
+    used (the route sets the count); each foot lands on every goal's arc
+    length, so the feet stand side by side at each goal pose (a goal between
+    two landings would otherwise be passed with the feet at two headings, the
+    pair's never the goal's). Velocity mode: one walk per stretch between
     stops, each starting like FootstepPlan (ramp, first swing left) at the
     stretch's command time (or when the feet have closed, if later); footstep i
     lands at the commanded arc length half a step period after its landing,
@@ -783,7 +793,8 @@ def footsteps_along(path: CartPath, walk: WalkConfig, cart_offset: float,
     t_walk = walk.initial_stand
     steps: list[RouteFootstep] = []
     if path.mode == "waypoints":
-        t_end = _bout(feet, walk, t_walk, 0.0, path.length, None, steps)
+        t_end = _bout(feet, walk, t_walk, 0.0, path.length, None, steps,
+                      goals=tuple(a.s for a in path.arrivals))
         stands = [(0.0, steps[0].t_lift, 0.0), (t_end, math.inf, steps[-1].s)]
         return RoutePlan(path, walk, cart_offset, steps, stands, t_walk, t_end)
     _check_commands(path, walk, cart_offset, limits)

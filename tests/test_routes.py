@@ -266,6 +266,27 @@ def test_footsteps_stay_within_the_step_limits(name):
 
 
 @pytest.mark.parametrize("name", list(ROUTES))
+def test_both_feet_land_on_every_goal(name):
+    """At every goal's arc length both feet land, one after the other (no step
+    of either foot passes it), side by side at the goal's heading (yaw to
+    1e-12): the pair, and so the cart it steers, then points along the goal
+    heading. Checked on the footsteps' arc lengths and yaws against the
+    path's arrivals."""
+    path = R.cart_path(START, ROUTES[name], LIMITS)
+    plan = R.footsteps_along(path, WALK, CART_OFFSET)
+    for a in path.arrivals:
+        on = [i for i, fs in enumerate(plan.footsteps) if abs(fs.s - a.s) <= 1e-9]
+        assert len(on) >= 2 and on[1] == on[0] + 1, (a.goal, on)
+        assert {plan.footsteps[i].side for i in on[:2]} == {"L", "R"}
+        for i in on[:2]:
+            assert plan.footsteps[i].yaw == pytest.approx(a.pose[2], abs=1e-12)
+        for side in "LR":  # no footstep of either side jumps over the goal
+            s_side = [0.0] + [fs.s for fs in plan.footsteps if fs.side == side]
+            assert not any(u < a.s - 1e-9 and v > a.s + 1e-9
+                           for u, v in zip(s_side, s_side[1:], strict=False))
+
+
+@pytest.mark.parametrize("name", list(ROUTES))
 def test_footsteps_are_timed_as_the_footstep_plan(name):
     """Footstep i lifts at initial_stand + double_support + i·step_period and
     lands step_period − double_support later, the first swing left and the sides
