@@ -122,11 +122,43 @@ class WholeStep(NamedTuple):
     flagged: bool
 
 
-def plan_pauses(plan):
-    """The stops of ``plan`` (:meth:`cartpush_drake.gait.FootstepPlan.stand_pauses`),
-    None for a plan-like object without them (only step boundaries)."""
+def plan_pauses(plan, max_turn: float | None = None, settle_steps: int = 1):
+    """The intervals of ``plan`` that belong to no step of the estimators: its
+    stops (:meth:`cartpush_drake.gait.FootstepPlan.stand_pauses`) and, with
+    ``max_turn`` [rad], its tight turns with ``settle_steps`` steps after each
+    (:meth:`~cartpush_drake.gait.FootstepPlan.turn_pauses`), merged into
+    disjoint ``[t0, t1)`` intervals (k, 2) [s] in time order; None for a
+    plan-like object without stops (only step boundaries).
+
+    Eq. (3)'s rolling law F = mu N + m a along the heading is a straight (or
+    gently curved) walk's: in a tight turn the fixed axle's inner wheel
+    nearly stands, the casters swing round and the cart slows and speeds up
+    from step to step, so a turning step's push measures no load."""
     pauses = getattr(plan, "stand_pauses", None)
-    return None if pauses is None else pauses()
+    if pauses is None:
+        return None
+    stops = pauses()
+    if max_turn is None:
+        return stops
+    turns = plan.turn_pauses(max_turn, settle_steps)
+    if len(turns) == 0:
+        return stops
+    if len(stops) == 0:
+        return turns
+    key = ("estimator_pauses", float(max_turn), int(settle_steps))
+
+    def merge():
+        out: list[list[float]] = []
+        for t0, t1 in sorted(map(tuple, np.vstack([stops, turns]))):
+            if out and t0 <= out[-1][1]:
+                out[-1][1] = max(out[-1][1], t1)
+            else:
+                out.append([t0, t1])
+        iv = np.asarray(out, dtype=float).reshape(-1, 2)
+        iv.flags.writeable = False
+        return iv
+
+    return plan.memo(key, merge)
 
 
 def step_is_right(plan, index: int) -> bool | None:

@@ -337,6 +337,36 @@ class FootstepPlan:
         pauses = getattr(self, "_pauses", None)
         return _NO_PAUSES if pauses is None else pauses
 
+    def turn_pauses(self, max_turn: float, settle_steps: int = 1) -> np.ndarray:
+        """The turns of a route's walk, (k, 2) intervals ``[t0, t1)`` [s]: every
+        step whose swing foot turns by more than ``max_turn`` [rad] (its yaw
+        against its own previous footstep's), with the ``settle_steps`` steps
+        after it, from step boundary to step boundary (:meth:`step_boundaries`),
+        overlapping ones merged; empty for a plan without yaw (read-only,
+        memoised on the plan)."""
+
+        def compute():
+            if not self.is_route:
+                return _NO_PAUSES
+            bounds, n = self._bounds, len(self.footsteps)
+            last = {s: p[2] for s, p in self._route_feet.items()}
+            out: list[list[float]] = []
+            for i, fs in enumerate(self.footsteps):
+                turned = abs(fs.yaw - last[fs.side]) > max_turn
+                last[fs.side] = fs.yaw
+                if not turned:
+                    continue
+                t0, t1 = float(bounds[i]), float(bounds[min(i + 1 + settle_steps, n)])
+                if out and t0 <= out[-1][1]:
+                    out[-1][1] = max(out[-1][1], t1)
+                else:
+                    out.append([t0, t1])
+            iv = np.asarray(out, dtype=float).reshape(-1, 2)
+            iv.flags.writeable = False
+            return iv
+
+        return self.memo(("turn_pauses", float(max_turn), int(settle_steps)), compute)
+
     def swing_intervals(self, side: str, margin: float = 0.0) -> np.ndarray:
         """The ``side`` foot's swings ``[t_lift, t_land]`` (k, 2) [s], each
         shortened by ``margin`` times its duration at both ends (a negative

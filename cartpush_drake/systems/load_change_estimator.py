@@ -388,7 +388,8 @@ class LoadChangeEstimator(LeafSystem):
                     along_heading(float(x[2]), float(x[5]), psi),
                     self.compensating_input.Eval(context)[0] > 0.5)
 
-        step = self._means.update(acc, t, steps, sample, plan_pauses(plan))
+        step = self._means.update(acc, t, steps, sample, plan_pauses(
+            plan, self._c.max_step_turn, self._c.turn_settle_steps))
         if step is not None:  # a whole step of the walk finished
             self.close_step(step.mean_f, step.mean_a, t, seg, ref, out,
                             disturbed=step.flagged, step=step.index,

@@ -60,6 +60,14 @@ class MassEstimatorConfig:
         min_step_weight: a step whose total sample weight is below this
             fraction of its samples is skipped (too little of it rolled) [-];
             with every weight 1 no step is skipped.
+        max_step_turn_deg: a step of a route whose swing foot turns by more
+            than this, and the ``turn_settle_steps`` steps after it, belong to
+            no step, like a stop (:func:`cartpush_drake.estimation.plan_pauses`:
+            in a tight turn the rolling law does not hold); each foot swings
+            every other step, so at 4 cm steps 6° is a turn of radius 0.76 m;
+            ``.inf`` keeps every step [deg].
+        turn_settle_steps: the steps after a turn that are left out with it
+            (the cart coming back to its straight speed, the observer's lag).
     """
 
     mode: str = "windows"
@@ -79,6 +87,13 @@ class MassEstimatorConfig:
     rolling_speed_high_mps: float = 0.008  # [m/s]
     min_step_weight: float = 0.25  # [-]
     first_step_provisional: bool = False
+    max_step_turn_deg: float = 6.0  # [deg]
+    turn_settle_steps: int = 1
+
+    @property
+    def max_step_turn(self) -> float:
+        """``max_step_turn_deg`` in radians."""
+        return math.radians(self.max_step_turn_deg)
 
     def validate(self) -> None:
         if self.mode not in ("windows", "changes"):
@@ -98,6 +113,12 @@ class MassEstimatorConfig:
                              "[0, rolling_speed_high_mps]")
         if not 0.0 < self.min_step_weight <= 1.0:
             raise ValueError("estimator.min_step_weight must be in (0, 1]")
+        if not self.max_step_turn_deg > 0.0:  # NaN too
+            raise ValueError("estimator.max_step_turn_deg must be > 0 deg (.inf: keep "
+                             f"every step), got {self.max_step_turn_deg}")
+        if self.turn_settle_steps < 0:
+            raise ValueError("estimator.turn_settle_steps must be >= 0, got "
+                             f"{self.turn_settle_steps}")
 
 
 class MassEstimator(LeafSystem):
@@ -208,7 +229,8 @@ class MassEstimator(LeafSystem):
                     along_heading(float(f[0]), float(f[1]), psi),
                     along_heading(float(a[0]), float(a[1]), psi), False)
 
-        step = self._means.update(acc, t, steps, sample, plan_pauses(plan))
+        step = self._means.update(acc, t, steps, sample, plan_pauses(
+            plan, self._c.max_step_turn, self._c.turn_settle_steps))
         if step is not None:  # a whole step of the walk finished
             ring[:n] = np.roll(ring[:n], -1)
             ring[n : 2 * n] = np.roll(ring[n : 2 * n], -1)
