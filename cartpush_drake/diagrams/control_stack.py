@@ -189,6 +189,7 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     builder.Connect(estimator.estimate_count_output, scheduler.estimate_count_input)
     builder.Connect(scheduler.zmp_offset_output, reference.zmp_offset_input)
     builder.Connect(reference.zmp_ref_window_output, controller.zmp_ref_window_input)
+    builder.Connect(reference.heading_output, controller.heading_input)
     builder.Connect(scheduler.gains_output, controller.gains_input)
     return ControlStack(planner, table, reference, controller, scheduler, obs, estimator, c0,
                         factors)

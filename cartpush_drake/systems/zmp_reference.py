@@ -35,6 +35,7 @@ class ZmpReference(LeafSystem):
         output_ports:
         - zmp_ref_window
         - zmp_ref
+        - heading
 
     Ports:
         zmp_offset: offset added to the reference (x, y) [m], world frame
@@ -43,6 +44,8 @@ class ZmpReference(LeafSystem):
         zmp_ref_window: ``[x_k … x_{k+N}, y_k … y_{k+N}]`` [m], size 2(N+1),
             offset included.
         zmp_ref: the plan's reference at ``t`` without offset (x, y) [m].
+        heading: the plan's heading at the next tick ``k+1`` [rad], by which
+            the window's sample there rotates the offset (0 on a straight walk).
 
     Args:
         period: control period T [s].
@@ -76,6 +79,10 @@ class ZmpReference(LeafSystem):
         )
         self.zmp_ref_output = self.DeclareVectorOutputPort(
             "zmp_ref", 2, self._CalcRef,
+            prerequisites_of_calc={self.time_ticket(), self.plan_input.ticket()}
+        )
+        self.heading_output = self.DeclareVectorOutputPort(
+            "heading", 1, self._CalcHeading,
             prerequisites_of_calc={self.time_ticket(), self.plan_input.ticket()}
         )
 
@@ -119,6 +126,14 @@ class ZmpReference(LeafSystem):
         w = self.window_at(self._ref.Eval(context), context.get_time(),
                            self.zmp_offset_input.Eval(context), self._psi.Eval(context))
         output.SetFromVector(np.concatenate([w[:, 0], w[:, 1]]))
+
+    def _CalcHeading(self, context, output: BasicVector):
+        psi = self._psi.Eval(context)
+        if psi is None:
+            output.SetFromVector([0.0])
+            return
+        k = min(int(round(context.get_time() / self._period)) + 1, len(psi) - 1)
+        output.SetFromVector([psi[k]])
 
     def _CalcRef(self, context, output: BasicVector):
         ref = self._ref.Eval(context)
