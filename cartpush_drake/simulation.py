@@ -16,7 +16,9 @@ models where both have the signal):
   (2, K) the preview model's ZMP [m]; ``com_plan`` (6, K) [x, ẋ, ẍ, y, ẏ, ÿ];
 * ``support`` (2, K) the plan's support point; multibody also
   ``support_measured`` (2, K), the plan's foot weights on the measured soles [m];
-* ``deviation`` (2, K) the ZMP deviation the metrics judge (reduced:
+* ``deviation`` (2, K) the ZMP deviation the metrics judge (on a route's
+  plan in the walk's frame, x along the plan's heading and y across it, like
+  ``deviation_robot_view``, ``local_zmp_x`` and ``local_ref_x``; reduced:
   zmp_true − zmp_ref; multibody: (CoP_true − S_true) − (ZMP_plan − S_plan),
   the true centre of pressure of the feet's contact forces against the
   soles' true positions); multibody also ``deviation_robot_view`` (2, K),
@@ -275,6 +277,12 @@ def _multibody_series(s: dict, plan: FootstepPlan) -> dict:
                                                     s["zmp_plan"], s["support"])
     s["local_zmp_x"] = s["cop_true"][0] - s["support_measured"][0]
     s["local_ref_x"] = s["zmp_plan"][0] - s["support"][0]
+    if plan.is_route:  # the walk's frame: x along the plan's heading, y across it
+        psi = plan.headings(t)
+        for name in ("deviation", "deviation_robot_view"):
+            s[name] = _along_heading(s[name], psi)
+        s["local_zmp_x"] = _along_heading(s["cop_true"] - s["support_measured"], psi)[0]
+        s["local_ref_x"] = _along_heading(s["zmp_plan"] - s["support"], psi)[0]
     s["torso_tilt_deg"] = s["torso"][3]
     s["fsr_total"] = s["foot_forces"].sum(axis=0)
     if "hand_forces_true" in s:
@@ -283,6 +291,15 @@ def _multibody_series(s: dict, plan: FootstepPlan) -> dict:
     else:
         s["force_true"] = np.zeros((2, len(t)))
     return s
+
+
+def _along_heading(v: np.ndarray, psi: np.ndarray) -> np.ndarray:
+    """World (x, y) columns ``v`` (2, K) in the walk's frame at the headings
+    ``psi`` (K,) [rad]: x along (cos ψ, sin ψ), y across it; exactly ``v``
+    where ψ is 0."""
+    c, sn = np.cos(psi), np.sin(psi)
+    out = np.stack([c * v[0] + sn * v[1], -sn * v[0] + c * v[1]])
+    return np.where(psi == 0.0, v, out)
 
 
 def _mass_true(events: list[_Event], t: np.ndarray) -> np.ndarray:
