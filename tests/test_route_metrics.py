@@ -69,3 +69,28 @@ def test_path_distance_of_points_off_an_arc():
     path = _route([Waypoint(forward=0.3)]).path
     xy = np.array([[0.45, 0.25], [0.005, 0.0]])
     np.testing.assert_allclose(path_distance(path, xy), [0.005, 0.05], atol=1e-9)
+
+
+def test_walked_distance_on_a_route_is_the_path_not_its_x():
+    """On a route's plan the walked distance is the mid-feet polyline through
+    the step boundaries: feet following a quarter circle of radius 0.5 m
+    (sampled at 1 kHz, the plan's boundaries among the samples) walk
+    π/4 m to 0.5 %, while their x displacement is only 0.5 m; on a straight
+    plan it stays the x displacement."""
+    from cartpush_drake.evaluation.metrics import walked_distance
+    from cartpush_drake.gait import FootstepPlan
+    from cartpush_drake.scenario import parse_scenario
+    from cartpush_drake.systems.footstep_planner import FootstepPlanner
+
+    s = parse_scenario("duration: 40.0\nroute: {velocity: [{time: 0.0, forward: 0.03, "
+                       "turn_deg_s: 3.0}]}")
+    plan = FootstepPlanner(s.walk, s.duration, route=s.route, cart_offset=0.2,
+                           axle_x=-0.12).initial_plan
+    bounds = plan.step_boundaries()
+    t = np.linspace(0.0, bounds[-1], 40001)
+    phi = 0.5 * np.pi * t / t[-1]  # a quarter circle over the run
+    mid = np.stack([0.5 * np.sin(phi), 0.5 * (1.0 - np.cos(phi))])
+    feet = np.concatenate([mid, np.zeros((1, len(t))), mid, np.zeros((1, len(t)))])
+    assert walked_distance(t, feet, plan) == pytest.approx(np.pi / 4, rel=5e-3)
+    straight = FootstepPlan(WalkConfig(), 12.0)
+    assert walked_distance(t, feet, straight) == pytest.approx(0.5, abs=1e-12)

@@ -608,8 +608,29 @@ def foot_slip_per_stance(t: np.ndarray, feet: np.ndarray, plan: FootstepPlan,
     return np.asarray(out)
 
 
+def walked_distance(t: np.ndarray, feet: np.ndarray, plan: FootstepPlan) -> float:
+    """The distance the mid-feet point walked [m]: its x displacement on a
+    straight walk; on a route's plan the length of its polyline through the
+    samples at the plan's step boundaries (both feet down) and the last sample.
+
+    Args:
+        t: sample times (K,) [s].
+        feet: both soles' positions (6, K) [m] (``feet`` of the series).
+        plan: the plan that was walked.
+    """
+    mid = 0.5 * (feet[0:2] + feet[3:5])
+    if not plan.is_route:
+        return float(mid[0, -1] - mid[0, 0])
+    bounds = plan.step_boundaries()
+    k = np.unique(np.concatenate([[0], np.searchsorted(t, bounds[bounds <= t[-1]]),
+                                  [len(t) - 1]]))
+    k = k[k < len(t)]
+    return float(np.sum(np.hypot(np.diff(mid[0, k]), np.diff(mid[1, k]))))
+
+
 def walk_summary(result) -> dict:
-    """Distance, tilt, slip and CoM tracking of a multibody run (plain floats)."""
+    """Distance, tilt, slip and CoM tracking of a multibody run (plain floats);
+    ``walked_m`` by :func:`walked_distance`."""
     s, plan = result.series, result.plan
     feet = s["feet"]
     slip = foot_slip_per_stance(s["t"], feet, plan)
@@ -619,7 +640,7 @@ def walk_summary(result) -> dict:
         "fell": bool(m["fell"]),
         "fall_time_s": m["fall_time_s"],
         "sim_time_s": m["sim_time_s"],
-        "walked_m": float(0.5 * (feet[0, -1] + feet[3, -1]) - 0.5 * (feet[0, 0] + feet[3, 0])),
+        "walked_m": walked_distance(s["t"], feet, plan),
         "torso_tilt_max_deg": float(np.max(s["torso_tilt_deg"])),
         "slip_max_per_stance_m": float(slip.max()) if len(slip) else 0.0,
         "com_tracking_rms_m": [float(v) for v in np.sqrt(np.mean(com_err**2, axis=1))],
