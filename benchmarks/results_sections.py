@@ -523,3 +523,62 @@ def _route_events_blocks(events: list) -> list:
                      "whole step stays within 3 mm of the no-load value (–: never); \"p95 "
                      "dev.\" = the 95th percentile of the local ZMP's distance from that value "
                      "after the event; \"false\" = the run's false triggers."}]
+
+
+#: The speed rows (``keys_table``) :func:`add_speed_rows` puts after the row
+#: holding each of these keys.
+_REPLAY_AFTER = "closed_loop_over_plant_only"
+_PYTHON_AFTER = "closed_loop_over_plant_only_without_python"
+
+
+def speed_rows(speed: dict) -> tuple[list[dict], list[dict]]:
+    """The ``keys_table`` rows of ``bench_speed.py``'s walking replay and of
+    its Python time per tick (the systems by decreasing time, six a row), from
+    its output ``speed``: ``(replay rows, Python rows)``."""
+    replay = [
+        {"label": "`walking_replay_realtime_factor` (the same physics, fed the walk's "
+                  "logged desired states by C++ sources)",
+         "keys": ["walking_replay_realtime_factor"], "format": "{:.2f}", "note": ""},
+        {"label": "`closed_loop_over_walking_replay`",
+         "keys": ["closed_loop_over_walking_replay"], "format": "**{:.2f}**",
+         "note": "the closed loop against the physics of the walk it simulates"},
+        {"label": "`walking_replay_state_error` (the final `[q; v]`, replay against "
+                  "closed loop)", "keys": ["walking_replay_state_error"],
+         "format": "{:.1e}", "note": "max abs difference: the replay is the same physics"},
+    ]
+    systems = sorted((k for k in speed if k.startswith("tick_python_us_")
+                      and k != "tick_python_us_total"), key=lambda k: -speed[k])
+    python = [
+        {"label": "`tick_python_us_total` (the Python callbacks per 10 ms tick, timed in "
+                  "the loop)", "keys": ["tick_python_us_total"], "format": "{:.0f} µs",
+         "note": ""},
+        {"label": "`tick_python_calls` / `tick_python_overhead_us`",
+         "keys": ["tick_python_calls", "tick_python_overhead_us"], "format": "{:.0f}",
+         "note": "callbacks per tick / µs the timers add to a tick"},
+    ]
+    for i in range(0, len(systems), 6):
+        keys = systems[i:i + 6]
+        python.append({
+            "label": " / ".join([f"`{keys[0]}`"]
+                                + [f"`{k[len('tick_python_us_'):]}`" for k in keys[1:]]),
+            "keys": keys, "format": "{:.0f} µs", "note": ""})
+    return replay, python
+
+
+def add_speed_rows(section: dict, speed: dict) -> None:
+    """Puts :func:`speed_rows` into the speed ``section``'s keys table, the
+    replay rows after ``closed_loop_over_plant_only`` and the Python rows after
+    ``closed_loop_over_plant_only_without_python`` (at the end when that row
+    is missing), replacing the rows of an earlier run."""
+    table = next((b["keys_table"] for b in section.get("blocks", []) if "keys_table" in b),
+                 None)
+    if table is None:
+        return
+    replay, python = speed_rows(speed)
+    ours = {"walking_replay_realtime_factor", "closed_loop_over_walking_replay",
+            "walking_replay_state_error", "tick_python_calls", "tick_python_overhead_us"}
+    table[:] = [r for r in table if not any(k in ours or k.startswith("tick_python_us_")
+                                            for k in r["keys"])]
+    for rows, after in ((replay, _REPLAY_AFTER), (python, _PYTHON_AFTER)):
+        at = next((i + 1 for i, r in enumerate(table) if after in r["keys"]), len(table))
+        table[at:at] = rows

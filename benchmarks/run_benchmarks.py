@@ -5,15 +5,17 @@ as ``OUT/<name>.json``. Benchmarks are not tests: they report medians, ratios
 and long-run figures.
 
 The speed figures are then gathered into ``benchmarks/results.json`` (one
-file, stable keys; see :data:`SPEED_KEYS`) and printed as a table: the keys of
-``bench_speed.py`` (medians over its repetitions, with the machine and drake
-version), the largest passing plant step of ``bench_plant_step.py`` and the
-sweep throughput of ``bench_sweep.py``, from whichever of them ran. The other
-entries of ``results.json`` (the benchmark sections with their conditions) are
-kept, except those that :mod:`results_sections` makes from this run's outputs (the
-events, the faults, the held-out robustness and events studies, the scenario
-files, the routes, the estimation studies); ``make bench`` then writes
-``RESULTS.md`` with ``make_results.py``.
+file, stable keys; see :data:`SPEED_KEYS` and :data:`REPLAY_KEYS`) and printed
+as a table: the keys of ``bench_speed.py`` (medians over its repetitions, with the
+machine and drake version; the rows of the walking replay and of the Python time
+per tick are put into the speed section's table), the largest passing plant
+step of ``bench_plant_step.py`` and the sweep throughput of ``bench_sweep.py``,
+from whichever of them ran. The other entries of ``results.json`` (the benchmark
+sections with their conditions) are kept, except those that
+:mod:`results_sections` makes from this run's outputs (the events, the faults,
+the held-out robustness and events studies, the scenario files, the routes, the
+estimation studies); ``make bench`` then writes ``RESULTS.md`` with
+``make_results.py``.
 """
 
 import argparse
@@ -36,11 +38,24 @@ SPEED_KEYS = (
     "sweep_runs_per_hour_1_worker", "sweep_runs_per_hour_2_workers",
     "sweep_2_over_1_workers", "plant_only_s_per_sim_s", "closed_loop_drake_s_per_sim_s",
     "closed_loop_python_s_per_sim_s", "closed_loop_over_plant_only_without_python")
+#: Public keys of ``bench_speed.py`` added after :data:`SPEED_KEYS` (the
+#: walking replay, the Python time per tick; with the ``tick_python_us_<system>``
+#: keys), gathered the same way; ``make bench`` writes them into ``results.json``
+#: and the speed section's table (:func:`results_sections.add_speed_rows`).
+REPLAY_KEYS = (
+    "walking_replay_realtime_factor", "closed_loop_over_walking_replay",
+    "walking_replay_state_error", "tick_python_calls", "tick_python_timer_us_per_call",
+    "tick_python_overhead_us")
 
 
 def gather(out: Path) -> dict:
     """``results.json``: the speed keys from the benchmark outputs in ``out``
     (keys of a benchmark that did not run keep their earlier value)."""
+    from importlib.metadata import version
+
+    sys.path.insert(0, str(HERE))
+    import results_sections as sections
+
     res = json.loads(RESULTS.read_text(encoding="utf-8")) if RESULTS.exists() else {}
 
     def load(name):
@@ -50,9 +65,11 @@ def gather(out: Path) -> dict:
     speed = load("speed")
     if speed is not None:
         res.update({k: v for k, v in speed.items()
-                    if k in SPEED_KEYS or k.startswith("tick_us_")
+                    if k in SPEED_KEYS or k in REPLAY_KEYS or k.startswith("tick_us_")
+                    or k.startswith("tick_python_us_")
                     or k in ("machine", "drake", "package", "repeats", "seconds")})
         if isinstance(res.get("speed"), dict):  # the RESULTS.md section of these keys
+            sections.add_speed_rows(res["speed"], speed)
             res["speed"]["measured"] = (f"{time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
                                         f"drake {speed.get('drake', '?')}")
             res["speed"]["recorded"] = "make bench (benchmarks/bench_speed.py)"
@@ -62,11 +79,6 @@ def gather(out: Path) -> dict:
     sweep = load("sweep")
     if sweep is not None:
         res.update({k: v for k, v in sweep.items() if k.startswith("sweep_")})
-    from importlib.metadata import version
-
-    sys.path.insert(0, str(HERE))
-    import results_sections as sections
-
     drake = version("drake")
     for name, key, make in (("events", "load_events", sections.events_section),
                             ("faults", "faults", sections.faults_section),

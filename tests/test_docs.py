@@ -86,6 +86,38 @@ def test_results_json_keeps_the_speed_keys():
                                                                       results[key]), key
 
 
+def test_speed_rows_of_the_replay_and_python_ticks_go_into_the_speed_table(make_results):
+    """results_sections.add_speed_rows puts the walking replay's 3 rows right
+    after `closed_loop_over_plant_only` and the Python-per-tick rows (total,
+    calls, then the systems by decreasing time, six a row: 7 systems make 2
+    rows) after `closed_loop_over_plant_only_without_python`; a second call
+    replaces them (same row count), and the rendered table shows the values."""
+    sections = _load(ROOT / "benchmarks" / "results_sections.py", "results_sections")
+    results = json.loads((ROOT / "benchmarks" / "results.json").read_text(encoding="utf-8"))
+    table = next(b["keys_table"] for b in results["speed"]["blocks"] if "keys_table" in b)
+    n0 = len(table)
+    speed = {"walking_replay_realtime_factor": 3.5, "closed_loop_over_walking_replay": 0.61,
+             "walking_replay_state_error": 2.5e-13, "tick_python_us_total": 2800.0,
+             "tick_python_calls": 44.0, "tick_python_overhead_us": 24.0,
+             **{f"tick_python_us_s{i}": 100.0 * i for i in range(1, 8)}}
+    for _ in range(2):
+        sections.add_speed_rows(results["speed"], speed)
+        assert len(table) == n0 + 3 + 2 + 2
+    keys = [r["keys"] for r in table]
+    i = keys.index(["closed_loop_over_plant_only"])
+    assert keys[i + 1:i + 4] == [["walking_replay_realtime_factor"],
+                                 ["closed_loop_over_walking_replay"],
+                                 ["walking_replay_state_error"]]
+    j = keys.index(["closed_loop_over_plant_only_without_python"])
+    assert keys[j + 1:j + 5] == [
+        ["tick_python_us_total"], ["tick_python_calls", "tick_python_overhead_us"],
+        [f"tick_python_us_s{i}" for i in range(7, 1, -1)], ["tick_python_us_s1"]]
+    text = make_results.render({**results, **speed})
+    assert "| `closed_loop_over_walking_replay` | **0.61** |" in text
+    assert "| 700 µs / 600 µs / 500 µs / 400 µs / 300 µs / 200 µs |" in text
+    assert "| 2.5e-13 |" in text
+
+
 def test_readme_is_short_and_its_repository_links_exist():
     """README.md has at most 150 lines, and every Markdown link or image of it
     that points into the repository (not http(s), not an anchor) names a file or
