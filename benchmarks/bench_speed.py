@@ -513,11 +513,11 @@ def main(argv=None) -> dict:
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
     s = load_scenario("fig8_experiment")
+    walk = log_walk("fig8_experiment", a.seconds)  # the replay's desired states
+    inside, added = timer_cost()
     base = Baseline(a.baseline) if a.baseline else None
     plant_rtf, loop_rtf, rec_rtf, base_rtf, split = [], [], [], [], []
     replay_rtf, py_seconds, py_calls = [], [], []
-    walk = log_walk("fig8_experiment", a.seconds)
-    inside, added = timer_cost()
     try:
         for _ in range(a.repeats):  # alternate, so that drifts hit all alike
             plant_rtf.append(plant_only_rtf(s, a.seconds))
