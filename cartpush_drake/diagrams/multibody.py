@@ -96,7 +96,7 @@ from cartpush_drake.systems.fsr_sensors import FsrSensors
 from cartpush_drake.systems.fsr_tare import FsrTare
 from cartpush_drake.systems.fsr_zmp import FsrZmp
 from cartpush_drake.systems.hand_force import HandForceSensor
-from cartpush_drake.systems.imu import Imu
+from cartpush_drake.systems.imu import add_imu
 from cartpush_drake.systems.joint_friction import JointFriction
 from cartpush_drake.systems.kinematic_com import KinematicCom
 from cartpush_drake.systems.rolling_resistance import (
@@ -126,6 +126,8 @@ SIDES = SystemSides(
     sensors={"fsr_sensors": frozenset({"fsr_forces"}),
              "imu": frozenset({"angular_velocity", "linear_acceleration", "orientation",
                                "roll_pitch_yaw"}),
+             # the IMU's C++ kinematics (systems/imu.py add_imu): no readings
+             "imu_gyroscope": frozenset(), "imu_accelerometer": frozenset(),
              "joint_encoders": frozenset({"y0"}),
              "encoder_quantizer": frozenset({"joint_positions"})},
     evaluation=LOGGER_SYSTEMS | {"walk_monitor", "hand_force_sensor", "contact_cop",
@@ -283,13 +285,9 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
     builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
-    imu = builder.AddNamedSystem("imu", Imu(plant, nao, imu_cfg, seed=seed + 1,
-                                            faults=sensors.faults))
-    builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(),
-                    imu.GetInputPort("body_spatial_velocities"))
-    builder.Connect(plant.get_body_spatial_accelerations_output_port(),
-                    imu.GetInputPort("body_spatial_accelerations"))
+    # the torso kinematics in C++ (Drake's Gyroscope, Accelerometer), the
+    # sensor model in the Imu on top
+    imu = add_imu(builder, plant, nao, imu_cfg, seed=seed + 1, faults=sensors.faults)
     encoders = builder.AddNamedSystem(
         "joint_encoders", MatrixGain(KinematicCom.encoder_selector(plant, nao)))
     builder.Connect(plant.get_state_output_port(nao), encoders.get_input_port())

@@ -1,8 +1,12 @@
 """NAO's torso inertial unit: gyrometer, accelerometer and orientation.
 
 Reads the torso's kinematics from the plant's body-indexed output ports
-(poses, spatial velocities, spatial accelerations) and produces, every
-``period`` (default 10 ms, zero-order hold):
+(poses, spatial velocities, spatial accelerations; ``inputs="bodies"``, the
+default), or the ideal readings of Drake's C++ ``Gyroscope`` and
+``Accelerometer`` and the torso's floating-base quaternion from the plant's
+state (``inputs="measurements"``, what :func:`add_imu` wires: no body list is
+converted to Python), and produces, every ``period`` (default 10 ms,
+zero-order hold):
 
 * ``angular_velocity``: ω of the torso, expressed in the torso frame T [rad/s];
 * ``linear_acceleration``: the specific force at the accelerometer point A
@@ -47,7 +51,8 @@ from pydrake.math import RigidTransform, RollPitchYaw, RotationMatrix
 from pydrake.multibody.math import SpatialAcceleration, SpatialVelocity
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
-from pydrake.systems.framework import LeafSystem
+from pydrake.systems.framework import DiagramBuilder, LeafSystem
+from pydrake.systems.sensors import Accelerometer, Gyroscope
 
 from cartpush_drake.estimation import FAULT_KINDS
 from cartpush_drake.robots import nao as nao_model
@@ -56,6 +61,8 @@ from cartpush_drake.robots import nao as nao_model
 #: roll_pitch_yaw) and their number, one latency-ring slot.
 _INITIAL_OUTPUTS = np.array([0.0] * 6 + [1.0, 0.0, 0.0, 0.0] + [0.0] * 3)
 _SLOT = len(_INITIAL_OUTPUTS)
+#: Values of the ``inputs`` argument of :class:`Imu`.
+INPUTS = ("bodies", "measurements")
 
 
 def imu_faults(faults) -> list[tuple[slice, str, float, float | None]]:
@@ -157,6 +164,18 @@ class Imu(LeafSystem):
     Connect the inputs to ``plant.get_body_poses_output_port()``,
     ``plant.get_body_spatial_velocities_output_port()`` and
     ``plant.get_body_spatial_accelerations_output_port()``.
+
+    With ``inputs="measurements"`` the inputs are instead (see
+    :func:`add_imu`, which adds and connects them):
+
+    Ports:
+        gyro_measurement: ω of the torso in T [rad/s] (a Drake ``Gyroscope``
+            on the torso, X_BS the identity).
+        accel_measurement: the specific force R_TW (a_WA − g_W) at A, in T
+            [m/s²] (a Drake ``Accelerometer`` on the torso at p_TA, without
+            rotation, with the plant's gravity).
+        plant_state: the plant's full state [q; v]; the torso's floating-base
+            quaternion (w, x, y, z) is read from q.
     """
 
     def __init__(
@@ -167,6 +186,7 @@ class Imu(LeafSystem):
         *,
         seed: int = 0,
         faults=(),
+        inputs: str = "bodies",
     ):
         """Resolves the torso body and the accelerometer offset once.
 
@@ -177,6 +197,9 @@ class Imu(LeafSystem):
             seed: seed of the noise generator.
             faults: sensor faults (the scenario's ``sensors.faults``); the
                 ``imu_gyro`` ones and a dropout of ``all`` apply (module doc).
+            inputs: ``"bodies"`` (the plant's body-list ports) or
+                ``"measurements"`` (the C++ sensors' vectors and the plant
+                state, see the class docstring).
         """
         super().__init__()
         self._config = config = config or ImuConfig()
@@ -202,13 +225,28 @@ class Imu(LeafSystem):
         self.p_TA = accel_frame.CalcPose(scratch, torso.body_frame()).translation()
         self._g_W = np.asarray(plant.gravity_field().gravity_vector(), float)
 
-        self._poses_port = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()]))
-        self._velocities_port = self.DeclareAbstractInputPort(
-            "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
-        self._accelerations_port = self.DeclareAbstractInputPort(
-            "body_spatial_accelerations",
-            AbstractValue.Make([SpatialAcceleration()]))
+        if inputs not in INPUTS:
+            raise ValueError(f"Imu: inputs must be {'|'.join(INPUTS)}, got {inputs!r}")
+        self._measured = inputs == "measurements"
+        if self._measured:
+            if not (torso.is_floating_base_body() and torso.has_quaternion_dofs()):
+                raise ValueError("Imu(inputs='measurements') needs the torso as a "
+                                 "quaternion floating base")
+            #: The torso quaternion (w, x, y, z) in the plant's state vector.
+            self._q_slice = slice(torso.floating_positions_start(),
+                                  torso.floating_positions_start() + 4)
+            self._gyro_port = self.DeclareVectorInputPort("gyro_measurement", 3)
+            self._accel_port = self.DeclareVectorInputPort("accel_measurement", 3)
+            self._state_port = self.DeclareVectorInputPort(
+                "plant_state", plant.num_multibody_states())
+        else:
+            self._poses_port = self.DeclareAbstractInputPort(
+                "body_poses", AbstractValue.Make([RigidTransform()]))
+            self._velocities_port = self.DeclareAbstractInputPort(
+                "body_spatial_velocities", AbstractValue.Make([SpatialVelocity()]))
+            self._accelerations_port = self.DeclareAbstractInputPort(
+                "body_spatial_accelerations",
+                AbstractValue.Make([SpatialAcceleration()]))
         self._omega_index = self.DeclareDiscreteState(3)
         self._accel_index = self.DeclareDiscreteState(3)
         self._quat_index = self.DeclareDiscreteState(np.array([1.0, 0, 0, 0]))
@@ -237,8 +275,14 @@ class Imu(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=config.period, offset_sec=0.0, update=self._Update)
 
-    def _Update(self, context, discrete_state):
-        cfg = self._config
+    def _true_readings(self, context) -> tuple[np.ndarray, np.ndarray, RotationMatrix]:
+        """The ideal ω_T [rad/s], f_T [m/s²] and R_WT of this instant."""
+        if self._measured:
+            q = self._state_port.Eval(context)[self._q_slice]
+            # R_WT as the plant's floating mobilizer forms it (the quaternion
+            # normalized)
+            R_WT = RotationMatrix(Quaternion(q / np.linalg.norm(q)))
+            return (self._gyro_port.Eval(context), self._accel_port.Eval(context), R_WT)
         b = self._torso_index
         X_WT = self._poses_port.Eval(context)[b]
         V_WT = self._velocities_port.Eval(context)[b]
@@ -250,8 +294,11 @@ class Imu(LeafSystem):
         p_TA_W = R_WT.multiply(self.p_TA)
         a_WA = (A_WT.translational() + _cross(A_WT.rotational(), p_TA_W)
                 + _cross(w_W, _cross(w_W, p_TA_W)))
-        omega_T = R_TW.multiply(w_W)
-        f_T = R_TW.multiply(a_WA - self._g_W)
+        return R_TW.multiply(w_W), R_TW.multiply(a_WA - self._g_W), R_WT
+
+    def _Update(self, context, discrete_state):
+        cfg = self._config
+        omega_T, f_T, R_WT = self._true_readings(context)
 
         tick = int(context.get_discrete_state(self._tick_index).get_value()[0])
         R_out = R_WT
@@ -304,3 +351,42 @@ class Imu(LeafSystem):
             elif t < start + size - 1e-9:  # dropout
                 now[rows] = last[rows]
         return now
+
+
+def add_imu(builder: DiagramBuilder, plant: MultibodyPlant, instance: ModelInstanceIndex,
+            config: ImuConfig | None = None, *, seed: int = 0, faults=(),
+            name: str = "imu") -> Imu:
+    """Adds the torso IMU with its kinematics in C++: a Drake ``Gyroscope``
+    (``<name>_gyroscope``) and ``Accelerometer`` (``<name>_accelerometer``,
+    at the accelerometer point, with the plant's gravity) on the torso, and
+    the :class:`Imu` (``inputs="measurements"``, named ``name``) that adds the
+    noise, biases, faults and latency of ``config`` to their readings and the
+    orientation from the plant state. Its outputs are the ``inputs="bodies"``
+    Imu's (the same noise stream; the same values to rounding).
+
+    Args:
+        builder: the builder holding the finalized ``plant``.
+        plant: the plant holding the NAO.
+        instance: the NAO model instance.
+        config, seed, faults: as for :class:`Imu`.
+        name: the Imu's name in the diagram.
+
+    Returns:
+        The added :class:`Imu`.
+    """
+    imu = builder.AddNamedSystem(name, Imu(plant, instance, config, seed=seed,
+                                           faults=faults, inputs="measurements"))
+    torso = plant.GetBodyByName(nao_model.TORSO_BODY, instance)
+    gyro = builder.AddNamedSystem(f"{name}_gyroscope", Gyroscope(torso, RigidTransform()))
+    accel = builder.AddNamedSystem(f"{name}_accelerometer", Accelerometer(
+        torso, RigidTransform(imu.p_TA), np.asarray(plant.gravity_field().gravity_vector())))
+    for sensor in (gyro, accel):
+        builder.Connect(plant.get_body_poses_output_port(), sensor.GetInputPort("body_poses"))
+        builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                        sensor.GetInputPort("body_spatial_velocities"))
+    builder.Connect(plant.get_body_spatial_accelerations_output_port(),
+                    accel.GetInputPort("body_spatial_accelerations"))
+    builder.Connect(gyro.get_output_port(), imu.GetInputPort("gyro_measurement"))
+    builder.Connect(accel.get_output_port(), imu.GetInputPort("accel_measurement"))
+    builder.Connect(plant.get_state_output_port(), imu.GetInputPort("plant_state"))
+    return imu

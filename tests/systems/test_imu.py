@@ -168,3 +168,54 @@ def test_imu_faults_are_injected_before_the_latency():
                               data["ref"][j][:, t >= 0.15 - 1e-9])
     assert imus["ref"].num_discrete_state_groups() + 1 == \
         imus["drift"].num_discrete_state_groups()
+
+
+def test_add_imu_matches_the_body_list_imu():
+    """``add_imu`` (Drake's C++ Gyroscope and Accelerometer, the quaternion
+    from the plant state, ``Imu(inputs="measurements")`` on top) against the
+    body-list ``Imu`` with the same noisy config, seed, faults and a 2-tick
+    latency, on a NAO that falls from a bent pose for 0.6 s: every output
+    agrees to 1e-12 at every 10 ms sample, while the torso really moves
+    (gyro > 0.3 rad/s) and the noise is on (the outputs differ from an ideal
+    IMU's)."""
+    from pydrake.systems.analysis import Simulator
+    from pydrake.systems.primitives import ConstantVectorSource, LogVectorOutput
+
+    from cartpush_drake.estimation import SensorFault
+    from cartpush_drake.systems.imu import add_imu
+
+    builder, plant, _, nao = plant_and_builder()
+    q0 = N.standing_positions(plant, nao)
+    plant.SetDefaultPositions(nao, q0)
+    q_bent = np.array(q0, float)
+    q_bent[7:] += 0.4  # every joint 0.4 rad off: the robot tips over
+    src = builder.AddSystem(ConstantVectorSource(N.desired_state_for(plant, nao, q_bent)))
+    builder.Connect(src.get_output_port(), plant.get_desired_state_input_port(nao))
+    cfg = ImuConfig(gyro_noise_std=0.01, accel_noise_std=0.05, gyro_bias=[0.001, 0, 0],
+                    accel_bias=[0.05, 0.05, 0.05], orientation_noise_std=0.002,
+                    orientation_bias=TILT, latency_ticks=2)
+    faults = [SensorFault("imu_gyro", "drift", 0.2, 0.5)]
+    old = builder.AddSystem(Imu(plant, nao, cfg, seed=4, faults=faults))
+    builder.Connect(plant.get_body_poses_output_port(), old.GetInputPort("body_poses"))
+    builder.Connect(plant.get_body_spatial_velocities_output_port(),
+                    old.GetInputPort("body_spatial_velocities"))
+    builder.Connect(plant.get_body_spatial_accelerations_output_port(),
+                    old.GetInputPort("body_spatial_accelerations"))
+    new = add_imu(builder, plant, nao, cfg, seed=4, faults=faults)
+    ideal = add_imu(builder, plant, nao, name="imu_ideal")
+    names = ("angular_velocity", "linear_acceleration", "orientation", "roll_pitch_yaw")
+    logs = {(key, p): LogVectorOutput(imu.GetOutputPort(p), builder, 0.01)
+            for key, imu in (("old", old), ("new", new), ("ideal", ideal)) for p in names}
+    diagram = builder.Build()
+    sim = Simulator(diagram)
+    sim.AdvanceTo(0.6)
+    ctx = sim.get_context()
+
+    def data(key, port):
+        return logs[key, port].FindLog(ctx).data()
+
+    for p in names:
+        assert data("new", p).shape[1] >= 60
+        assert np.max(np.abs(data("new", p) - data("old", p))) < 1e-12, p
+        assert np.max(np.abs(data("new", p) - data("ideal", p))) > 1e-4, p
+    assert np.max(np.abs(data("ideal", "angular_velocity"))) > 0.3
