@@ -87,6 +87,7 @@ from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
 from cartpush_drake.systems.contact_cop import ContactCop
+from cartpush_drake.systems.contact_forces import ContactForces
 from cartpush_drake.systems.encoders import JointEncoders
 from cartpush_drake.systems.fsr_fault_detector import (
     FsrFaultDetector,
@@ -118,6 +119,8 @@ RECORDING_FPS = 32.0
 SIDES = SystemSides(
     plant=frozenset({
         "plant", "scene_graph",
+        # the contact loads of the FSR spheres and the wheels (systems/contact_forces.py)
+        "contact_forces",
         # the cart's rolling resistance (systems/rolling_resistance.py)
         "rolling_resistance", "rolling_resistance_omega", "rolling_resistance_mux",
         "rolling_resistance_tanh", "rolling_resistance_embed",
@@ -283,7 +286,16 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu, hardware)
     fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(
         plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
-    builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
+    contact_forces = None  # one pass over the contacts for the FSRs and the wheels
+    if fsr_cfg.sole == "spheres":
+        contact_forces = builder.AddNamedSystem("contact_forces", ContactForces(
+            plant, scene_graph, nao, () if cart is None else cart.wheel_bodies))
+        builder.Connect(plant.get_contact_results_output_port(),
+                        contact_forces.contact_results_input)
+        builder.Connect(contact_forces.fsr_contacts_output, fsr.fsr_contacts_input_port)
+    else:
+        builder.Connect(plant.get_contact_results_output_port(),
+                        fsr.contact_results_input_port)
     builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
     # the torso kinematics in C++ (Drake's Gyroscope, Accelerometer), the
     # sensor model in the Imu on top
@@ -365,7 +377,9 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     if cart is not None:
         parts["plant_c_rr"] = plant_c_rr(scenario)
         add_rolling_resistance(builder, plant, cart, RollingResistanceConfig(
-            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T))
+            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T),
+            normal_forces=None if contact_forces is None
+            else contact_forces.wheel_normal_forces_output)
 
     # 5. The control stack, and the walking IK that turns the CoM plan into
     #    joint targets for the in-plant PD.

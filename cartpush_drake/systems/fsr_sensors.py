@@ -63,6 +63,7 @@ from pydrake.systems.framework import LeafSystem
 from cartpush_drake.estimation import FAULT_KINDS
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.systems import fsr_models
+from cartpush_drake.systems.contact_forces import fsr_geometries, point_contact_loads
 
 #: Order of the 8 FSR readings in ``fsr_forces``.
 FSR_NAMES: tuple[str, ...] = nao_model.FSR_NAMES
@@ -162,6 +163,7 @@ class FsrSensors(LeafSystem):
         input_ports:
         - contact_results
         - body_poses (optional)
+        - fsr_contacts (optional)
         output_ports:
         - fsr_forces
         - cop_left
@@ -174,6 +176,11 @@ class FsrSensors(LeafSystem):
         body_poses: ``plant.get_body_poses_output_port()`` (optional with
             ``sole="spheres"``, where it gives the position of FSRs that are
             not in contact; required with ``sole="plate"``).
+        fsr_contacts: optional, in place of ``contact_results`` (spheres):
+            the FSR spheres' forces and contact points of a
+            :class:`~cartpush_drake.systems.contact_forces.ContactForces`
+            that also serves the wheels (one pass over the contacts; the same
+            values).
         fsr_forces: 8 readings [N], order :data:`FSR_NAMES`.
         cop_left, cop_right: world (x, y) of each foot's CoP [m] (at the true
             contact points: evaluation only).
@@ -231,6 +238,7 @@ class FsrSensors(LeafSystem):
         self._poses_port = self.DeclareAbstractInputPort(
             "body_poses", AbstractValue.Make([RigidTransform()])
         )
+        self._fsr_contacts_port = self.DeclareVectorInputPort("fsr_contacts", 4 * n)
         self._fsr_index = self.DeclareDiscreteState(n)
         self._cop_l_index = self.DeclareDiscreteState(2)
         self._cop_r_index = self.DeclareDiscreteState(2)
@@ -263,18 +271,15 @@ class FsrSensors(LeafSystem):
         in its body frame (for FSRs without contact)."""
         n = len(FSR_NAMES)
         inspector = scene_graph.model_inspector()
-        model_name = plant.GetModelInstanceName(instance)
-        index_of = {f"{model_name}::{name}": k for k, name in enumerate(FSR_NAMES)}
-        self._index_of_geometry = {}
+        self._index_of_geometry = fsr_geometries(plant, scene_graph, instance)
         self._body_index = [0] * n
         self._p_BF = [(0.0, 0.0, 0.0)] * n
         for body_name in (nao_model.LEFT_FOOT_BODY, nao_model.RIGHT_FOOT_BODY):
             body = plant.GetBodyByName(body_name, instance)
             for gid in plant.GetCollisionGeometriesForBody(body):
-                k = index_of.get(inspector.GetName(gid))
+                k = self._index_of_geometry.get(gid)
                 if k is None:
                     continue
-                self._index_of_geometry[gid] = k
                 self._body_index[k] = int(body.index())
                 p = inspector.GetPoseInFrame(gid).translation()
                 self._p_BF[k] = (p[0], p[1], p[2] - nao_model.FSR_RADIUS)
@@ -301,6 +306,11 @@ class FsrSensors(LeafSystem):
         return self._contact_port
 
     @property
+    def fsr_contacts_input_port(self):
+        """The optional ``fsr_contacts`` input port."""
+        return self._fsr_contacts_port
+
+    @property
     def body_poses_input_port(self):
         """The optional ``body_poses`` input port."""
         return self._poses_port
@@ -312,37 +322,17 @@ class FsrSensors(LeafSystem):
 
     def _sphere_forces(self, context):
         """Each FSR sphere's normal force [N] and world contact position
-        (x, y) [m], and whether that position is known."""
+        (x, y) [m], and whether that position is known (from the
+        ``fsr_contacts`` input when it is connected, else from the contact
+        results)."""
         n = len(FSR_NAMES)
-        force = [0.0] * n
-        px = [0.0] * n
-        py = [0.0] * n
-        located = [False] * n
-        results = self._contact_port.Eval(context)
-        index_of = self._index_of_geometry
-        for i in range(results.num_point_pair_contacts()):
-            info = results.point_pair_contact_info(i)
-            pair = info.point_pair()
-            k = index_of.get(pair.id_A)
-            if k is None:
-                k = index_of.get(pair.id_B)
-                if k is None:
-                    continue
-            # contact_force() acts on B, nhat_BA_W points from B into A: the
-            # compressive normal force on the FSR is -f·nhat whichever side
-            # the FSR is on.
-            f = info.contact_force()
-            nhat = pair.nhat_BA_W
-            fn = -(f[0] * nhat[0] + f[1] * nhat[1] + f[2] * nhat[2])
-            p = info.contact_point()
-            # Several contacts of one sphere (e.g. ground and cart): the
-            # position is their force-weighted mean.
-            w_old = force[k]
-            force[k] = w_old + fn
-            if force[k] != 0.0:
-                px[k] = (px[k] * w_old + p[0] * fn) / force[k]
-                py[k] = (py[k] * w_old + p[1] * fn) / force[k]
-            located[k] = True
+        if self._fsr_contacts_port.HasValue(context):
+            v = self._fsr_contacts_port.Eval(context).tolist()
+            force, px, py = v[0:n], v[n:2 * n], v[2 * n:3 * n]
+            located = [x != 0.0 for x in v[3 * n:4 * n]]
+        else:
+            force, px, py, located, _ = point_contact_loads(
+                self._contact_port.Eval(context), self._index_of_geometry, {}, n, 0)
 
         # Positions of FSRs without contact, from the kinematics if available.
         if not all(located) and self._poses_port.HasValue(context):

@@ -53,6 +53,8 @@ from pydrake.symbolic import abs as sym_abs
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
+from cartpush_drake.systems.contact_forces import point_contact_loads, wheel_geometries
+
 
 @dc.dataclass
 class RollingResistanceConfig:
@@ -142,6 +144,7 @@ class RollingResistance(LeafSystem):
         input_ports:
         - contact_results
         - plant_state
+        - wheel_normal_forces (optional)
         output_ports:
         - torque_amplitude
         - wheel_normal_forces
@@ -150,6 +153,10 @@ class RollingResistance(LeafSystem):
     Ports:
         contact_results: the plant's ``ContactResults`` (abstract).
         plant_state: the plant's full state [q; v] (read at the tick for ``held``).
+        wheel_normal_forces: optional, in place of ``contact_results``: the
+            wheels' normal contact forces of a
+            :class:`~cartpush_drake.systems.contact_forces.ContactForces` that
+            also serves the FSRs (one pass over the contacts; the same values).
         torque_amplitude: a_k + τ_b = C_rr·(N_k/N_ref)^α·N_k·r + τ_b for the
             wheels [N·m] (held; before the speed and breakaway factors).
         wheel_normal_forces: N_k, the normal contact force of each wheel [N] (held).
@@ -169,13 +176,15 @@ class RollingResistance(LeafSystem):
         self._r = float(wheel_radius)
         self._nq = plant.num_positions()
         self._nv = plant.num_velocities()
-        self._wheel_index = {int(b.index()): k for k, b in enumerate(wheel_bodies)}
+        self._wheel_of_geometry = wheel_geometries(plant, wheel_bodies)
         self._v_index = np.array([j.velocity_start() for j in wheel_joints])
         self._nw = len(wheel_joints)
         self._contact_port = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
         self._state_port = self.DeclareVectorInputPort(
             "plant_state", plant.num_multibody_states())
+        self._normal_forces_port = self.DeclareVectorInputPort(
+            "wheel_normal_forces", self._nw)
         self._N_index = self.DeclareDiscreteState(self._nw)
         self._tau_index = self.DeclareDiscreteState(self._nv)
         self.DeclarePeriodicDiscreteUpdateEvent(
@@ -207,18 +216,11 @@ class RollingResistance(LeafSystem):
         output.SetFromVector(self._amplitude(N))
 
     def _Update(self, context, discrete_state):
-        N = np.zeros(self._nw)
-        cr = self._contact_port.Eval(context)
-        for i in range(cr.num_point_pair_contacts()):
-            info = cr.point_pair_contact_info(i)
-            k = self._wheel_index.get(int(info.bodyA_index()))
-            if k is None:
-                k = self._wheel_index.get(int(info.bodyB_index()))
-            if k is None:
-                continue
-            f = info.contact_force()
-            n = info.point_pair().nhat_BA_W
-            N[k] += abs(f[0] * n[0] + f[1] * n[1] + f[2] * n[2])
+        if self._normal_forces_port.HasValue(context):
+            N = self._normal_forces_port.Eval(context)
+        else:
+            N = np.array(point_contact_loads(self._contact_port.Eval(context), {},
+                                             self._wheel_of_geometry, 0, self._nw)[4])
         discrete_state.set_value(self._N_index, N)
         if self._config.mode == "held":
             w = self._state_port.Eval(context)[self._nq + self._v_index]
@@ -230,7 +232,7 @@ class RollingResistance(LeafSystem):
 
 def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
                            config: RollingResistanceConfig, *,
-                           connect: bool = True):
+                           connect: bool = True, normal_forces=None):
     """Adds the rolling-resistance torque of the cart's wheels to a diagram.
 
     Args:
@@ -244,6 +246,9 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
             ``cart.config.own_mass``·abs(g_z)/4 (g from the finalized plant).
         connect: Connect the torque to the plant's applied generalized force
             input (set False to sum it with other generalized forces yourself).
+        normal_forces: an output port of the wheels' normal forces (a
+            :class:`~cartpush_drake.systems.contact_forces.ContactForces`'
+            ``wheel_normal_forces``) to read instead of the contact results.
 
     Returns:
         ``(rr, tau_port)``: the :class:`RollingResistance` system and the output port
@@ -265,8 +270,11 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
     rr = builder.AddSystem(RollingResistance(
         plant, cart.wheel_bodies, cart.wheel_joints, cart.wheel_radius, config))
     rr.set_name("rolling_resistance")
-    builder.Connect(plant.get_contact_results_output_port(),
-                    rr.GetInputPort("contact_results"))
+    if normal_forces is None:
+        builder.Connect(plant.get_contact_results_output_port(),
+                        rr.GetInputPort("contact_results"))
+    else:
+        builder.Connect(normal_forces, rr.GetInputPort("wheel_normal_forces"))
     builder.Connect(plant.get_state_output_port(), rr.GetInputPort("plant_state"))
     if config.mode == "held":
         tau_port = rr.GetOutputPort("generalized_force")

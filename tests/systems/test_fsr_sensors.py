@@ -14,11 +14,11 @@ from cartpush_drake.systems.fsr_sensors import FSR_NAMES, FsrSensors, FsrSensors
 
 
 def test_fsr_port_names_and_sizes(standing):
-    """FsrSensors has inputs contact_results, body_poses and outputs
+    """FsrSensors has inputs contact_results, body_poses, fsr_contacts and outputs
     fsr_forces (8), cop_left/cop_right/zmp (2) and foot_forces (2)."""
     fsr = standing["fsrs"]["ideal"]
     assert [fsr.get_input_port(i).get_name() for i in range(fsr.num_input_ports())
-            ] == ["contact_results", "body_poses"]
+            ] == ["contact_results", "body_poses", "fsr_contacts"]
     sizes = {fsr.get_output_port(i).get_name(): fsr.get_output_port(i).size()
              for i in range(fsr.num_output_ports())}
     assert sizes == {"fsr_forces": 8, "cop_left": 2, "cop_right": 2, "zmp": 2,
