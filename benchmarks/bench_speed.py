@@ -11,7 +11,9 @@ Measured in one run (ratios are what compare across machines):
 * ``tick_us_<system>``: the median time of one discrete update of each
   LeafSystem at the control rate, evaluated on the context of the closed
   loop after 3 s; ``controller_tick_us``: observer + estimator + scheduler +
-  preview controller;
+  preview controller; ``tick_us_contact_forces``: the one pass over the
+  contacts that the FSRs and the rolling resistance read at their ticks (a
+  cache entry, not an update: their own ``tick_us`` leave it out);
 * ``gain_lookup_us`` / ``gain_recompute_us``: a table look-up (interpolated)
   and a full recomputation (DARE and preview gains) for a new mass;
   ``recompute_over_lookup``;
@@ -216,6 +218,16 @@ def tick_costs(name: str, repeats: int) -> dict:
             system.EvalUniquePeriodicDiscreteUpdate(sub)
             times.append(time.perf_counter() - t0)
         out[system.get_name()] = 1e6 * statistics.median(times)
+    cf = built.diagram.GetSubsystemByName("contact_forces")
+    sub = cf.GetMyContextFromRoot(ctx)
+    cf.loads_cache_entry.disable_caching(sub)  # every Eval recomputes the pass
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        cf.loads_cache_entry.Eval(sub)
+        times.append(time.perf_counter() - t0)
+    cf.loads_cache_entry.enable_caching(sub)
+    out["contact_forces"] = 1e6 * statistics.median(times)
     return out
 
 

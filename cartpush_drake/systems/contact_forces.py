@@ -169,6 +169,11 @@ class ContactForces(LeafSystem):
             lambda context, out: out.SetFromVector(self._loads.Eval(context)[n:]),
             {self._loads.ticket()})
 
+    @property
+    def loads_cache_entry(self):
+        """The cache entry both outputs read (the one pass; for benchmarks)."""
+        return self._loads
+
     def _CalcLoads(self, context, value):
         force, px, py, located, N = point_contact_loads(
             self.contact_results_input.Eval(context), self._fsr_of, self._wheel_of,
