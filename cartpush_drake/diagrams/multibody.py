@@ -37,6 +37,13 @@ acceleration. Ground truth (the :class:`WalkMonitor`'s true state, the push
 read back from the hand constraints, the true load) is only logged, never
 wired into estimation or control.
 
+The plant-side sensor models keep their Python to the control ticks: the
+FSRs and the cart's rolling resistance take their contact loads from one
+:class:`~cartpush_drake.systems.contact_forces.ContactForces` pass over the
+contact results (sphere soles), and the IMU's torso kinematics are Drake's C++
+``Gyroscope`` and ``Accelerometer``
+(:func:`~cartpush_drake.systems.imu.add_imu`).
+
 The walking settings (PD gains, 0.75 s steps with 0.15 s double support, the
 ZMP reference ahead of the ankle, whole-body CoM correction, hands following
 the CoM plan along x, the cart rolling on its axis with a ball-constrained
