@@ -37,6 +37,13 @@ acceleration. Ground truth (the :class:`WalkMonitor`'s true state, the push
 read back from the hand constraints, the true load) is only logged, never
 wired into estimation or control.
 
+The plant-side sensor models keep their Python to the control ticks: the
+FSRs and the cart's rolling resistance take their contact loads from one
+:class:`~cartpush_drake.systems.contact_forces.ContactForces` pass over the
+contact results (sphere soles), and the IMU's torso kinematics are Drake's C++
+``Gyroscope`` and ``Accelerometer``
+(:func:`~cartpush_drake.systems.imu.add_imu`).
+
 The walking settings (PD gains, 0.75 s steps with 0.15 s double support, the
 ZMP reference ahead of the ankle, whole-body CoM correction, hands following
 the CoM plan along x, the cart rolling on its axis with a ball-constrained
@@ -87,6 +94,7 @@ from cartpush_drake.scenario import Scenario, resolve_robot
 from cartpush_drake.systems.backlash import Backlash
 from cartpush_drake.systems.backlash_compensation import BacklashCompensation
 from cartpush_drake.systems.contact_cop import ContactCop
+from cartpush_drake.systems.contact_forces import ContactForces
 from cartpush_drake.systems.encoders import JointEncoders
 from cartpush_drake.systems.fsr_fault_detector import (
     FsrFaultDetector,
@@ -96,7 +104,7 @@ from cartpush_drake.systems.fsr_sensors import FsrSensors
 from cartpush_drake.systems.fsr_tare import FsrTare
 from cartpush_drake.systems.fsr_zmp import FsrZmp
 from cartpush_drake.systems.hand_force import HandForceSensor
-from cartpush_drake.systems.imu import Imu
+from cartpush_drake.systems.imu import add_imu
 from cartpush_drake.systems.joint_friction import JointFriction
 from cartpush_drake.systems.kinematic_com import KinematicCom
 from cartpush_drake.systems.rolling_resistance import (
@@ -118,6 +126,8 @@ RECORDING_FPS = 32.0
 SIDES = SystemSides(
     plant=frozenset({
         "plant", "scene_graph",
+        # the contact loads of the FSR spheres and the wheels (systems/contact_forces.py)
+        "contact_forces",
         # the cart's rolling resistance (systems/rolling_resistance.py)
         "rolling_resistance", "rolling_resistance_omega", "rolling_resistance_mux",
         "rolling_resistance_tanh", "rolling_resistance_embed",
@@ -126,6 +136,8 @@ SIDES = SystemSides(
     sensors={"fsr_sensors": frozenset({"fsr_forces"}),
              "imu": frozenset({"angular_velocity", "linear_acceleration", "orientation",
                                "roll_pitch_yaw"}),
+             # the IMU's C++ kinematics (systems/imu.py add_imu): no readings
+             "imu_gyroscope": frozenset(), "imu_accelerometer": frozenset(),
              "joint_encoders": frozenset({"y0"}),
              "encoder_quantizer": frozenset({"joint_positions"})},
     evaluation=LOGGER_SYSTEMS | {"walk_monitor", "hand_force_sensor", "contact_cop",
@@ -281,15 +293,20 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     fsr_cfg, imu_cfg = realism.sensor_configs(sensors.fsr, sensors.imu, hardware)
     fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(
         plant, scene_graph, nao, fsr_cfg, seed=seed, faults=sensors.faults))
-    builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
+    contact_forces = None  # one pass over the contacts for the FSRs and the wheels
+    if fsr_cfg.sole == "spheres":
+        contact_forces = builder.AddNamedSystem("contact_forces", ContactForces(
+            plant, scene_graph, nao, () if cart is None else cart.wheel_bodies))
+        builder.Connect(plant.get_contact_results_output_port(),
+                        contact_forces.contact_results_input)
+        builder.Connect(contact_forces.fsr_contacts_output, fsr.fsr_contacts_input_port)
+    else:
+        builder.Connect(plant.get_contact_results_output_port(),
+                        fsr.contact_results_input_port)
     builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)
-    imu = builder.AddNamedSystem("imu", Imu(plant, nao, imu_cfg, seed=seed + 1,
-                                            faults=sensors.faults))
-    builder.Connect(plant.get_body_poses_output_port(), imu.GetInputPort("body_poses"))
-    builder.Connect(plant.get_body_spatial_velocities_output_port(),
-                    imu.GetInputPort("body_spatial_velocities"))
-    builder.Connect(plant.get_body_spatial_accelerations_output_port(),
-                    imu.GetInputPort("body_spatial_accelerations"))
+    # the torso kinematics in C++ (Drake's Gyroscope, Accelerometer), the
+    # sensor model in the Imu on top
+    imu = add_imu(builder, plant, nao, imu_cfg, seed=seed + 1, faults=sensors.faults)
     encoders = builder.AddNamedSystem(
         "joint_encoders", MatrixGain(KinematicCom.encoder_selector(plant, nao)))
     builder.Connect(plant.get_state_output_port(nao), encoders.get_input_port())
@@ -367,7 +384,9 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     if cart is not None:
         parts["plant_c_rr"] = plant_c_rr(scenario)
         add_rolling_resistance(builder, plant, cart, RollingResistanceConfig(
-            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T))
+            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T),
+            normal_forces=None if contact_forces is None
+            else contact_forces.wheel_normal_forces_output)
 
     # 5. The control stack, and the walking IK that turns the CoM plan into
     #    joint targets for the in-plant PD.
