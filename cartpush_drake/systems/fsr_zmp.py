@@ -43,14 +43,14 @@ from __future__ import annotations
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.common.value import AbstractValue
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from cartpush_drake.gait import declare_plan_input
 from cartpush_drake.robots import nao as nao_model
-from cartpush_drake.robots.frames import nao_frames
+from cartpush_drake.robots.frames import LevelPose, nao_frames
 
 N_FSR = 8  # 4 per foot, left first (``nao.FSR_NAMES``)
 #: Rows of the held CoPs in the state: cop_left, cop_right, zmp.
@@ -120,6 +120,7 @@ class FsrZmp(LeafSystem):
         self._min_load = float(min_load)
         frames = nao_frames(plant, nao)
         self._torso, self._joints, self._soles = frames.torso, frames.joints, frames.soles
+        self._pose = LevelPose(plant, nao, frames)
         self._sites_S = [np.array([*nao_model.FSR_POSITIONS[n], 0.0])
                          for n in nao_model.FSR_NAMES]
 
@@ -158,11 +159,8 @@ class FsrZmp(LeafSystem):
         f = [float(v) for v in fsr_forces]
         support = "L" if sum(f[0:4]) >= sum(f[4:8]) else "R"
         ctx = self._kin
-        for joint, angle in zip(self._joints, joint_positions, strict=True):
-            joint.set_angle(ctx, float(angle))
         q = np.asarray(quaternion_wxyz, dtype=float)
-        R = RotationMatrix(Quaternion(q / np.linalg.norm(q)))
-        self._plant.SetFreeBodyPose(ctx, self._torso, RigidTransform(R, np.zeros(3)))
+        self._pose.set(ctx, RotationMatrix(Quaternion(q / np.linalg.norm(q))), joint_positions)
         X = [sole.CalcPoseInWorld(ctx) for sole in self._soles]
         s = 0 if support == "L" else 1
         offset = plan.feet_positions(t)[support][:2] - X[s].translation()[:2]

@@ -32,14 +32,14 @@ from __future__ import annotations
 
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
-from pydrake.math import RigidTransform, RotationMatrix
+from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
 from cartpush_drake.dynamics import GRAVITY
 from cartpush_drake.robots import nao as nao_model
-from cartpush_drake.robots.frames import nao_frames
+from cartpush_drake.robots.frames import LevelPose, nao_frames
 
 
 class KinematicCom(LeafSystem):
@@ -96,8 +96,10 @@ class KinematicCom(LeafSystem):
         frames = nao_frames(plant, nao)
         self._torso, self._joints = frames.torso, frames.joints
         self._soles, self._hands = frames.soles, frames.hands
+        self._pose = LevelPose(plant, nao, frames)
         self._fsr_xy = np.array([nao_model.FSR_POSITIONS[n]
                                  for n in nao_model.FSR_NAMES])
+        self._sites = [np.array([x, y, 0.0]) for x, y in self._fsr_xy]  # in the soles
         n_j = len(self._joints)
         self.joint_positions_input = self.DeclareVectorInputPort(
             "joint_positions", n_j)
@@ -150,18 +152,15 @@ class KinematicCom(LeafSystem):
         if total < self._min_load:
             return None
         plant, ctx = self._plant, self._kin
-        for joint, angle in zip(self._joints, joint_positions, strict=True):
-            joint.set_angle(ctx, float(angle))
         q = np.asarray(quaternion_wxyz, dtype=float)
-        R = RotationMatrix(Quaternion(q / np.linalg.norm(q)))
-        plant.SetFreeBodyPose(ctx, self._torso, RigidTransform(R, np.zeros(3)))
+        self._pose.set(ctx, RotationMatrix(Quaternion(q / np.linalg.norm(q))),
+                       joint_positions)
         c = plant.CalcCenterOfMassPositionInWorld(ctx, [self._nao])
         X_L = self._soles[0].CalcPoseInWorld(ctx)
         X_R = self._soles[1].CalcPoseInWorld(ctx)
         p = np.zeros(3)
-        for k in range(8):
-            X = X_L if k < 4 else X_R
-            p += f[k] * (X @ np.array([self._fsr_xy[k, 0], self._fsr_xy[k, 1], 0.0]))
+        for k, site in enumerate(self._sites):
+            p += f[k] * ((X_L if k < 4 else X_R) @ site)
         p /= total
         f_l = float(f[:4].sum())
         w = min(max(f_l / total, 0.0), 1.0)

@@ -58,13 +58,13 @@ Args:
 from __future__ import annotations
 
 import numpy as np
-from pydrake.math import RigidTransform
+from pydrake.math import RotationMatrix
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
 
 from cartpush_drake.robots import nao as nao_model
-from cartpush_drake.robots.frames import nao_frames
+from cartpush_drake.robots.frames import LevelPose, nao_frames
 
 # Layout of the odometry state: anchor [m], stance sole (0 left, 1 right),
 # the previous tick's h_x per sole [m], ticks so far.
@@ -86,6 +86,7 @@ class RollingGate(LeafSystem):
         frames = nao_frames(plant, nao)
         self._torso, self._joints = frames.torso, frames.joints
         self._soles, self._hands = frames.soles, frames.hands
+        self._pose = LevelPose(plant, nao, frames)
         self._lo, self._hi = float(speed_low), float(speed_high)
         self._n = int(window)
         tt = np.arange(self._n) * float(period)
@@ -111,10 +112,8 @@ class RollingGate(LeafSystem):
 
     def hands_in_soles(self, joint_positions) -> np.ndarray:
         """The hands' mean point in the (left, right) sole frames, x only [m]."""
-        plant, ctx = self._plant, self._kin
-        for joint, angle in zip(self._joints, joint_positions, strict=True):
-            joint.set_angle(ctx, float(angle))
-        plant.SetFreeBodyPose(ctx, self._torso, RigidTransform())
+        ctx = self._kin
+        self._pose.set(ctx, RotationMatrix(), joint_positions)
         p = 0.5 * sum(h.CalcPoseInWorld(ctx).translation() for h in self._hands)
         return np.array([(s.CalcPoseInWorld(ctx).inverse() @ p)[0] for s in self._soles])
 
