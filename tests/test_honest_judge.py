@@ -11,9 +11,10 @@ from cartpush_drake.evaluation.metrics import (
     event_metrics,
 )
 from cartpush_drake.gait import FootstepPlan
+from cartpush_drake.robots.nao import convex_hull
 from cartpush_drake.scenario import load_scenario
 from cartpush_drake.simulation import simulate
-from cartpush_drake.systems.contact_cop import hull_margin
+from cartpush_drake.systems.contact_cop import _distance_to_boundary, hull_margin
 
 
 def test_hull_margin_against_hand_computed_distances():
@@ -28,6 +29,47 @@ def test_hull_margin_against_hand_computed_distances():
     assert hull_margin((0.07, 0.0), seg) == pytest.approx(0.0, abs=1e-15)
     assert hull_margin((0.075, 0.0), seg) == pytest.approx(-0.005)
     assert hull_margin((0.0, 0.0), np.array([[0.0, 0.003]])) == pytest.approx(-0.003)
+
+
+def _hull_margin_vectorised(point, points):
+    """The numpy form hull_margin had before its plain-float rewrite."""
+    p = np.asarray(point, dtype=float)
+    points = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
+    hull = convex_hull(points) if len(points) > 2 else points
+    if len(hull) >= 3:
+        a, b = hull, np.roll(hull, -1, axis=0)
+        e = b - a
+        n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1)[:, None]
+        inside = float(np.min(np.sum((p[None, :] - a) * n, axis=1)))
+        if inside >= 0.0:
+            return inside
+        return -_distance_to_boundary(p, hull)
+    if len(hull) == 0:
+        return -1.0
+    return -_distance_to_boundary(p, hull)
+
+
+def test_hull_margin_equals_the_vectorised_form_bit_for_bit():
+    """On 2000 random site sets like the feet's (4 or 8 sites of two
+    10 × 5 cm soles, with repeated sites, collinear pairs, single points) and
+    CoPs inside and outside, hull_margin returns exactly the vectorised
+    form's value."""
+    rng = np.random.default_rng(11)
+    corners = np.array([[-0.03, -0.02], [0.07, -0.02], [0.07, 0.03], [-0.03, 0.03]])
+    for i in range(2000):
+        feet = [corners + rng.normal(0.0, [0.05, 0.05]) + rng.normal(0.0, 1e-3, (4, 2))
+                for _ in range(1 + i % 2)]
+        sites = np.concatenate(feet)
+        kind = i % 5
+        if kind == 1:
+            sites[1] = sites[0]  # a repeated site
+        elif kind == 2:
+            sites = sites[:2]  # a segment
+        elif kind == 3:
+            sites = sites[:1]  # a point
+        cop = sites.mean(axis=0) + rng.normal(0.0, 0.03, 2)
+        assert hull_margin(cop, sites) == _hull_margin_vectorised(cop, sites)
+    assert hull_margin((0.0, 0.0), np.zeros((0, 2))) == -1.0
 
 
 def test_cop_margin_metrics_find_the_minimum_and_the_longest_stretch():

@@ -444,7 +444,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         plant, scene_graph, nao, period=T))  # the judge's CoP, from the contact forces
     builder.Connect(plant.get_contact_results_output_port(),
                     true_cop.contact_results_input)
-    builder.Connect(plant.get_body_poses_output_port(), true_cop.body_poses_input)
+    builder.Connect(plant.get_state_output_port(), true_cop.plant_state_input)
     signals.update(cop_true=true_cop.cop_output, cop_margin=true_cop.margin_output,
                    cop_normal_force=true_cop.normal_force_output)
     if detector is not None:
@@ -458,7 +458,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
                                        HandForceSensor(plant, nao, cart))
         builder.Connect(plant.get_reaction_forces_output_port(),
                         hands.GetInputPort("reaction_forces"))
-        builder.Connect(plant.get_body_poses_output_port(), hands.GetInputPort("body_poses"))
+        builder.Connect(plant.get_state_output_port(), hands.GetInputPort("plant_state"))
         signals["hand_forces_true"] = hands.F_Hands_W_port
     if probes is not None:
         signals.update(probes(builder, measured, stack))

@@ -167,8 +167,7 @@ def build_standing_scene(
     sensor.set_name("hand_force_sensor")
     builder.Connect(plant.get_reaction_forces_output_port(),
                     sensor.GetInputPort("reaction_forces"))
-    builder.Connect(plant.get_body_poses_output_port(),
-                    sensor.GetInputPort("body_poses"))
+    builder.Connect(plant.get_state_output_port(), sensor.GetInputPort("plant_state"))
     fsr = builder.AddNamedSystem("fsr_sensors", FsrSensors(plant, scene_graph, nao))
     builder.Connect(plant.get_contact_results_output_port(), fsr.contact_results_input_port)
     builder.Connect(plant.get_body_poses_output_port(), fsr.body_poses_input_port)

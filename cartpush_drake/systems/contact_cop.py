@@ -14,7 +14,8 @@ the NAO's feet and the floor (the world body's collision geometry):
   that touches the floor (a foot with a contact carrying more than
   ``min_point_force`` [N]): its four collision spheres, i.e. the FSR spheres
   when those are the soles' contacts, the plate's corners with
-  ``sole: plate``, placed at the feet's true poses (``body_poses``); and the
+  ``sole: plate``, placed at the feet's true poses (from the plant's state,
+  on a private kinematic context); and the
   CoP's signed ``margin`` to its nearest edge [m] (positive inside). The CoP
   of the contact forces cannot leave that polygon; it reaches its edge (a
   margin of 0) when the foot rests on an edge of its contacts, i.e. tips;
@@ -26,10 +27,11 @@ values (margin −1 m before the first contact).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.geometry import SceneGraph
-from pydrake.math import RigidTransform
 from pydrake.multibody.plant import ContactResults, MultibodyPlant
 from pydrake.multibody.tree import ModelInstanceIndex
 from pydrake.systems.framework import LeafSystem
@@ -45,21 +47,30 @@ def hull_margin(point, points: np.ndarray) -> float:
     """Signed distance of ``point`` (x, y) inside the convex hull of
     ``points`` (n, 2) [m]: positive inside (to the nearest edge), negative
     outside; a hull of fewer than three non-collinear points (a segment, a
-    point) gives minus the distance to it."""
-    p = np.asarray(point, dtype=float)
-    points = np.unique(np.asarray(points, dtype=float).reshape(-1, 2), axis=0)
-    hull = convex_hull(points) if len(points) > 2 else points
+    point) gives minus the distance to it.
+
+    Plain floats on the few sites of two feet (the per-edge arithmetic of the
+    vectorised form, operation for operation, so the same bits)."""
+    px, py = (float(v) for v in np.asarray(point, dtype=float).reshape(2))
+    unique = sorted(set(map(tuple, np.asarray(points, dtype=float).reshape(-1, 2).tolist())))
+    if len(unique) > 2:
+        hull = convex_hull(unique).tolist()
+    else:
+        hull = unique
     if len(hull) >= 3:
-        a, b = hull, np.roll(hull, -1, axis=0)
-        e = b - a
-        n = np.stack([-e[:, 1], e[:, 0]], axis=1) / np.linalg.norm(e, axis=1)[:, None]
-        inside = float(np.min(np.sum((p[None, :] - a) * n, axis=1)))
+        inside = math.inf
+        for (ax, ay), (bx, by) in zip(hull, hull[1:] + hull[:1], strict=True):
+            ex, ey = bx - ax, by - ay
+            length = math.sqrt(ex * ex + ey * ey)
+            d = (px - ax) * (-ey / length) + (py - ay) * (ex / length)
+            if d < inside or d != d:  # the smallest; a NaN stays, as in np.min
+                inside = d
         if inside >= 0.0:
             return inside
-        return -_distance_to_boundary(p, hull)
+        return -_distance_to_boundary(np.array([px, py]), np.array(hull))
     if len(hull) == 0:
         return NO_CONTACT_MARGIN
-    return -_distance_to_boundary(p, hull)
+    return -_distance_to_boundary(np.array([px, py]), np.array(hull))
 
 
 def _distance_to_boundary(p: np.ndarray, hull: np.ndarray) -> float:
@@ -83,7 +94,7 @@ class ContactCop(LeafSystem):
         name: ContactCop
         input_ports:
         - contact_results
-        - body_poses
+        - plant_state
         output_ports:
         - cop
         - margin
@@ -91,7 +102,8 @@ class ContactCop(LeafSystem):
 
     Ports:
         contact_results: ``plant.get_contact_results_output_port()``.
-        body_poses: ``plant.get_body_poses_output_port()``.
+        plant_state: ``plant.get_state_output_port()`` (the whole plant's
+            state: its positions pose the two feet).
         cop: world (x, y) of the true CoP [m].
         margin: signed distance of the CoP inside the contact polygon [m].
         normal_force: total normal force of the feet on the floor [N].
@@ -112,12 +124,12 @@ class ContactCop(LeafSystem):
         self._min_force = float(min_point_force)
         inspector = scene_graph.model_inspector()
         self._foot_of = {}  # geometry id -> foot (0 left, 1 right)
-        self._foot_bodies, self._sites = [], []  # per foot: body index, sites (n, 3) in B
+        self._foot_bodies, self._sites = [], []  # per foot: body, sites (n, 3) in B
         for foot, name in enumerate((nao_model.LEFT_FOOT_BODY, nao_model.RIGHT_FOOT_BODY)):
             body = plant.GetBodyByName(name, instance)
             gids = plant.GetCollisionGeometriesForBody(body)
             self._foot_of.update({g: foot for g in gids})
-            self._foot_bodies.append(int(body.index()))
+            self._foot_bodies.append(body)
             self._sites.append(np.array([inspector.GetPoseInFrame(g).translation()
                                          for g in gids]))
         self._feet = set(self._foot_of)
@@ -126,8 +138,11 @@ class ContactCop(LeafSystem):
             raise ValueError("ContactCop: the world body has no collision geometry (a floor)")
         self.contact_results_input = self.DeclareAbstractInputPort(
             "contact_results", AbstractValue.Make(ContactResults()))
-        self.body_poses_input = self.DeclareAbstractInputPort(
-            "body_poses", AbstractValue.Make([RigidTransform()]))
+        self._plant = plant
+        self._kin = plant.CreateDefaultContext()  # scratch: the feet's poses
+        self._nq = plant.num_positions()
+        self.plant_state_input = self.DeclareVectorInputPort(
+            "plant_state", plant.num_multibody_states())
         self._cop_index = self.DeclareDiscreteState(2)
         self._margin_index = self.DeclareDiscreteState(np.array([NO_CONTACT_MARGIN]))
         self._force_index = self.DeclareDiscreteState(1)
@@ -162,10 +177,13 @@ class ContactCop(LeafSystem):
         return (np.asarray(pts, dtype=float).reshape(-1, 2), np.asarray(fz, dtype=float),
                 np.asarray(foot, dtype=int))
 
-    def polygon_sites(self, poses, feet) -> np.ndarray:
+    def polygon_sites(self, plant_state, feet) -> np.ndarray:
         """The world (x, y) of the contact sites (n, 2) of the ``feet`` (0, 1)
-        at the poses ``poses`` (the plant's body poses) [m]."""
-        out = [poses[self._foot_bodies[f]].multiply(self._sites[f].T).T[:, :2]
+        with the plant at the positions of ``plant_state`` (q, v) [m]."""
+        plant, kin = self._plant, self._kin
+        plant.SetPositions(kin, np.asarray(plant_state)[:self._nq])
+        out = [plant.EvalBodyPoseInWorld(kin, self._foot_bodies[f])
+               .multiply(self._sites[f].T).T[:, :2]
                for f in sorted(set(int(f) for f in feet))]
         return np.concatenate(out) if out else np.zeros((0, 2))
 
@@ -177,7 +195,7 @@ class ContactCop(LeafSystem):
         pts, fz = pts[keep], fz[keep]
         total = float(np.sum(fz))
         cop = (fz @ pts) / total
-        sites = self.polygon_sites(self.body_poses_input.Eval(context), foot[keep])
+        sites = self.polygon_sites(self.plant_state_input.Eval(context), foot[keep])
         discrete_state.set_value(self._cop_index, cop)
         discrete_state.set_value(self._margin_index, [hull_margin(cop, sites)])
         discrete_state.set_value(self._force_index, [total])

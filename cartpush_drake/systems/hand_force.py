@@ -89,14 +89,16 @@ class HandForceSensor(LeafSystem):
         name: HandForceSensor
         input_ports:
         - reaction_forces
-        - body_poses
+        - plant_state
         output_ports:
         - F_Hands_W
         - F_Handle_W
 
     Ports:
         reaction_forces: ``plant.get_reaction_forces_output_port()``.
-        body_poses: ``plant.get_body_poses_output_port()``.
+        plant_state: ``plant.get_state_output_port()`` (the whole plant's
+            state; its positions pose the three weld frames on a private
+            kinematic context of the plant).
         F_Hands_W: [left xyz, right xyz], the force each hand exerts on the
             handle, world frame [N] (as :func:`hand_forces_on_cart_W`).
         F_Handle_W: the force reaching the chassis through the handle, world
@@ -104,7 +106,9 @@ class HandForceSensor(LeafSystem):
 
     Both outputs are computed from the inputs when evaluated (direct
     feedthrough, no state): a logger at the control period reads them at its
-    sample times, and nothing evaluates them at the plant rate.
+    sample times, and nothing evaluates them at the plant rate. Only the
+    three child bodies' poses are computed (not the list of every body's
+    pose, which costs a Python object per body at each read).
     """
 
     def __init__(self, plant: MultibodyPlant, nao_instance, cart, *,
@@ -112,18 +116,21 @@ class HandForceSensor(LeafSystem):
         super().__init__()
         joints = [plant.GetJointByName(n, nao_instance) for n in joint_names]
         joints.append(cart.handle_joints[0])
-        # (joint index, child body index, R_BJc, sign) per reading.
+        self._plant = plant
+        self._kin = plant.CreateDefaultContext()  # scratch: kinematics only
+        self._nq = plant.num_positions()
+        # (joint index, child body, R_BJc, sign) per reading.
         self._readings = [
-            (int(j.index()), int(j.child_body().index()),
+            (int(j.index()), j.child_body(),
              j.frame_on_child().GetFixedPoseInBodyFrame().rotation(),
              -1.0 if k == len(joints) - 1 else 1.0)
             for k, j in enumerate(joints)]
         self._n_hands = len(joint_names)
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
-        self._poses_port = self.DeclareAbstractInputPort(
-            "body_poses", plant.get_body_poses_output_port().Allocate())
-        inputs = {self._reaction_port.ticket(), self._poses_port.ticket()}
+        self._state_port = self.DeclareVectorInputPort(
+            "plant_state", plant.num_multibody_states())
+        inputs = {self._reaction_port.ticket(), self._state_port.ticket()}
         # one read of the inputs per evaluation time, shared by both outputs
         self._forces = self.DeclareCacheEntry(
             description="forces", prerequisites_of_calc=inputs,
@@ -142,9 +149,10 @@ class HandForceSensor(LeafSystem):
     def _CalcForces(self, context, value):
         """[hands…, handle] forces in world, stacked (3 per reading) [N]."""
         reactions = self._reaction_port.Eval(context)
-        poses = self._poses_port.Eval(context)
+        plant, kin = self._plant, self._kin
+        plant.SetPositions(kin, self._state_port.Eval(context)[:self._nq])
         forces = []
-        for joint_index, body_index, R_BJc, sign in self._readings:
-            R_WJc = poses[body_index].rotation() @ R_BJc
+        for joint_index, body, R_BJc, sign in self._readings:
+            R_WJc = plant.EvalBodyPoseInWorld(kin, body).rotation() @ R_BJc
             forces.append(sign * (R_WJc @ reactions[joint_index].translational()))
         value.set_value(np.concatenate(forces))
