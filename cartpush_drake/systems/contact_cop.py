@@ -153,13 +153,10 @@ class ContactCop(LeafSystem):
         self.DeclarePeriodicDiscreteUpdateEvent(period_sec=period, offset_sec=0.0,
                                                 update=self._Update)
 
-    def contacts(self, results: ContactResults
-                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The feet–floor contact points (n, 2) [m], their normal forces (n,)
-        [N] (the force on the foot along world +z) and their feet (n,) (0
-        left, 1 right)."""
+    def _feet_contacts(self, results: ContactResults) -> tuple[list, list, list]:
+        """:meth:`contacts` as lists: points (x, y), normal forces, feet."""
         pts, fz, foot = [], [], []
-        feet, floor = self._feet, self._floor
+        feet, floor, foot_of = self._feet, self._floor, self._foot_of
         for i in range(results.num_point_pair_contacts()):
             info = results.point_pair_contact_info(i)
             pair = info.point_pair()
@@ -170,10 +167,18 @@ class ContactCop(LeafSystem):
                 sign, g = 1.0, b
             else:
                 continue
-            p = info.contact_point()
-            pts.append((p[0], p[1]))
-            fz.append(sign * info.contact_force()[2])
-            foot.append(self._foot_of[g])
+            x, y, _ = info.contact_point().tolist()
+            pts.append((x, y))
+            fz.append(sign * info.contact_force().tolist()[2])
+            foot.append(foot_of[g])
+        return pts, fz, foot
+
+    def contacts(self, results: ContactResults
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The feet–floor contact points (n, 2) [m], their normal forces (n,)
+        [N] (the force on the foot along world +z) and their feet (n,) (0
+        left, 1 right)."""
+        pts, fz, foot = self._feet_contacts(results)
         return (np.asarray(pts, dtype=float).reshape(-1, 2), np.asarray(fz, dtype=float),
                 np.asarray(foot, dtype=int))
 
@@ -188,14 +193,17 @@ class ContactCop(LeafSystem):
         return np.concatenate(out) if out else np.zeros((0, 2))
 
     def _Update(self, context, discrete_state):
-        pts, fz, foot = self.contacts(self.contact_results_input.Eval(context))
-        keep = fz > self._min_force
-        if not np.any(keep):
+        pts, fz, foot = self._feet_contacts(self.contact_results_input.Eval(context))
+        lo = self._min_force
+        kept = [k for k, f in enumerate(fz) if f > lo]
+        if not kept:
             return
-        pts, fz = pts[keep], fz[keep]
+        if len(kept) < len(fz):
+            pts, fz, foot = ([v[k] for k in kept] for v in (pts, fz, foot))
+        pts, fz = np.array(pts, dtype=float), np.array(fz, dtype=float)
         total = float(np.sum(fz))
         cop = (fz @ pts) / total
-        sites = self.polygon_sites(self.plant_state_input.Eval(context), foot[keep])
+        sites = self.polygon_sites(self.plant_state_input.Eval(context), foot)
         discrete_state.set_value(self._cop_index, cop)
         discrete_state.set_value(self._margin_index, [hull_margin(cop, sites)])
         discrete_state.set_value(self._force_index, [total])

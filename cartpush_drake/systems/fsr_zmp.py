@@ -123,6 +123,8 @@ class FsrZmp(LeafSystem):
         self._pose = LevelPose(plant, nao, frames)
         self._sites_S = [np.array([*nao_model.FSR_POSITIONS[n], 0.0])
                          for n in nao_model.FSR_NAMES]
+        # per sole, its 4 sites as the columns of a (3, 4) matrix
+        self._sites_foot = [np.array(self._sites_S[4 * k:4 * k + 4]).T for k in range(2)]
 
         self.fsr_forces_input = self.DeclareVectorInputPort("fsr_forces", N_FSR)
         self.joint_positions_input = self.DeclareVectorInputPort(
@@ -133,10 +135,11 @@ class FsrZmp(LeafSystem):
         inputs = {self.fsr_forces_input.ticket(), self.joint_positions_input.ticket(),
                   self.imu_orientation_input.ticket(), self.plan_input.ticket(),
                   self.time_ticket()}
+        # the sites (N_FSR, 2) and the same as a list of (x, y) floats
         self._sites = self.DeclareCacheEntry(
             description="FSR sites in B",
             value_producer=ValueProducer(
-                allocate=lambda: AbstractValue.Make(np.zeros((N_FSR, 2))),
+                allocate=lambda: AbstractValue.Make((np.zeros((N_FSR, 2)), [])),
                 calc=self._CalcSites),
             prerequisites_of_calc=inputs)
         for name in _HELD:
@@ -147,7 +150,7 @@ class FsrZmp(LeafSystem):
             "foot_forces", BasicVector(2), self._CalcFootForces)
         self.fsr_sites_output = self.DeclareVectorOutputPort(
             "fsr_sites", BasicVector(2 * N_FSR),
-            lambda ctx, out: out.SetFromVector(self._sites.Eval(ctx).ravel()))
+            lambda ctx, out: out.SetFromVector(self._sites.Eval(ctx)[0].ravel()))
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self._period, offset_sec=0.0, update=self._Update)
 
@@ -164,8 +167,9 @@ class FsrZmp(LeafSystem):
         X = [sole.CalcPoseInWorld(ctx) for sole in self._soles]
         s = 0 if support == "L" else 1
         offset = plan.feet_positions(t)[support][:2] - X[s].translation()[:2]
-        out = np.array([(X[k // 4] @ p)[:2] + offset for k, p in enumerate(self._sites_S)])
-        return out, support
+        # X @ p per site, four at a time (the same products)
+        out = np.concatenate([X[k].multiply(self._sites_foot[k])[:2].T for k in range(2)])
+        return out + offset, support
 
     def _CalcSites(self, context, value):
         sites, _ = self.sites(self.fsr_forces_input.Eval(context),
@@ -173,19 +177,20 @@ class FsrZmp(LeafSystem):
                               self.imu_orientation_input.Eval(context),
                               self.plan_input.Eval(context),
                               context.get_time() - self._period)
-        value.set_value(sites)
+        value.set_value((sites, [tuple(p) for p in sites.tolist()]))
 
     def _cop(self, context, name: str) -> tuple[float, float]:
-        f = self.fsr_forces_input.Eval(context)
-        held = context.get_discrete_state(self._held_index).get_value()[_HELD[name]]
         ks = _SENSORS[name]
-        if sum(float(f[k]) for k in ks) < self._min_load:  # no kinematics needed
+        f = self.fsr_forces_input.Eval(context).tolist()[ks.start:ks.stop]
+        if sum(f) < self._min_load:  # no kinematics needed
+            held = context.get_discrete_state(self._held_index).get_value()[_HELD[name]]
             return float(held[0]), float(held[1])
-        return weighted_cop([float(f[k]) for k in ks], self._sites.Eval(context)[ks.start:ks.stop],
+        held = context.get_discrete_state(self._held_index).get_value()[_HELD[name]]
+        return weighted_cop(f, self._sites.Eval(context)[1][ks.start:ks.stop],
                             held, self._min_load)
 
     def _CalcFootForces(self, context, output):
-        f = [float(v) for v in self.fsr_forces_input.Eval(context)]
+        f = self.fsr_forces_input.Eval(context).tolist()
         output.SetFromVector([sum(f[0:4]), sum(f[4:8])])
 
     def _Update(self, context, discrete_state):
