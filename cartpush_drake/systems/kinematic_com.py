@@ -99,7 +99,9 @@ class KinematicCom(LeafSystem):
         self._pose = LevelPose(plant, nao, frames)
         self._fsr_xy = np.array([nao_model.FSR_POSITIONS[n]
                                  for n in nao_model.FSR_NAMES])
-        self._sites = [np.array([x, y, 0.0]) for x, y in self._fsr_xy]  # in the soles
+        # per sole, its 4 sites as the columns of a (3, 4) matrix, in the sole
+        self._sites_foot = [np.array([[x, y, 0.0] for x, y in self._fsr_xy[k:k + 4]]).T
+                            for k in (0, 4)]
         n_j = len(self._joints)
         self.joint_positions_input = self.DeclareVectorInputPort(
             "joint_positions", n_j)
@@ -148,42 +150,56 @@ class KinematicCom(LeafSystem):
         Returns None when the FSR sum is below ``min_load``.
         """
         f = np.asarray(fsr_forces, dtype=float)
-        total = float(f.sum())
-        if total < self._min_load:
+        if float(f.sum()) < self._min_load:
             return None
+        c, px, py, z_s, z_h = self._measure(joint_positions, _level_rotation(quaternion_wxyz), f)
+        return c, np.array([px, py]), z_s, z_h
+
+    def _measure(self, joint_positions, R_WT: RotationMatrix, f: np.ndarray):
+        """:meth:`measure` with the IMU rotation given and a load, p as floats:
+        ``(c, p_x, p_y, z_support, hand_height)``."""
+        total = float(f.sum())
         plant, ctx = self._plant, self._kin
-        q = np.asarray(quaternion_wxyz, dtype=float)
-        self._pose.set(ctx, RotationMatrix(Quaternion(q / np.linalg.norm(q))),
-                       joint_positions)
+        self._pose.set(ctx, R_WT, joint_positions)
         c = plant.CalcCenterOfMassPositionInWorld(ctx, [self._nao])
         X_L = self._soles[0].CalcPoseInWorld(ctx)
         X_R = self._soles[1].CalcPoseInWorld(ctx)
-        p = np.zeros(3)
-        for k, site in enumerate(self._sites):
-            p += f[k] * ((X_L if k < 4 else X_R) @ site)
-        p /= total
+        # Σ F_k (X p_k), sensor by sensor (the sites' columns: X @ p_k each)
+        px = py = 0.0
+        fk = f.tolist()
+        for k0, X, sites in ((0, X_L, self._sites_foot[0]), (4, X_R, self._sites_foot[1])):
+            cols = X.multiply(sites).tolist()
+            for j in range(4):
+                px += fk[k0 + j] * cols[0][j]
+                py += fk[k0 + j] * cols[1][j]
         f_l = float(f[:4].sum())
         w = min(max(f_l / total, 0.0), 1.0)
         z_s = w * X_L.translation()[2] + (1.0 - w) * X_R.translation()[2]
         z_h = 0.5 * sum(h.CalcPoseInWorld(ctx).translation()[2] for h in self._hands)
-        return c, p[:2], z_s, z_h - z_s
+        return c, px / total, py / total, z_s, z_h - z_s
 
     def _Update(self, context, discrete_state):
-        res = self.measure(self.joint_positions_input.Eval(context),
-                           self.imu_orientation_input.Eval(context),
-                           self.fsr_forces_input.Eval(context))
         q = self.imu_orientation_input.Eval(context)
+        f = self.fsr_forces_input.Eval(context)
+        loaded = float(f.sum()) >= self._min_load
+        if loaded or np.linalg.norm(q) > 0.5:
+            R = _level_rotation(q)
         if np.linalg.norm(q) > 0.5:
-            R = RotationMatrix(Quaternion(q / np.linalg.norm(q))).matrix()
-            a = R @ self.imu_linear_acceleration_input.Eval(context)
+            a = R.matrix() @ self.imu_linear_acceleration_input.Eval(context)
             a = a + self._g_W
             discrete_state.set_value(self._acc_index, a)
-        if res is None:
+        if not loaded:
             return
-        c, p, z_s, z_h = res
+        c, px, py, z_s, z_h = self._measure(self.joint_positions_input.Eval(context), R, f)
         zmp = self.zmp_measured_input.Eval(context)
-        d = c[:2] - p
+        d = [c[0] - px, c[1] - py]
         discrete_state.set_value(self._com_index,
                                  [zmp[0] + d[0], zmp[1] + d[1], c[2] - z_s])
         discrete_state.set_value(self._diff_index, d)
         discrete_state.set_value(self._hand_index, [z_h])
+
+
+def _level_rotation(quaternion_wxyz) -> RotationMatrix:
+    """``R_WT`` of the IMU's quaternion (w, x, y, z), normalised."""
+    q = np.asarray(quaternion_wxyz, dtype=float)
+    return RotationMatrix(Quaternion(q / np.linalg.norm(q)))

@@ -55,9 +55,10 @@ from __future__ import annotations
 import dataclasses as dc
 
 import numpy as np
+from pydrake.common.value import AbstractValue
 from pydrake.multibody.plant import MultibodyPlant
 from pydrake.multibody.tree import JacobianWrtVariable, ModelInstanceIndex
-from pydrake.systems.framework import BasicVector, LeafSystem
+from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from cartpush_drake.gait import declare_plan_input
 from cartpush_drake.robots import nao as nao_model
@@ -216,6 +217,14 @@ class WalkingIK(LeafSystem):
         self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
         self.plan_input = declare_plan_input(self)
         ticket = {self.discrete_state_ticket(self._state_index)}
+        # [q_prev, q_next − q_prev, (q_next − q_prev)/T, t_k]: once per tick,
+        # for the desired state the plant reads at every step
+        self._ramp = self.DeclareCacheEntry(
+            description="desired-state ramp",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros(3 * self._nu + 1)),
+                calc=self._CalcRamp),
+            prerequisites_of_calc=ticket)
         self.desired_state_output = self.DeclareVectorOutputPort(
             "desired_state", BasicVector(2 * self._nu), self._CalcDesired,
             {self.time_ticket()} | ticket)
@@ -392,15 +401,19 @@ class WalkingIK(LeafSystem):
     def _state(self, context) -> np.ndarray:
         return context.get_discrete_state(self._state_index).get_value()
 
-    def _CalcDesired(self, context, output):
+    def _CalcRamp(self, context, value):
         s = self._state(context)
         a = s[self._i_prev]
-        b = s[self._i_next]
-        f = (context.get_time() - s[self._i_t]) / self._T
+        d = s[self._i_next] - a
+        value.set_value(np.concatenate([a, d, d / self._T, [s[self._i_t]]]))
+
+    def _CalcDesired(self, context, output):
+        r, n = self._ramp.Eval(context), self._nu
+        f = (context.get_time() - r[-1]) / self._T
         f = 0.0 if f < 0.0 else (1.0 if f > 1.0 else f)
         out = output.get_mutable_value()
-        out[:self._nu] = a + f * (b - a)
-        out[self._nu:] = (b - a) / self._T
+        out[:n] = r[:n] + f * r[n:2 * n]
+        out[n:] = r[2 * n:3 * n]
 
     def _CalcTorso(self, context, output):
         output.SetFromVector(self._state(context)[self._i_torso])

@@ -1,0 +1,53 @@
+"""KinematicCom.measure against the per-joint implementation it replaced."""
+
+from __future__ import annotations
+
+import numpy as np
+from pydrake.common.eigen_geometry import Quaternion
+from pydrake.math import RigidTransform, RotationMatrix
+
+from cartpush_drake.robots import nao as nao_model
+from cartpush_drake.systems.kinematic_com import KinematicCom
+
+
+def _measure_per_joint(kcom, plant, nao, joint_positions, quaternion_wxyz, f):
+    """The previous measure(): set_angle per joint, SetFreeBodyPose, site by site."""
+    ctx = plant.CreateDefaultContext()
+    for joint, angle in zip(kcom._joints, joint_positions, strict=True):
+        joint.set_angle(ctx, float(angle))
+    q = np.asarray(quaternion_wxyz, dtype=float)
+    R = RotationMatrix(Quaternion(q / np.linalg.norm(q)))
+    plant.SetFreeBodyPose(ctx, kcom._torso, RigidTransform(R, np.zeros(3)))
+    c = plant.CalcCenterOfMassPositionInWorld(ctx, [nao])
+    X_L = kcom._soles[0].CalcPoseInWorld(ctx)
+    X_R = kcom._soles[1].CalcPoseInWorld(ctx)
+    total = float(f.sum())
+    p = np.zeros(3)
+    for k, (x, y) in enumerate(nao_model.FSR_POSITIONS[n] for n in nao_model.FSR_NAMES):
+        p += f[k] * ((X_L if k < 4 else X_R) @ np.array([x, y, 0.0]))
+    p /= total
+    w = min(max(float(f[:4].sum()) / total, 0.0), 1.0)
+    z_s = w * X_L.translation()[2] + (1.0 - w) * X_R.translation()[2]
+    z_h = 0.5 * sum(h.CalcPoseInWorld(ctx).translation()[2] for h in kcom._hands)
+    return c, p[:2], z_s, z_h - z_s
+
+
+def test_measure_equals_the_per_joint_form_bit_for_bit(nao_plant):
+    """For 100 random encoder vectors, IMU quaternions (unnormalised) and FSR
+    readings (one foot or both loaded), measure() returns exactly the CoM,
+    ZMP, support height and hand height of the per-joint implementation; None
+    below min_load."""
+    plant, nao = nao_plant
+    kcom = KinematicCom(plant, nao)
+    rng = np.random.default_rng(5)
+    for i in range(100):
+        angles = rng.uniform(-0.5, 0.5, len(nao_model.JOINT_NAMES))
+        q = np.array([1.0, 0.0, 0.0, 0.0]) + 0.1 * rng.normal(size=4)
+        f = rng.uniform(0.0, 15.0, 8)
+        if i % 3 == 1:
+            f[4:] = 0.0  # left foot only
+        got = kcom.measure(angles, q, f)
+        want = _measure_per_joint(kcom, plant, nao, angles, q, f)
+        for a, b in zip(got, want, strict=True):
+            assert np.array_equal(a, b)
+    assert kcom.measure(angles, q, np.full(8, 0.5)) is None  # 4 N < min_load 5 N
