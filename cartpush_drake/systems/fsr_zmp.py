@@ -159,25 +159,34 @@ class FsrZmp(LeafSystem):
         """The 8 sites' (x, y) in B (8, 2) [m] and the support sole ("L" | "R")
         for these readings [N], encoder angles [rad] and IMU quaternion, with
         the footstep ``plan`` read at ``t`` [s] (the module doc's frame)."""
-        f = [float(v) for v in fsr_forces]
+        out, support = self._site_list(fsr_forces, joint_positions, quaternion_wxyz, plan, t)
+        return np.array(out), support
+
+    def _site_list(self, fsr_forces, joint_positions, quaternion_wxyz, plan, t: float
+                   ) -> tuple[list[tuple[float, float]], str]:
+        """:meth:`sites` with the sites as a list of (x, y) floats."""
+        f = fsr_forces.tolist() if isinstance(fsr_forces, np.ndarray) else list(fsr_forces)
         support = "L" if sum(f[0:4]) >= sum(f[4:8]) else "R"
-        ctx = self._kin
         q = np.asarray(quaternion_wxyz, dtype=float)
-        self._pose.set(ctx, RotationMatrix(Quaternion(q / np.linalg.norm(q))), joint_positions)
-        X = [sole.CalcPoseInWorld(ctx) for sole in self._soles]
+        self._pose.set(self._kin, RotationMatrix(Quaternion(q / np.linalg.norm(q))),
+                       joint_positions)
+        X = [sole.CalcPoseInWorld(self._kin) for sole in self._soles]
         s = 0 if support == "L" else 1
-        offset = plan.feet_positions(t)[support][:2] - X[s].translation()[:2]
-        # X @ p per site, four at a time (the same products)
-        out = np.concatenate([X[k].multiply(self._sites_foot[k])[:2].T for k in range(2)])
-        return out + offset, support
+        p_plan, p_s = plan.feet_positions(t)[support], X[s].translation()
+        ox, oy = float(p_plan[0] - p_s[0]), float(p_plan[1] - p_s[1])
+        out = []
+        for k in range(2):  # X @ p per site, four at a time (the same products)
+            xs, ys, _ = X[k].multiply(self._sites_foot[k]).tolist()
+            out.extend((x + ox, y + oy) for x, y in zip(xs, ys, strict=True))
+        return out, support
 
     def _CalcSites(self, context, value):
-        sites, _ = self.sites(self.fsr_forces_input.Eval(context),
-                              self.joint_positions_input.Eval(context),
-                              self.imu_orientation_input.Eval(context),
-                              self.plan_input.Eval(context),
-                              context.get_time() - self._period)
-        value.set_value((sites, [tuple(p) for p in sites.tolist()]))
+        sites, _ = self._site_list(self.fsr_forces_input.Eval(context),
+                                   self.joint_positions_input.Eval(context),
+                                   self.imu_orientation_input.Eval(context),
+                                   self.plan_input.Eval(context),
+                                   context.get_time() - self._period)
+        value.set_value((np.array(sites), sites))
 
     def _cop(self, context, name: str) -> tuple[float, float]:
         ks = _SENSORS[name]
