@@ -30,6 +30,7 @@ plan's times are compared with ``t − period``.
 
 from __future__ import annotations
 
+import bisect
 import dataclasses as dc
 
 import numpy as np
@@ -115,7 +116,7 @@ class FsrTare(LeafSystem):
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make({}),
                 calc=lambda ctx, value: value.set_value(
-                    self.intervals(self.plan_input.Eval(ctx)))),
+                    self._intervals_of(self.plan_input.Eval(ctx)))),
             prerequisites_of_calc={self.plan_input.ticket()})
         # per sensor: in-air sum and count; the offsets in use
         self._sum_index = self.DeclareDiscreteState(N_FSR)
@@ -141,8 +142,28 @@ class FsrTare(LeafSystem):
         out = []
         for side in "LR":
             iv = intervals[side]
-            out.append(bool(np.any((iv[:, 0] <= t) & (t <= iv[:, 1]))))
+            starts, ends = intervals[side + "_sorted"]
+            if starts is not None:  # t in a swing: the last one lifted before t
+                i = bisect.bisect_right(starts, t)
+                out.append(i > 0 and t <= ends[i - 1])
+            else:
+                out.append(bool(np.any((iv[:, 0] <= t) & (t <= iv[:, 1]))))
         return out[0], out[1]
+
+    def _intervals_of(self, plan) -> dict:
+        """:meth:`intervals`, and per foot (``"L_sorted"``, ``"R_sorted"``) its
+        starts and ends as lists when both are in time order (then the swings
+        holding t are found by bisection; (None, None) otherwise)."""
+        out = self.intervals(plan)
+        for side in "LR":
+            def lists(iv=out[side]):
+                starts, ends = iv[:, 0].tolist(), iv[:, 1].tolist()
+                ordered = (all(a <= b for a, b in zip(starts, starts[1:], strict=False))
+                           and all(a <= b for a, b in zip(ends, ends[1:], strict=False)))
+                return (starts, ends) if ordered else (None, None)
+            out[side + "_sorted"] = plan.memo(
+                ("fsr_tare_sorted", side, float(self._config.swing_margin)), lists)
+        return out
 
     def _CalcTared(self, context, output):
         f = self.fsr_forces_input.Eval(context)
@@ -152,11 +173,11 @@ class FsrTare(LeafSystem):
     def _Update(self, context, discrete_state):
         cfg = self._config
         f = np.asarray(self.fsr_forces_input.Eval(context), dtype=float)
-        sums = context.get_discrete_state(self._sum_index).get_value().copy()
-        counts = context.get_discrete_state(self._count_index).get_value().copy()
         if cfg.source == "plan":
             sample = f
             air = self.in_air_by_plan(context, context.get_time() - cfg.period)
+            if not (air[0] or air[1]):
+                return  # nothing sampled: sums, counts and offsets stay
         else:
             state = context.get_discrete_state(self._ring_index).get_value().copy()
             ring = state[:-1].reshape(self._ring_len, N_FSR)
@@ -172,6 +193,8 @@ class FsrTare(LeafSystem):
             else:
                 air = tuple(bool(np.all(ring[:, 4 * j:4 * j + 4].sum(axis=1)
                                         < cfg.load_threshold)) for j in range(2))
+        sums = context.get_discrete_state(self._sum_index).get_value().copy()
+        counts = context.get_discrete_state(self._count_index).get_value().copy()
         for j in range(2):
             if air[j]:
                 sums[4 * j:4 * j + 4] += sample[4 * j:4 * j + 4]

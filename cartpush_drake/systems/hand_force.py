@@ -107,8 +107,8 @@ class HandForceSensor(LeafSystem):
     Both outputs are computed from the inputs when evaluated (direct
     feedthrough, no state): a logger at the control period reads them at its
     sample times, and nothing evaluates them at the plant rate. Only the
-    three child bodies' poses are computed (not the list of every body's
-    pose, which costs a Python object per body at each read).
+    three joint frames' orientations are computed (not the list of every
+    body's pose, which costs a Python object per body at each read).
     """
 
     def __init__(self, plant: MultibodyPlant, nao_instance, cart, *,
@@ -119,12 +119,10 @@ class HandForceSensor(LeafSystem):
         self._plant = plant
         self._kin = plant.CreateDefaultContext()  # scratch: kinematics only
         self._nq = plant.num_positions()
-        # (joint index, child body, R_BJc, sign) per reading.
-        self._readings = [
-            (int(j.index()), j.child_body(),
-             j.frame_on_child().GetFixedPoseInBodyFrame().rotation(),
-             -1.0 if k == len(joints) - 1 else 1.0)
-            for k, j in enumerate(joints)]
+        # (joint index, frame Jc, sign) per reading.
+        self._readings = [(int(j.index()), j.frame_on_child(),
+                           -1.0 if k == len(joints) - 1 else 1.0)
+                          for k, j in enumerate(joints)]
         self._n_hands = len(joint_names)
         self._reaction_port = self.DeclareAbstractInputPort(
             "reaction_forces", plant.get_reaction_forces_output_port().Allocate())
@@ -152,7 +150,7 @@ class HandForceSensor(LeafSystem):
         plant, kin = self._plant, self._kin
         plant.SetPositions(kin, self._state_port.Eval(context)[:self._nq])
         forces = []
-        for joint_index, body, R_BJc, sign in self._readings:
-            R_WJc = plant.EvalBodyPoseInWorld(kin, body).rotation() @ R_BJc
+        for joint_index, frame_Jc, sign in self._readings:
+            R_WJc = frame_Jc.CalcRotationMatrixInWorld(kin)
             forces.append(sign * (R_WJc @ reactions[joint_index].translational()))
         value.set_value(np.concatenate(forces))
