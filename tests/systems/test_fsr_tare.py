@@ -168,3 +168,22 @@ sensors:
     off = tare.offsets_output.Eval(tare.GetMyContextFromRoot(simulator.get_context()))
     assert off[0] == pytest.approx(1.0, abs=0.1)
     assert np.max(np.abs(off[1:])) < 0.1
+
+
+def test_in_air_by_bisection_equals_the_interval_test():
+    """``in_air_by_plan`` (the swing found by bisection) equals the direct
+    test ``any(t_lift' <= t <= t_land')`` over the plan's swings (margins
+    applied) at every 1 ms of a 6 s walk, swing ends included."""
+    plan = FootstepPlan(WalkConfig(), DURATION)
+    tare = FsrTare(FsrTareConfig(enabled=True))
+    context = tare.CreateDefaultContext()
+    tare.plan_input.FixValue(context, AbstractValue.Make(plan))
+    intervals = tare.intervals(plan)
+    ends = np.concatenate([intervals[s].ravel() for s in "LR"])
+    n_air = 0
+    for t in np.concatenate([np.arange(0.0, DURATION, 0.001), ends]):
+        want = tuple(bool(np.any((intervals[s][:, 0] <= t) & (t <= intervals[s][:, 1])))
+                     for s in "LR")
+        assert tare.in_air_by_plan(context, float(t)) == want
+        n_air += want[0] + want[1]
+    assert n_air > 1000  # the walk has swings
