@@ -350,12 +350,11 @@ class WalkingIK(LeafSystem):
                         self._config.torso_height])
         q = self._q_nom.copy()
         q[4:7] = p_t
-        sole = {"L": np.array(feet["L"], dtype=float),
-                "R": np.array(feet["R"], dtype=float)}
-        sole["L"][2] += 0.5 * dz
-        sole["R"][2] -= 0.5 * dz
-        for s in "LR":
-            q[self._leg_qi[s]] = leg_ik(sole[s] - p_t, s)
+        tx, ty, tz = p_t.tolist()
+        for s, half in (("L", 0.5 * dz), ("R", -(0.5 * dz))):
+            x, y, z = (float(v) for v in feet[s][:3])
+            # the sole (its z moved by ±dz/2) in the torso frame, as floats
+            q[self._leg_qi[s]] = leg_ik((x - tx, y - ty, (z + half) - tz), s)
         if hand_dx != 0.0:
             q[self._arm_qi] = self._arm_angles(hand_dx)
         self._plant.SetPositions(self._kin, self._nao, q)
