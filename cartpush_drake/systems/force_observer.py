@@ -252,8 +252,8 @@ class ForceObserver(LeafSystem):
             vertical = float(self.vertical_force_input.Eval(context)[0])
             if not vertical > 0.5 * self._c.robot_mass * self._c.gravity:
                 return  # no plausible foot load (before the FSRs' first tick): hold
-        if not (z_h > 0.01 and np.all(np.isfinite(p)) and np.all(np.isfinite(c))
-                and np.all(np.isfinite(cdd))):
+        if not (z_h > 0.01 and all(math.isfinite(v) for v in (*p.tolist(), *c.tolist(),
+                                                                *cdd.tolist()))):
             return  # no valid sample yet (sensors before their first tick): hold
         f = self.instantaneous_force(p, c, cdd, lever, vertical)
         started = context.get_discrete_state(self._started_index).get_value()[0] > 0
