@@ -99,9 +99,9 @@ from _common import emit
 
 #: The LeafSystems of the controller's tick (the paper's four systems).
 CONTROLLER = ("force_observer", "mass_estimator", "gain_scheduler", "preview_controller")
-#: The last commit before the speed work (the baseline of
-#: ``multibody_realtime_factor``).
-BASELINE = "8b9303e"
+#: The last commit before the current round of speed work (the baseline of
+#: ``multibody_realtime_factor_baseline``; the first round's was 8b9303e).
+BASELINE = "05eb892"
 REPO = Path(__file__).resolve().parent.parent
 
 _RTF_SNIPPET = (
