@@ -26,7 +26,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from cartpush_drake.gait import in_pause, step_index
+from cartpush_drake.gait import in_pause, merge_intervals, step_index
 from cartpush_drake.robots import nao as nao_model
 
 #: What a sensor fault can name: an FSR, the gyrometer, or every sensor (dropout).
@@ -145,20 +145,8 @@ def plan_pauses(plan, max_turn: float | None = None, settle_steps: int = 1):
         return stops
     if len(stops) == 0:
         return turns
-    key = ("estimator_pauses", float(max_turn), int(settle_steps))
-
-    def merge():
-        out: list[list[float]] = []
-        for t0, t1 in sorted(map(tuple, np.vstack([stops, turns]))):
-            if out and t0 <= out[-1][1]:
-                out[-1][1] = max(out[-1][1], t1)
-            else:
-                out.append([t0, t1])
-        iv = np.asarray(out, dtype=float).reshape(-1, 2)
-        iv.flags.writeable = False
-        return iv
-
-    return plan.memo(key, merge)
+    return plan.memo(("estimator_pauses", float(max_turn), int(settle_steps)),
+                     lambda: merge_intervals(np.vstack([stops, turns])))
 
 
 def step_is_right(plan, index: int) -> bool | None:

@@ -350,20 +350,12 @@ class FootstepPlan:
                 return _NO_PAUSES
             bounds, n = self._bounds, len(self.footsteps)
             last = {s: p[2] for s, p in self._route_feet.items()}
-            out: list[list[float]] = []
+            turns = []
             for i, fs in enumerate(self.footsteps):
-                turned = abs(fs.yaw - last[fs.side]) > max_turn
+                if abs(fs.yaw - last[fs.side]) > max_turn:
+                    turns.append((float(bounds[i]), float(bounds[min(i + 1 + settle_steps, n)])))
                 last[fs.side] = fs.yaw
-                if not turned:
-                    continue
-                t0, t1 = float(bounds[i]), float(bounds[min(i + 1 + settle_steps, n)])
-                if out and t0 <= out[-1][1]:
-                    out[-1][1] = max(out[-1][1], t1)
-                else:
-                    out.append([t0, t1])
-            iv = np.asarray(out, dtype=float).reshape(-1, 2)
-            iv.flags.writeable = False
-            return iv
+            return merge_intervals(turns)
 
         return self.memo(("turn_pauses", float(max_turn), int(settle_steps)), compute)
 
@@ -497,6 +489,20 @@ class FootstepPlan:
 #: The stand pauses of a walk without stops (:meth:`FootstepPlan.stand_pauses`).
 _NO_PAUSES = np.zeros((0, 2))
 _NO_PAUSES.flags.writeable = False
+
+
+def merge_intervals(intervals) -> np.ndarray:
+    """Intervals ``[t0, t1)`` [s] (pairs, any order) as disjoint ones in time
+    order, (k, 2): overlapping or touching intervals merged (read-only)."""
+    out: list[list[float]] = []
+    for t0, t1 in sorted((float(a), float(b)) for a, b in intervals):
+        if out and t0 <= out[-1][1]:
+            out[-1][1] = max(out[-1][1], t1)
+        else:
+            out.append([t0, t1])
+    iv = np.asarray(out, dtype=float).reshape(-1, 2)
+    iv.flags.writeable = False
+    return iv
 
 
 def in_pause(pauses, t: float) -> bool:

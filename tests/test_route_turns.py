@@ -102,3 +102,13 @@ def test_bad_turn_bounds_are_one_line_errors():
             MassEstimatorConfig(max_step_turn_deg=bad).validate()
     with pytest.raises(ValueError, match="turn_settle_steps"):
         MassEstimatorConfig(turn_settle_steps=-1).validate()
+
+
+def test_merge_intervals():
+    """Unsorted, overlapping and touching intervals merge into disjoint ones
+    in time order; an empty list gives a (0, 2) array."""
+    from cartpush_drake.gait import merge_intervals
+
+    got = merge_intervals([(5.0, 6.0), (1.0, 2.0), (1.5, 3.0), (3.0, 4.0), (7.0, 7.5)])
+    np.testing.assert_array_equal(got, [[1.0, 4.0], [5.0, 6.0], [7.0, 7.5]])
+    assert merge_intervals([]).shape == (0, 2)
