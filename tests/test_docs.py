@@ -95,7 +95,8 @@ def test_speed_rows_of_the_replay_and_python_ticks_go_into_the_speed_table(make_
     sections = _load(ROOT / "benchmarks" / "results_sections.py", "results_sections")
     results = json.loads((ROOT / "benchmarks" / "results.json").read_text(encoding="utf-8"))
     table = next(b["keys_table"] for b in results["speed"]["blocks"] if "keys_table" in b)
-    n0 = len(table)
+    added = ("walking_replay_", "closed_loop_over_walking_replay", "tick_python_")
+    n0 = sum(1 for r in table if not r["keys"][0].startswith(added))  # the rows before any
     speed = {"walking_replay_realtime_factor": 3.5, "closed_loop_over_walking_replay": 0.61,
              "walking_replay_state_error": 2.5e-13, "tick_python_us_total": 2800.0,
              "tick_python_calls": 44.0, "tick_python_overhead_us": 24.0,
