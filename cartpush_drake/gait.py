@@ -141,7 +141,7 @@ class FootstepPlan:
 
     @classmethod
     def from_footsteps(cls, walk: WalkConfig, footsteps, stands, initial_feet: dict,
-                       t_end_walk: float) -> FootstepPlan:
+                       t_end_walk: float, drag_ratio=None) -> FootstepPlan:
         """A walk along given footsteps with yaw (a route's:
         :class:`cartpush_drake.routes.RoutePlan`'s ``footsteps``, ``stands``,
         ``initial_feet`` and ``t_end_walk``).
@@ -167,6 +167,11 @@ class FootstepPlan:
             initial_feet: the ankle poses ``{"L": (x, y, yaw), "R": ...}`` before
                 the first step [m, m, rad].
             t_end_walk: the time the feet are together after the last step [s].
+            drag_ratio: optional ``(times, ratios)``: the cart's rolling drag
+                along the heading over its straight drag [-], piecewise
+                constant from each time [s] on (:meth:`drag_ratios`; e.g.
+                :func:`cartpush_drake.routes.turning_drag_ratio` of the path);
+                None: 1 throughout.
         """
         walk.validate()
         plan = object.__new__(cls)
@@ -190,6 +195,13 @@ class FootstepPlan:
                            if nxt.t_lift in plan._bout_starts], dtype=float).reshape(-1, 2)
         pauses.flags.writeable = False
         plan._pauses = pauses
+        if drag_ratio is not None:
+            kt, kr = (np.array(a, dtype=float) for a in drag_ratio)
+            if kt.ndim != 1 or kt.shape != kr.shape or len(kt) == 0 or np.any(np.diff(kt) < 0):
+                raise ValueError("from_footsteps: drag_ratio must be (times, ratios), "
+                                 "equal 1-D lengths, times increasing")
+            kt.flags.writeable = kr.flags.writeable = False
+            plan._drag = (kt, kr)
         plan._frozen = True
         return plan
 
@@ -451,6 +463,18 @@ class FootstepPlan:
             y = np.where(t >= land[j], yaw[j], prev[j] + (yaw[j] - prev[j]) * b)
             total = total + np.where(i < 0, yaw0, y)
         return 0.5 * total
+
+    def drag_ratios(self, t) -> np.ndarray:
+        """The cart's planned rolling drag along the heading over its drag on a
+        straight at the times ``t`` [s] (an array) [-]: 1 on a straight walk
+        and wherever the plan was given none (see :meth:`from_footsteps`)."""
+        t = np.asarray(t, dtype=float)
+        drag = getattr(self, "_drag", None)
+        if drag is None:
+            return np.ones_like(t)
+        kt, kr = drag
+        i = np.searchsorted(kt, t, side="right") - 1
+        return np.where(i < 0, 1.0, kr[np.maximum(i, 0)])
 
     def support_phase(self, t: float) -> tuple[str, float]:
         """The support at ``t``: ("L" | "R" | "D", w_L) with w_L the left-foot weight.

@@ -56,6 +56,17 @@ steps forwards iff R ≥ foot_width/2. So R_min = max(track, foot_width)/2 =
 still. No radius bound follows from the step limits: on a tight arc they
 only slow the walk.
 
+**The drag in a turn** (:func:`turning_drag_ratio`). Each wheel's rolling
+drag opposes its own velocity, so on an arc the push along the heading is the
+straight one times the mean over the wheels of ``(R − y_i)/|(R − y_i, x_i)|``
+(0.41 at R_min for the default cart: the inner fixed wheel stands, the inner
+caster rolls sideways). The footstep planner puts that ratio of the path's
+curvature at the plan's arc length on the plan
+(:meth:`~cartpush_drake.gait.FootstepPlan.drag_ratios`); the ZMP reference
+scales the friction offset by it and takes out the part of the cart's own
+drag that falls, and the hands lead by what the planned CoM leans back, so the
+cart keeps to its path.
+
 **Goals.** Waypoint mode: each goal is a pose of C relative to the previous
 goal (the first relative to C's start pose); each leg is the shortest Dubins
 path (words LSL, RSR, LSR, RSL, RLR, LRL; A. M. Shkel and V. Lumelsky,
@@ -102,6 +113,45 @@ def smallest_turning_radius(track: float, foot_width: float) -> float:
         foot_width: lateral distance between the robot's ankles [m].
     """
     return 0.5 * max(track, foot_width)
+
+
+def turning_drag_ratio(curvature, track: float, wheelbase: float) -> np.ndarray:
+    """The rolling drag along the heading of a cart turning on an arc, over its
+    drag on a straight [-] (1 on a straight, about 0.41 at the smallest radius
+    of the default cart).
+
+    The cart of the module docstring (fixed wheels on the steering axle at
+    (0, ±track/2) of the steering point A's frame, swivel casters at
+    (wheelbase, ±track/2)) turns about O = (0, 1/curvature). Each wheel rolls
+    along its own velocity ω (R − y, x), and its rolling drag ``C_rr N_i``
+    opposes that velocity; the casters' drag is along theirs, the fixed
+    wheels' lateral forces are constraint forces. With equal normal forces
+    (the load over the chassis centre) the push along the heading is the
+    straight one times the mean over the wheels of ``(R − y_i)/|(R − y_i, x_i)|``
+    (a wheel that stands, the inner fixed one at R = track/2, adds 0). The
+    along-heading drag therefore falls in a turn: at R = 0.10 m, track 0.20 m,
+    wheelbase 0.24 m it is (1 + 0 + 0.64 + 0)/4 = 0.41.
+
+    Args:
+        curvature: the steering point's path curvature 1/R [1/m] (either sign;
+            a scalar or an array).
+        track: distance between the left and right wheels [m].
+        wheelbase: distance from the steering axle to the casters [m].
+    """
+    k = np.abs(np.asarray(curvature, dtype=float))
+    out = np.ones_like(k)
+    turn = k > _EPS
+    if not np.any(turn):
+        return out
+    R = 1.0 / k[turn]
+    total = np.zeros_like(R)
+    for x in (0.0, wheelbase):
+        for y in (0.5 * track, -0.5 * track):
+            a = R - y
+            n = np.hypot(a, x)
+            total += np.where(n > _EPS, a / np.maximum(n, _EPS), 0.0)
+    out[turn] = 0.25 * total
+    return out
 
 
 # ---- settings ---------------------------------------------------------------
@@ -655,6 +705,20 @@ class RoutePlan:
                     ks += [ks[-1], fs.s]
             total = total + np.interp(t, kt, ks)
         return 0.5 * total
+
+    def curvatures(self, t) -> np.ndarray:
+        """The path curvature [1/m] at the plan's arc length at time(s) ``t``
+        (:meth:`s_at`; 0 during the stands)."""
+        t = np.asarray(t, dtype=float)
+        s = self.s_at(t)
+        segs = self.path.segments
+        ends = np.array([seg.s0 + seg.length for seg in segs])
+        curv = np.array([seg.curvature for seg in segs])
+        i = np.minimum(np.searchsorted(ends, s, side="left"), len(segs) - 1)
+        out = curv[i]
+        for t0, t1, _ in self.stands:
+            out = np.where((t >= t0) & (t < t1), 0.0, out)
+        return out
 
     def cart_pose_at_time(self, t: float) -> tuple[float, float, float]:
         """The cart frame C's planned pose (x, y, yaw) at time ``t`` [s]."""

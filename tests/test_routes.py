@@ -537,3 +537,20 @@ def test_plot_route_draws_the_path_goals_and_footsteps():
         assert len(arrows.get_offsets()) == 3
     finally:
         plt.close(fig)
+
+
+def test_turning_drag_ratio_against_the_wheels_by_hand():
+    """The along-heading rolling drag of the caster cart on an arc over its
+    straight drag, against the four wheels summed by hand: 1 straight; at
+    R = track/2 = 0.10 m (wheelbase 0.24 m) the inner fixed wheel stands (0),
+    the outer rolls along the heading (1), the inner caster moves sideways
+    (0), the outer at 0.2/|(0.2, 0.24)| = 0.640: 0.410; at R = 0.5 m the mean
+    of 1, 1, 0.4/|(0.4, 0.24)|, 0.6/|(0.6, 0.24)|; the sign of the turn does
+    not matter."""
+    from cartpush_drake.routes import turning_drag_ratio
+
+    r = turning_drag_ratio(np.array([0.0, 10.0, -10.0, 2.0]), 0.20, 0.24)
+    by_hand_min = (1.0 + 0.0 + 0.0 + 0.2 / np.hypot(0.2, 0.24)) / 4
+    by_hand_05 = (2.0 + 0.4 / np.hypot(0.4, 0.24) + 0.6 / np.hypot(0.6, 0.24)) / 4
+    np.testing.assert_allclose(r, [1.0, by_hand_min, by_hand_min, by_hand_05], rtol=1e-12)
+    assert by_hand_min == pytest.approx(0.410, abs=1e-3)

@@ -44,6 +44,7 @@ from pydrake.systems.framework import DiagramBuilder, LeafSystem, OutputPort
 from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from cartpush_drake.calibration import read_calibration
+from cartpush_drake.dynamics import zmp_offset
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.scenario import Scenario, robot_cart_mass
 from cartpush_drake.systems.footstep_planner import FootstepPlanner
@@ -152,8 +153,9 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     if planner is None:
         planner = add_footstep_planner(builder, scenario, T)
     table = table or GainTable(preview)
-    reference = builder.AddNamedSystem(
-        "zmp_reference", ZmpReference(T, preview.n_preview, scenario.duration))
+    reference = builder.AddNamedSystem("zmp_reference", ZmpReference(
+        T, preview.n_preview, scenario.duration,
+        cart_drag_offset=cart_drag_offset(scenario, table.config)))
     builder.Connect(planner.plan_output, reference.plan_input)
     scheduler = builder.AddNamedSystem(
         "gain_scheduler", GainScheduler(table, scenario.scheduler, T))
@@ -189,10 +191,22 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     builder.Connect(estimator.estimate_count_output, scheduler.estimate_count_input)
     builder.Connect(scheduler.zmp_offset_output, reference.zmp_offset_input)
     builder.Connect(reference.zmp_ref_window_output, controller.zmp_ref_window_input)
-    builder.Connect(reference.heading_output, controller.heading_input)
+    builder.Connect(reference.offset_output, controller.zmp_offset_input)
     builder.Connect(scheduler.gains_output, controller.gains_input)
     return ControlStack(planner, table, reference, controller, scheduler, obs, estimator, c0,
                         factors)
+
+
+def cart_drag_offset(scenario: Scenario, preview: PreviewConfig) -> float:
+    """The ZMP shift of the cart's own rolling drag on a straight that a route's
+    reference takes out where the drag falls in turns [m]: ``mu m_cart z_h /
+    M_c`` with the robot's beliefs (:func:`~cartpush_drake.dynamics.zmp_offset`
+    of the cart's own mass, ``robot.cart_mass_kg``); 0 for a straight walk or
+    without the friction compensation (``scheduler.compensate_friction``)."""
+    if scenario.route is None or not scenario.scheduler.compensate_friction:
+        return 0.0
+    return zmp_offset(robot_cart_mass(scenario), preview.friction_coefficient,
+                      preview.robot_mass, preview.com_height, preview.lever)
 
 
 def sample_weight_factors(builder: DiagramBuilder, scenario: Scenario, measured: Measured,
@@ -250,7 +264,8 @@ def add_footstep_planner(builder: DiagramBuilder, scenario: Scenario,
             scenario.walk, scenario.duration, period=period))
     return builder.AddNamedSystem("footstep_planner", FootstepPlanner(
         scenario.walk, scenario.duration, period=period, route=scenario.route,
-        cart_offset=cart_offset, axle_x=axle_x))
+        cart_offset=cart_offset, axle_x=axle_x,
+        cart_wheels=(scenario.cart.track, scenario.cart.wheelbase)))
 
 
 def make_estimator(scenario: Scenario, period: float):

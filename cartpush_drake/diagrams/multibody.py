@@ -400,6 +400,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(stack.controller.com_plan_output, wik.com_plan_input)
     builder.Connect(plan_port, wik.plan_input)
     builder.Connect(foot_port, wik.foot_forces_input)
+    builder.Connect(stack.reference.drag_lean_output, wik.hand_lead_input)
     desired = wik.desired_state_output
     if mb.backlash_compensation_rad > 0.0:  # the controller's dead-band inverse
         comp = builder.AddNamedSystem("backlash_compensation", BacklashCompensation(

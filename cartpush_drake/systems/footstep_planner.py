@@ -72,6 +72,7 @@ from __future__ import annotations
 import dataclasses as dc
 import math
 
+import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import Context, EventStatus, LeafSystem, State
 
@@ -83,6 +84,7 @@ from cartpush_drake.routes import (
     VelocityCommand,
     cart_path,
     footsteps_along,
+    turning_drag_ratio,
 )
 
 
@@ -117,24 +119,31 @@ class FootstepPlanner(LeafSystem):
             point to the cart frame C along the heading at t = 0 [m].
         axle_x: route only: the chassis-x of the cart's fixed axle, the
             path's steering point [m].
+        cart_wheels: route only: the cart's (track, wheelbase) [m], for the
+            plan's :meth:`~cartpush_drake.gait.FootstepPlan.drag_ratios` (the
+            along-heading rolling drag on the path's arcs,
+            :func:`~cartpush_drake.routes.turning_drag_ratio`, sampled every
+            ``period``); None: no turning drag (ratio 1).
     """
 
     def __init__(self, walk: WalkConfig, duration: float, period: float = 0.01, *,
                  route: RouteConfig | None = None, cart_offset: float = 0.0,
-                 axle_x: float = DEFAULT_AXLE_X):
+                 axle_x: float = DEFAULT_AXLE_X,
+                 cart_wheels: tuple[float, float] | None = None):
         super().__init__()
         if not period > 0.0:
             raise ValueError(f"FootstepPlanner: period must be > 0 s, got {period}")
         self._route_plan = None
         self._walk, self._duration = walk, float(duration)
         self._cart_offset, self._axle_x = float(cart_offset), float(axle_x)
+        self._cart_wheels = None if cart_wheels is None else tuple(map(float, cart_wheels))
+        self._period = float(period)
         if route is None:
             self._initial = FootstepPlan(walk, duration)
         else:
             rp = self._plan_route(route)
             self._route_plan = rp
             self._initial = self._footstep_plan(rp)
-        self._period = float(period)
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(self._initial))
         self._route_index = self.DeclareAbstractState(AbstractValue.Make(
             (route, self._route_plan)))
@@ -163,8 +172,12 @@ class FootstepPlanner(LeafSystem):
         return footsteps_along(path, self._walk, self._cart_offset)
 
     def _footstep_plan(self, rp: RoutePlan) -> FootstepPlan:
+        drag = None
+        if self._cart_wheels is not None:
+            t = self._period * np.arange(int(math.ceil(rp.t_end_walk / self._period)) + 1)
+            drag = (t, turning_drag_ratio(rp.curvatures(t), *self._cart_wheels))
         return FootstepPlan.from_footsteps(self._walk, rp.footsteps, rp.stands,
-                                           rp.initial_feet, rp.t_end_walk)
+                                           rp.initial_feet, rp.t_end_walk, drag_ratio=drag)
 
     def route_plan_in(self, context: Context) -> RoutePlan | None:
         """The route plan in the planner's own ``context``: :attr:`route_plan`

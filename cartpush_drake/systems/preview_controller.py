@@ -23,7 +23,7 @@ class PreviewController(LeafSystem):
         input_ports:
         - zmp_ref_window
         - gains
-        - heading
+        - zmp_offset
         output_ports:
         - com_plan
         - zmp_plan
@@ -33,10 +33,12 @@ class PreviewController(LeafSystem):
         zmp_ref_window: from :class:`ZmpReference`, size 2(N+1) [m].
         gains: a :class:`~cartpush_drake.preview.PreviewGains` (abstract).
         com_plan: planned CoM ``[x, ẋ, ẍ, y, ẏ, ÿ]`` (m, m/s, m/s²), world.
-        heading: optional: the walk's heading ψ at the next tick
-            (``ZmpReference.heading``) [rad]; unconnected: 0.
-        zmp_plan: planned physical ZMP ``c X − offset_x (cos ψ, sin ψ)``
-            (x, y) [m]: the reference's friction offset is along the heading.
+        zmp_offset: optional: the offset the reference window holds at the
+            next tick (``ZmpReference.offset``), (x, y) [m], world frame;
+            unconnected: ``(gains.offset_x, 0)``.
+        zmp_plan: planned physical ZMP ``c X − zmp_offset`` (x, y) [m]: the
+            servo's output less the reference's offset (on a route along the
+            heading and scaled by the drag ratio in turns).
         zmp_model: the servo's tracked output ``c X`` (eq. 5's p) [m].
 
     Args:
@@ -54,7 +56,7 @@ class PreviewController(LeafSystem):
         self.gains_input = self.DeclareAbstractInputPort(
             "gains", AbstractValue.Make(object())
         )
-        self.heading_input = self.DeclareVectorInputPort("heading", 1)
+        self.zmp_offset_input = self.DeclareVectorInputPort("zmp_offset", 2)
         x0 = np.array([initial_com[0], 0, 0, initial_com[1], 0, 0], dtype=float)
         self._com_index = self.DeclareDiscreteState(x0)
         self._integral_index = self.DeclareDiscreteState(2)
@@ -87,13 +89,10 @@ class PreviewController(LeafSystem):
             X[3 * a : 3 * a + 3] = xa
             model[a] = float(ax.c[0] @ xa)
         zmp[:] = model
-        psi = float(self.heading_input.Eval(context)[0]) \
-            if self.heading_input.HasValue(context) else 0.0
-        if psi == 0.0:  # the straight walk, bit for bit
-            zmp[0] -= gains.offset_x
+        if self.zmp_offset_input.HasValue(context):
+            zmp -= self.zmp_offset_input.Eval(context)
         else:
-            zmp[0] -= gains.offset_x * np.cos(psi)
-            zmp[1] -= gains.offset_x * np.sin(psi)
+            zmp[0] -= gains.offset_x
         discrete_state.set_value(self._com_index, X)
         discrete_state.set_value(self._integral_index, esum)
         discrete_state.set_value(self._zmp_index, zmp)

@@ -29,7 +29,9 @@ keep the handle pose in the torso frame and turn with it: the yaw couple of
 the two hands' ball constraints steers the cart. Their move is along torso x
 by ``δ·(cos ψ_T, sin ψ_T) − δ_0,x`` (δ = CoM − torso in world, δ_0 its value
 at t = 0, when ψ_T = 0), which is the expression above at ψ_T = 0: δ turns
-with the robot, δ_0 was taken along the start heading. With every yaw exactly 0
+with the robot, δ_0 was taken along the start heading; plus the ``hand_lead``
+input, by which the planned CoM leans back in a turn for the cart's falling
+drag (``ZmpReference.drag_lean``), so that the cart keeps to its path. With every yaw exactly 0
 the legs come from ``leg_ik`` as before (bit for bit).
 
 The ``desired_state`` output is a first-order hold between the targets of
@@ -112,6 +114,7 @@ class WalkingIK(LeafSystem):
         - com_plan
         - foot_forces
         - plan
+        - hand_lead
         output_ports:
         - desired_state
         - torso_target
@@ -126,6 +129,10 @@ class WalkingIK(LeafSystem):
             ``fdc_gain = 0``.
         plan: the footstep plan (``FootstepPlanner.plan``): the feet
             trajectories and the support weights.
+        hand_lead: optional: a further move of both hands along torso x at
+            ``t_{k+1}`` [m] (``ZmpReference.drag_lean``: in a turn the planned
+            CoM leans back for the falling drag while the cart keeps to its
+            path); unconnected: 0.
         desired_state: ``[q_d; v_d]`` in the NAO's JointActuatorIndex order
             (rad, rad/s), first-order hold inside the tick, for
             ``plant.get_desired_state_input_port(nao)``.
@@ -216,6 +223,7 @@ class WalkingIK(LeafSystem):
         self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
         self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
         self.plan_input = declare_plan_input(self)
+        self.hand_lead_input = self.DeclareVectorInputPort("hand_lead", 1)
         ticket = {self.discrete_state_ticket(self._state_index)}
         # [q_prev, q_next − q_prev, (q_next − q_prev)/T, t_k]: once per tick,
         # for the desired state the plant reads at every step
@@ -254,7 +262,8 @@ class WalkingIK(LeafSystem):
         return self._q0_instance.copy()
 
     def solve(self, com_xy, feet: dict, *, dz: float = 0.0,
-              iterations: int | None = None, yaws: dict | None = None):
+              iterations: int | None = None, yaws: dict | None = None,
+              hand_lead: float = 0.0):
         """The IK of one tick, for tests: ``(q_instance, delta, p_torso)``.
 
         Args:
@@ -265,6 +274,7 @@ class WalkingIK(LeafSystem):
                 system itself warm-starts δ from the previous tick).
             yaws: the soles' yaws ``{"L": ψ_L, "R": ψ_R}`` about world z
                 [rad] (None or all 0: the straight IK).
+            hand_lead: the ``hand_lead`` input's move of the hands [m].
         """
         n = 10 if iterations is None else iterations
         delta = np.zeros(2)
@@ -272,10 +282,13 @@ class WalkingIK(LeafSystem):
         q, p_t = None, None
         if yaws is not None and (yaws["L"] != 0.0 or yaws["R"] != 0.0):
             for _ in range(max(1, n)):
-                q, delta, p_t, _ = self._solve_yaw(com_xy, feet, yaws, delta, dz)
+                q, delta, p_t, _ = self._solve_yaw(com_xy, feet, yaws, delta, dz,
+                                                   hand_lead)
             return q, delta, p_t
         for _ in range(max(1, n)):
             hand_dx = self._hand_dx(com_xy, delta)
+            if hand_lead != 0.0 and self._config.hands_follow_com:
+                hand_dx += hand_lead
             q, delta, p_t = self._solve(com_xy, feet, delta, dz, hand_dx)
         if n == 0:
             q, _, p_t = self._solve(com_xy, feet, np.zeros(2), dz, 0.0)
@@ -370,9 +383,10 @@ class WalkingIK(LeafSystem):
         f = (x - g[i]) / (g[1] - g[0])
         return tab[i] + f * (tab[i + 1] - tab[i])
 
-    def _solve_yaw(self, com_xy, feet, yaws, delta, dz):
-        """One fixed-point step with yawed soles (the coupled legs): returns
-        (q_instance, new delta, p_torso, torso yaw)."""
+    def _solve_yaw(self, com_xy, feet, yaws, delta, dz, lead: float = 0.0):
+        """One fixed-point step with yawed soles (the coupled legs), the hands
+        ``lead`` [m] further along torso x: returns (q_instance, new delta,
+        p_torso, torso yaw)."""
         p_t = np.array([com_xy[0] - delta[0], com_xy[1] - delta[1],
                         self._config.torso_height])
         q = self._q_nom.copy()
@@ -391,7 +405,7 @@ class WalkingIK(LeafSystem):
             # δ along the torso's x now, less δ_0 along its x at t = 0 (ψ = 0):
             # δ turns with the robot, δ_0 does not
             hand_dx = float(delta[0] * np.cos(psi) + delta[1] * np.sin(psi)
-                            - self._delta0[0])
+                            - self._delta0[0]) + lead
             q[self._arm_qi] = self._arm_angles(hand_dx)
         self._plant.SetPositions(self._kin, self._nao, q)
         com = self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
@@ -452,13 +466,17 @@ class WalkingIK(LeafSystem):
             dz += T * (c.fdc_gain * err - dz / c.fdc_leak)
             dz = min(max(dz, -c.fdc_limit), c.fdc_limit)
         delta = s[self._i_delta].copy()
+        lead = float(self.hand_lead_input.Eval(context)[0]) \
+            if self.hand_lead_input.HasValue(context) else 0.0
         q, p_t, psi = None, None, 0.0
         for _ in range(max(1, c.com_iterations)):
             if yaws is None:
                 hand_dx = self._hand_dx(com, delta)
+                if lead != 0.0 and self._config.hands_follow_com:
+                    hand_dx += lead
                 q, delta_new, p_t = self._solve(com, feet, delta, dz, hand_dx)
             else:
-                q, delta_new, p_t, psi = self._solve_yaw(com, feet, yaws, delta, dz)
+                q, delta_new, p_t, psi = self._solve_yaw(com, feet, yaws, delta, dz, lead)
             if c.com_iterations > 0:
                 delta = delta_new
         s[self._i_prev] = s[self._i_next]

@@ -20,7 +20,13 @@ class ZmpReference(LeafSystem):
     end the last value. On a route's plan (footsteps with yaw) the offset is
     in the walk's frame: at each sample k it is rotated by the plan's heading
     ψ_k (:meth:`~cartpush_drake.gait.FootstepPlan.heading`), its x along
-    ``(cos ψ_k, sin ψ_k)``; the straight walk adds it as it is. The
+    ``(cos ψ_k, sin ψ_k)``; the straight walk adds it as it is. On a route
+    the offset's x also follows the cart's rolling drag along the heading,
+    which falls on the path's arcs by the plan's drag ratio κ_k
+    (:meth:`~cartpush_drake.gait.FootstepPlan.drag_ratios`): the sample's x
+    is ``κ_k o_x + (κ_k − 1) o_cart``, the load's share scaled and the cart's
+    own drag (``cart_drag_offset``, in the no-load offset on a straight)
+    taken out as far as it falls; κ = 1 gives ``o_x``. The
     reference is sampled at every tick up to
     ``duration`` + N + 2 ticks once per plan (a cache entry that depends on
     the ``plan`` input only): when the planner changes the plan, the window
@@ -36,6 +42,8 @@ class ZmpReference(LeafSystem):
         - zmp_ref_window
         - zmp_ref
         - heading
+        - offset
+        - drag_lean
 
     Ports:
         zmp_offset: offset added to the reference (x, y) [m], world frame
@@ -46,16 +54,28 @@ class ZmpReference(LeafSystem):
         zmp_ref: the plan's reference at ``t`` without offset (x, y) [m].
         heading: the plan's heading at the next tick ``k+1`` [rad], by which
             the window's sample there rotates the offset (0 on a straight walk).
+        offset: the offset the window's sample at ``k+1`` holds (x, y) [m],
+            world frame (the ``zmp_offset`` input as it is on a straight walk).
+        drag_lean: how far the sample at ``k+1`` holds the offset back along
+            the heading for the turning drag, ``(1 − κ)(o_x + o_cart)`` [m]
+            (0 on straights and on a straight walk): the planned CoM leans
+            back by it in a turn, and the hands lead by it to stay on the
+            cart's path (``WalkingIK.hand_lead``).
 
     Args:
         period: control period T [s].
         n_preview: preview length N [ticks].
         duration: the longest simulated time that will be asked for [s].
+        cart_drag_offset: the ZMP shift of the cart's own rolling drag on a
+            straight, ``mu m_cart z_h / M_c`` [m] (0: the cart's drag is left
+            in the no-load offset in turns too).
     """
 
-    def __init__(self, period: float, n_preview: int, duration: float):
+    def __init__(self, period: float, n_preview: int, duration: float,
+                 cart_drag_offset: float = 0.0):
         super().__init__()
         self._period = period
+        self._cart_drag = float(cart_drag_offset)
         self._n = n_preview
         self._t_end = duration + (n_preview + 2) * period
         self.zmp_offset_input = self.DeclareVectorInputPort("zmp_offset", 2)
@@ -74,6 +94,13 @@ class ZmpReference(LeafSystem):
                 calc=lambda ctx, value: value.set_value(
                     self.sampled_heading(self.plan_input.Eval(ctx)))),
             prerequisites_of_calc={self.plan_input.ticket()})
+        self._kappa = self.DeclareCacheEntry(
+            description="the plan's drag ratio at every tick (K,), None: the straight walk",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(None),
+                calc=lambda ctx, value: value.set_value(
+                    self.sampled_drag_ratio(self.plan_input.Eval(ctx)))),
+            prerequisites_of_calc={self.plan_input.ticket()})
         self.zmp_ref_window_output = self.DeclareVectorOutputPort(
             "zmp_ref_window", 2 * (n_preview + 1), self._CalcWindow
         )
@@ -85,6 +112,30 @@ class ZmpReference(LeafSystem):
             "heading", 1, self._CalcHeading,
             prerequisites_of_calc={self.time_ticket(), self.plan_input.ticket()}
         )
+        self.drag_lean_output = self.DeclareVectorOutputPort(
+            "drag_lean", 1, self._CalcDragLean,
+            prerequisites_of_calc={self.time_ticket(), self.plan_input.ticket(),
+                                   self.zmp_offset_input.ticket()}
+        )
+        self.offset_output = self.DeclareVectorOutputPort(
+            "offset", 2, self._CalcOffset,
+            prerequisites_of_calc={self.time_ticket(), self.plan_input.ticket(),
+                                   self.zmp_offset_input.ticket()}
+        )
+
+    def sampled_drag_ratio(self, plan: FootstepPlan) -> np.ndarray | None:
+        """The ``plan``'s drag ratio at the ticks of :meth:`sampled` (K,) [-];
+        None for the straight walk."""
+        if not plan.is_route:
+            return None
+
+        def compute():
+            k = np.arange(int(np.floor(self._t_end / self._period + 1e-9)) + 1)
+            kappa = plan.drag_ratios(k * self._period)
+            kappa.flags.writeable = False
+            return kappa
+
+        return plan.memo(("drag_ratio", self._period, self._t_end), compute)
 
     def sampled(self, plan: FootstepPlan) -> np.ndarray:
         """The ``plan``'s reference at ticks ``0 … duration/T + N + 2`` (K, 2) [m]."""
@@ -109,23 +160,59 @@ class ZmpReference(LeafSystem):
 
         return plan.memo(("heading", self._period, self._t_end), compute)
 
+    def offsets_at(self, idx: np.ndarray, offset, heading: np.ndarray | None = None,
+                   kappa: np.ndarray | None = None) -> np.ndarray:
+        """The offset (len(idx), 2) [m] the window adds at the ticks ``idx``:
+        ``offset`` [m] with its x ``κ o_x + (κ − 1) o_cart`` by the sampled drag
+        ratio ``kappa`` (:meth:`sampled_drag_ratio`) unless None, rotated by
+        the sampled ``heading`` (:meth:`sampled_heading`) unless None."""
+        ox, oy = float(offset[0]), float(offset[1])
+        if heading is None:
+            return np.broadcast_to(np.array([ox, oy]), (len(idx), 2))
+        if kappa is None:
+            kx = np.full(len(idx), ox)
+        else:
+            kk = kappa[np.minimum(idx, len(kappa) - 1)]
+            kx = kk * ox + (kk - 1.0) * self._cart_drag
+        c, s = np.cos(heading[idx]), np.sin(heading[idx])
+        return np.stack([c * kx - s * oy, s * kx + c * oy], axis=-1)
+
     def window_at(self, ref: np.ndarray, t: float, offset=(0.0, 0.0),
-                  heading: np.ndarray | None = None) -> np.ndarray:
+                  heading: np.ndarray | None = None,
+                  kappa: np.ndarray | None = None) -> np.ndarray:
         """The (N+1, 2) window at time ``t`` [s] of the sampled reference
-        ``ref`` (:meth:`sampled`) with ``offset`` [m] added, rotated at each
-        sample by the sampled ``heading`` (:meth:`sampled_heading`) unless None."""
+        ``ref`` (:meth:`sampled`) with ``offset`` [m] added as
+        :meth:`offsets_at` gives it."""
         k = int(round(t / self._period))
         idx = np.minimum(np.arange(k, k + self._n + 1), len(ref) - 1)
         if heading is None:
             return ref[idx] + np.asarray(offset)
-        c, s = np.cos(heading[idx]), np.sin(heading[idx])
-        ox, oy = float(offset[0]), float(offset[1])
-        return ref[idx] + np.stack([c * ox - s * oy, s * ox + c * oy], axis=-1)
+        return ref[idx] + self.offsets_at(idx, offset, heading, kappa)
 
     def _CalcWindow(self, context, output: BasicVector):
         w = self.window_at(self._ref.Eval(context), context.get_time(),
-                           self.zmp_offset_input.Eval(context), self._psi.Eval(context))
+                           self.zmp_offset_input.Eval(context), self._psi.Eval(context),
+                           self._kappa.Eval(context))
         output.SetFromVector(np.concatenate([w[:, 0], w[:, 1]]))
+
+    def _CalcOffset(self, context, output: BasicVector):
+        offset = self.zmp_offset_input.Eval(context)
+        psi = self._psi.Eval(context)
+        if psi is None:
+            output.SetFromVector(offset)
+            return
+        k = min(int(round(context.get_time() / self._period)) + 1, len(psi) - 1)
+        output.SetFromVector(self.offsets_at(np.array([k]), offset, psi,
+                                             self._kappa.Eval(context))[0])
+
+    def _CalcDragLean(self, context, output: BasicVector):
+        kappa = self._kappa.Eval(context)
+        if kappa is None:
+            output.SetFromVector([0.0])
+            return
+        k = min(int(round(context.get_time() / self._period)) + 1, len(kappa) - 1)
+        ox = float(self.zmp_offset_input.Eval(context)[0])
+        output.SetFromVector([(1.0 - kappa[k]) * (ox + self._cart_drag)])
 
     def _CalcHeading(self, context, output: BasicVector):
         psi = self._psi.Eval(context)

@@ -17,7 +17,7 @@ def test_preview_controller_one_update_by_hand():
     gains = compute_preview_gains(CONFIG, 3.0)
     dut = PreviewController(CONFIG, initial_com=(0.01, -0.02))
     ins, outs = ports(dut)
-    assert ins == {"zmp_ref_window": 302, "gains": 0, "heading": 1}
+    assert ins == {"zmp_ref_window": 302, "gains": 0, "zmp_offset": 2}
     assert outs == {"com_plan": 6, "zmp_plan": 2, "zmp_model": 2}
     ctx = dut.CreateDefaultContext()
     rng = np.random.default_rng(0)
@@ -43,11 +43,12 @@ def test_preview_controller_one_update_by_hand():
         assert new.get_vector(2).value()[a] == pytest.approx(zmp)
 
 
-def test_the_planned_zmp_takes_the_friction_offset_along_the_heading():
-    """With the heading input at ψ = 90°, the planned physical ZMP is the
-    model's output less the friction offset along (cos ψ, sin ψ): world y, not
-    x (a route's second leg of the square); the tracked output c X and the CoM
-    are those of ψ unconnected."""
+def test_the_planned_zmp_takes_the_offset_input():
+    """With the ``zmp_offset`` input connected (a route's offset along the
+    heading, here ψ = 90°: world y, the square's second leg), the planned
+    physical ZMP is the model's output less that input; unconnected, less
+    ``(gains.offset_x, 0)``. The tracked output c X and the CoM do not depend
+    on it."""
     gains = compute_preview_gains(CONFIG, 3.0)
     assert gains.offset_x > 0.005
     dut = PreviewController(CONFIG, initial_com=(0.01, -0.02))
@@ -61,10 +62,10 @@ def test_the_planned_zmp_takes_the_friction_offset_along_the_heading():
 
     com, zmp, model = update()
     psi = np.pi / 2
-    dut.heading_input.FixValue(ctx, [psi])
+    offset = 0.7 * gains.offset_x * np.array([np.cos(psi), np.sin(psi)])
+    dut.zmp_offset_input.FixValue(ctx, offset)
     com_t, zmp_t, model_t = update()
     np.testing.assert_array_equal(model_t, model)
     np.testing.assert_array_equal(com_t, com)
     np.testing.assert_allclose(zmp, model - [gains.offset_x, 0.0], atol=1e-15)
-    np.testing.assert_allclose(zmp_t, model - gains.offset_x * np.array([np.cos(psi), np.sin(psi)]),
-                               atol=1e-15)
+    np.testing.assert_allclose(zmp_t, model - offset, atol=1e-15)

@@ -241,3 +241,28 @@ def test_arm_pose_does_not_drift_with_the_heading(nao_plant, psi):
     arms = dut._arm_qi
     np.testing.assert_allclose(q1[arms], q0[arms], atol=1e-8)
     assert np.abs(q0[arms] - dut._q_nom[arms]).max() > 1e-3  # the hands did move
+
+
+def test_hand_lead_moves_the_hands_along_the_torso_heading(nao_plant):
+    """A turned stance (ψ = 90°) with ``hand_lead`` 3 mm: the hands' midpoint
+    moves 3 ± 0.05 mm along the torso's heading (world y here) and less than
+    0.05 mm across it, relative to the same stance without the lead; the
+    whole-body CoM stays on the target (the torso takes up the arms' mass)."""
+    plant, nao = nao_plant
+    dut, _ = _walking_ik(plant, nao)
+    psi = np.pi / 2
+    feet = {"L": np.array([-0.05, 0.03, 0.0]), "R": np.array([0.05, 0.0, 0.0])}
+    target = np.array([0.004, 0.025])
+    yaws = {"L": psi, "R": psi}
+    ctx = plant.CreateDefaultContext()
+
+    def hands(lead):
+        q, _, _ = dut.solve(target, feet, yaws=yaws, iterations=20, hand_lead=lead)
+        plant.SetPositions(ctx, nao, q)
+        np.testing.assert_allclose(dut.whole_body_com(q)[:2], target, atol=1e-6)
+        return np.mean([plant.GetFrameByName(h, nao).CalcPoseInWorld(ctx).translation()[:2]
+                        for h in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)], axis=0)
+
+    d = hands(0.003) - hands(0.0)
+    assert d[1] == pytest.approx(0.003, abs=5e-5)
+    assert abs(d[0]) < 5e-5

@@ -16,7 +16,8 @@ def test_zmp_reference_window_and_offset():
     dut = ZmpReference(0.01, 150, 5.0)
     ins, outs = ports(dut)
     assert ins == {"zmp_offset": 2, "plan": 0}  # plan: abstract
-    assert outs == {"zmp_ref_window": 302, "zmp_ref": 2, "heading": 1}
+    assert outs == {"zmp_ref_window": 302, "zmp_ref": 2, "heading": 1, "offset": 2,
+                    "drag_lean": 1}
     ctx = dut.CreateDefaultContext()
     dut.plan_input.FixValue(ctx, plan)
     ctx.SetTime(1.0)
@@ -27,6 +28,7 @@ def test_zmp_reference_window_and_offset():
     np.testing.assert_allclose(w[:151], expected[:, 0] + 0.01)
     np.testing.assert_allclose(w[151:], expected[:, 1] - 0.002)
     np.testing.assert_allclose(dut.zmp_ref_output.Eval(ctx), plan.zmp_reference(1.0))
+    np.testing.assert_array_equal(dut.offset_output.Eval(ctx), [0.01, -0.002])
     # 1.6 s: during the first ZMP ramp onto the right foot (y from 0 to −0.05)
     ctx.SetTime(1.6)
     assert dut.zmp_ref_output.Eval(ctx)[1] == pytest.approx(-0.05 * 0.1 / 0.15)
@@ -55,3 +57,55 @@ def test_the_heading_output_is_the_plans_at_the_next_tick():
     straight.plan_input.FixValue(ctx, FootstepPlan(WalkConfig(), 5.0))
     ctx.SetTime(1.0)
     assert straight.heading_output.Eval(ctx)[0] == 0.0
+
+
+def test_the_offset_follows_the_turning_drag_on_a_route():
+    """On a route's plan with the cart's drag ratio κ (a square's 90° turn on
+    the smallest radius), each window sample's offset along the heading is
+    ``κ o_x + (κ − 1) o_cart`` rotated by the plan's heading there: o_x on the
+    straight before the turn, 0.41 o_x − 0.59 o_cart on the arc; the
+    ``offset`` output is the sample at k+1 of the window, ``drag_lean``
+    (1 − κ)(o_x + o_cart) there (0 on the straight)."""
+    from cartpush_drake.routes import turning_drag_ratio
+    from cartpush_drake.scenario import parse_scenario
+    from cartpush_drake.systems.footstep_planner import FootstepPlanner
+
+    s = parse_scenario("duration: 40.0\nroute: {waypoints: [{forward: 0.3, left: 0.22, "
+                       "turn_deg: 90.0}]}")
+    planner = FootstepPlanner(s.walk, s.duration, route=s.route, cart_offset=0.2,
+                              axle_x=-0.12, cart_wheels=(0.20, 0.24))
+    plan = planner.initial_plan
+    kappa_arc = float(turning_drag_ratio(10.0, 0.20, 0.24))
+    assert kappa_arc == pytest.approx(0.41, abs=0.005)
+    t = np.arange(0.0, 40.0, 0.01)
+    kappa = plan.drag_ratios(t)
+    assert kappa[0] == 1.0 and np.min(kappa) == pytest.approx(kappa_arc)
+    curv = planner.route_plan.curvatures(t)
+    np.testing.assert_array_equal(kappa < 1.0, np.abs(curv) > 0)
+    ox, o_cart = 0.004, 0.005
+    dut = ZmpReference(0.01, 150, 40.0, cart_drag_offset=o_cart)
+    ctx = dut.CreateDefaultContext()
+    dut.plan_input.FixValue(ctx, plan)
+    dut.zmp_offset_input.FixValue(ctx, [ox, 0.0])
+    t_arc = float(t[np.argmin(kappa)])  # the first tick on the arc
+    for t0 in (1.0, t_arc - 0.5, t_arc):
+        ctx.SetTime(t0)
+        w = dut.zmp_ref_window_output.Eval(ctx)
+        k = int(round(t0 / 0.01)) + np.arange(151)
+        ref = plan.zmp_reference(k * 0.01)
+        kk = plan.drag_ratios(k * 0.01)
+        psi = plan.headings(k * 0.01)
+        along = kk * ox + (kk - 1.0) * o_cart
+        np.testing.assert_allclose(w[:151], ref[:, 0] + along * np.cos(psi), atol=1e-15)
+        np.testing.assert_allclose(w[151:], ref[:, 1] + along * np.sin(psi), atol=1e-15)
+        np.testing.assert_allclose(dut.offset_output.Eval(ctx),
+                                   [w[1] - ref[1, 0], w[152] - ref[1, 1]], atol=1e-15)
+    ctx.SetTime(t_arc)
+    assert dut.offset_output.Eval(ctx)[0] ** 2 + dut.offset_output.Eval(ctx)[1] ** 2 == \
+        pytest.approx((kappa_arc * ox + (kappa_arc - 1.0) * o_cart) ** 2, rel=1e-9)
+    lean = dut.drag_lean_output.Eval(ctx)[0]
+    k1 = int(round(t_arc / 0.01)) + 1
+    kk = float(plan.drag_ratios(k1 * 0.01))
+    assert lean == pytest.approx((1.0 - kk) * (ox + o_cart), rel=1e-12) and lean > 0.004
+    ctx.SetTime(1.0)
+    assert dut.drag_lean_output.Eval(ctx)[0] == 0.0
