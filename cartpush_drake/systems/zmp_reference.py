@@ -8,6 +8,9 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from cartpush_drake.gait import FootstepPlan, declare_plan_input
 
+#: Half the window over which the hands' lead follows the drag ratio [s].
+LEAN_HALF_WINDOW_S = 0.5
+
 
 class ZmpReference(LeafSystem):
     """The ZMP reference over the preview window, with the friction offset.
@@ -56,10 +59,11 @@ class ZmpReference(LeafSystem):
             the window's sample there rotates the offset (0 on a straight walk).
         offset: the offset the window's sample at ``k+1`` holds (x, y) [m],
             world frame (the ``zmp_offset`` input as it is on a straight walk).
-        drag_lean: how far the sample at ``k+1`` holds the offset back along
-            the heading for the turning drag, ``(1 − κ)(o_x + o_cart)`` [m]
-            (0 on straights and on a straight walk): the planned CoM leans
-            back by it in a turn, and the hands lead by it to stay on the
+        drag_lean: how far the planned CoM leans back along the heading at
+            ``k+1`` for the turning drag, ``(1 − κ̄)(o_x + o_cart)`` [m] with κ̄
+            the drag ratio averaged over ±0.5 s (:meth:`smoothed_drag_ratio`:
+            the CoM moves smoothly where the offset steps); 0 on straights
+            and on a straight walk. The hands lead by it to stay on the
             cart's path (``WalkingIK.hand_lead``).
 
     Args:
@@ -100,6 +104,13 @@ class ZmpReference(LeafSystem):
                 allocate=lambda: AbstractValue.Make(None),
                 calc=lambda ctx, value: value.set_value(
                     self.sampled_drag_ratio(self.plan_input.Eval(ctx)))),
+            prerequisites_of_calc={self.plan_input.ticket()})
+        self._kappa_lean = self.DeclareCacheEntry(
+            description="the plan's drag ratio smoothed for the hands' lead (K,)",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(None),
+                calc=lambda ctx, value: value.set_value(
+                    self.smoothed_drag_ratio(self._kappa.Eval(ctx)))),
             prerequisites_of_calc={self.plan_input.ticket()})
         self.zmp_ref_window_output = self.DeclareVectorOutputPort(
             "zmp_ref_window", 2 * (n_preview + 1), self._CalcWindow
@@ -205,11 +216,25 @@ class ZmpReference(LeafSystem):
         output.SetFromVector(self.offsets_at(np.array([k]), offset, psi,
                                              self._kappa.Eval(context))[0])
 
+    def smoothed_drag_ratio(self, kappa: np.ndarray | None) -> np.ndarray | None:
+        """The sampled drag ratio averaged over ±``LEAN_HALF_WINDOW_S`` about
+        each tick (the ends held) [-]: the planned CoM does not jump where the
+        reference's offset does, it moves over about a second around it."""
+        if kappa is None:
+            return None
+        h = max(1, int(round(LEAN_HALF_WINDOW_S / self._period)))
+        padded = np.concatenate([np.full(h, kappa[0]), kappa, np.full(h, kappa[-1])])
+        c = np.concatenate([[0.0], np.cumsum(padded)])
+        out = (c[2 * h + 1:] - c[:-2 * h - 1]) / (2 * h + 1)
+        out.flags.writeable = False
+        return out
+
     def _CalcDragLean(self, context, output: BasicVector):
         kappa = self._kappa.Eval(context)
         if kappa is None:
             output.SetFromVector([0.0])
             return
+        kappa = self._kappa_lean.Eval(context)
         k = min(int(round(context.get_time() / self._period)) + 1, len(kappa) - 1)
         ox = float(self.zmp_offset_input.Eval(context)[0])
         output.SetFromVector([(1.0 - kappa[k]) * (ox + self._cart_drag)])

@@ -65,7 +65,8 @@ def test_the_offset_follows_the_turning_drag_on_a_route():
     ``κ o_x + (κ − 1) o_cart`` rotated by the plan's heading there: o_x on the
     straight before the turn, 0.41 o_x − 0.59 o_cart on the arc; the
     ``offset`` output is the sample at k+1 of the window, ``drag_lean``
-    (1 − κ)(o_x + o_cart) there (0 on the straight)."""
+    (1 − κ̄)(o_x + o_cart) there with κ̄ the ratio's ±0.5 s moving average
+    (0 on the straight)."""
     from cartpush_drake.routes import turning_drag_ratio
     from cartpush_drake.scenario import parse_scenario
     from cartpush_drake.systems.footstep_planner import FootstepPlanner
@@ -103,9 +104,15 @@ def test_the_offset_follows_the_turning_drag_on_a_route():
     ctx.SetTime(t_arc)
     assert dut.offset_output.Eval(ctx)[0] ** 2 + dut.offset_output.Eval(ctx)[1] ** 2 == \
         pytest.approx((kappa_arc * ox + (kappa_arc - 1.0) * o_cart) ** 2, rel=1e-9)
-    lean = dut.drag_lean_output.Eval(ctx)[0]
-    k1 = int(round(t_arc / 0.01)) + 1
-    kk = float(plan.drag_ratios(k1 * 0.01))
-    assert lean == pytest.approx((1.0 - kk) * (ox + o_cart), rel=1e-12) and lean > 0.004
+    raw = dut.sampled_drag_ratio(plan)
+    smooth = np.convolve(np.pad(raw, 50, mode="edge"), np.ones(101) / 101, mode="valid")
+    np.testing.assert_allclose(dut.smoothed_drag_ratio(raw), smooth, atol=1e-12)
+    for t0 in (t_arc - 0.5, t_arc, t_arc + 1.0):
+        ctx.SetTime(t0)
+        k1 = int(round(t0 / 0.01)) + 1
+        assert dut.drag_lean_output.Eval(ctx)[0] == pytest.approx(
+            (1.0 - smooth[k1]) * (ox + o_cart), rel=1e-12, abs=1e-15)
+    ctx.SetTime(t_arc + 1.0)
+    assert dut.drag_lean_output.Eval(ctx)[0] > 0.004
     ctx.SetTime(1.0)
     assert dut.drag_lean_output.Eval(ctx)[0] == 0.0
