@@ -36,6 +36,7 @@ from cartpush_drake.systems.force_observer import ForceObserverConfig
 from cartpush_drake.systems.fsr_sensors import FsrSensorsConfig
 from cartpush_drake.systems.fsr_tare import FsrTareConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
+from cartpush_drake.systems.gait_adapter import GaitAdapterConfig
 from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
@@ -87,7 +88,8 @@ def default_profile() -> dict[str, object]:
     vertical load; the per-step change detector (per-side scatter, the
     rolling gate, a provisional first step); interpolated gains
     re-targeted on each confirmed change and blended in over 2 s per 4 kg;
-    the controller's lever arm at the hands; FSR fault detection."""
+    the controller's lever arm at the hands; FSR fault detection; the step
+    length adapted to the estimated load by the feasibility map."""
     return {
         "preview": PreviewConfig(lever_arm=LeverArmConfig(source="hand_height")),
         "observer": ForceObserverConfig(lever_arm=LeverArmConfig(source="hand_height"),
@@ -100,6 +102,7 @@ def default_profile() -> dict[str, object]:
                                      mass_source="estimate", ramp_duration=2.0,
                                      ramp_reference_kg=4.0),
         "sensors": dc.replace(nao_sensors(), fault_detection=True),
+        "adapt": GaitAdapterConfig(enabled=True),
     }
 
 
@@ -107,13 +110,14 @@ def paper_profile() -> dict[str, object]:
     """The robot-side defaults of the paper's reproduction (Fig. 4–8): the
     systems' own defaults (low-pass observer, the windowed estimator, the
     com-height lever arm) with the nearest gains and the manual (time)
-    trigger; no fault detection."""
+    trigger; no fault detection; a fixed gait."""
     return {
         "preview": PreviewConfig(),
         "observer": ForceObserverConfig(),
         "estimator": MassEstimatorConfig(),
         "scheduler": SchedulerConfig(mode="nearest", trigger="time"),
         "sensors": nao_sensors(),
+        "adapt": GaitAdapterConfig(),
     }
 
 

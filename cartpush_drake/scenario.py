@@ -47,6 +47,7 @@ from cartpush_drake.sections import MultibodyConfig
 from cartpush_drake.systems.cart_lipm_plant import CartLipmConfig
 from cartpush_drake.systems.force_observer import ForceObserverConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
+from cartpush_drake.systems.gait_adapter import GaitAdapterConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 from cartpush_drake.yaml_schema import (
     ScenarioError,
@@ -117,6 +118,9 @@ class Scenario:
         sensors: the FSR and IMU models (multibody).
         plant: how the simulated world differs from the controller's model
             (multibody; everything off by default, ``preset: realistic``).
+        adapt: the gait that adapts to the estimated load (the step length
+            from the feasibility map; multibody straight walks, see
+            :class:`cartpush_drake.systems.gait_adapter.GaitAdapter`).
         route: the cart's route, goal poses or velocity commands
             (:class:`cartpush_drake.routes.RouteConfig`; multibody only); the
             footsteps follow it. None: the straight walk of ``walk``.
@@ -141,6 +145,7 @@ class Scenario:
     cart: CartConfig = dc.field(default_factory=CartConfig)
     floor: FloorConfig = dc.field(default_factory=FloorConfig)
     sensors: SensorsConfig = _profile_field("sensors")
+    adapt: GaitAdapterConfig = _profile_field("adapt")
     plant: PlantConfig = dc.field(default_factory=PlantConfig)
     route: RouteConfig | None = None
 
@@ -205,7 +210,7 @@ class Scenario:
         """Each section's own checks (its ``validate``)."""
         for section in (self.robot, self.load, self.walk, self.preview, self.reduced,
                         self.floor, self.cart, self.multibody, self.scheduler, self.observer,
-                        self.estimator, self.sensors, self.plant):
+                        self.estimator, self.sensors, self.plant, self.adapt):
             section.validate()
         if self.route is not None:
             self.route.validate()

@@ -378,6 +378,14 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         from cartpush_drake.evaluation.metrics import route_metrics
 
         metrics.update(route_metrics(s["t"], s["cart_pose"], route_plan))
+    adapter = built.stack.adapter
+    if adapter is not None:
+        from cartpush_drake.evaluation.metrics import gait_metrics
+
+        gait, warnings = gait_metrics(s["t"], s["gait_step_length"], s["overloaded"],
+                                      scenario.walk.step_length, adapter.uncovered)
+        metrics.update(gait)
+        metrics.setdefault("warnings", []).extend(warnings)
     late = [e.time for e in scenario.load.schedule() if e.time >= scenario.duration]
     if late:  # a run cut short (--duration, a sweep's override): said, not silent
         metrics.setdefault("warnings", []).append(

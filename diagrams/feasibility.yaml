@@ -18,3 +18,6 @@ preview: {table_max_mass_kg: 12.0}
 # 0.3128 m): the compensated CoM leans far ahead of the ZMP on the steep,
 # heavy cells, and with straighter legs the trailing knee locks there.
 multibody: {shoulder_pitch: 1.2, torso_height: 0.29}
+# The map measures each step length as it is: the gait is not adapted to the
+# load here (the adapter reads this map).
+adapt: {enabled: false}

@@ -46,10 +46,11 @@ from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 from cartpush_drake.calibration import read_calibration
 from cartpush_drake.dynamics import zmp_offset
 from cartpush_drake.preview import GainTable, PreviewConfig
-from cartpush_drake.scenario import Scenario, robot_cart_mass
+from cartpush_drake.scenario import Scenario, robot_cart_mass, robot_mu, robot_slope_deg
 from cartpush_drake.systems.footstep_planner import FootstepPlanner
 from cartpush_drake.systems.force_observer import ForceObserver
 from cartpush_drake.systems.gain_scheduler import GainScheduler
+from cartpush_drake.systems.gait_adapter import GaitAdapter
 from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
 from cartpush_drake.systems.mass_estimator import MassEstimator
 from cartpush_drake.systems.preview_controller import PreviewController
@@ -59,7 +60,7 @@ from cartpush_drake.systems.zmp_reference import ZmpReference
 #: The names of the systems :func:`add_control_stack` adds (all on the robot
 #: side, :class:`~cartpush_drake.diagrams.built.SystemSides`); a replacement
 #: observer is named ``force_observer`` unless it has a name of its own.
-STACK_SYSTEMS = frozenset({"footstep_planner", "zmp_reference", "gain_scheduler",
+STACK_SYSTEMS = frozenset({"footstep_planner", "zmp_reference", "gain_scheduler", "gait_adapter",
                            "preview_controller",
                            "force_observer", "mass_estimator", "rolling_gate",
                            "sample_weight_mux", "sample_weight_product"})
@@ -122,6 +123,8 @@ class ControlStack:
     initial_com: tuple[float, float] = (0.0, 0.0)
     #: the estimator's sample-weight factors that are on, by series name
     weight_factors: dict[str, OutputPort] = dc.field(default_factory=dict)
+    #: the gait adapter (None: off, a route, or the reduced model)
+    adapter: GaitAdapter | None = None
 
 
 def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Measured, *,
@@ -193,8 +196,29 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     builder.Connect(reference.zmp_ref_window_output, controller.zmp_ref_window_input)
     builder.Connect(reference.offset_output, controller.zmp_offset_input)
     builder.Connect(scheduler.gains_output, controller.gains_input)
+    adapter = add_gait_adapter(builder, scenario, planner, scheduler, T)
     return ControlStack(planner, table, reference, controller, scheduler, obs, estimator, c0,
-                        factors)
+                        factors, adapter)
+
+
+def add_gait_adapter(builder: DiagramBuilder, scenario: Scenario, planner: FootstepPlanner,
+                     scheduler: GainScheduler, period: float) -> GaitAdapter | None:
+    """Adds the :class:`~cartpush_drake.systems.gait_adapter.GaitAdapter`
+    (named ``gait_adapter``) when ``adapt.enabled`` on a multibody straight
+    walk: the scheduler's target mass (the load the controller acts on) into
+    it, its step length into the planner (left unconnected where the map
+    does not cover the walk). None otherwise (a route's plan takes no
+    step-length command)."""
+    if not (scenario.adapt.enabled and scenario.model == "multibody"
+            and scenario.route is None):
+        return None
+    adapter = builder.AddNamedSystem("gait_adapter", GaitAdapter(
+        scenario.adapt, scenario.walk.step_length, robot_mu(scenario),
+        robot_slope_deg(scenario), period))
+    builder.Connect(scheduler.target_mass_output, adapter.mass_estimate_input)
+    if adapter.limits:
+        builder.Connect(adapter.step_length_output, planner.step_length_input)
+    return adapter
 
 
 def cart_drag_offset(scenario: Scenario, preview: PreviewConfig) -> float:
@@ -300,6 +324,9 @@ def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
         signals["change_count"] = stack.estimator.change_count_output
         signals["baseline_known"] = stack.estimator.baseline_known_output
     signals.update(stack.weight_factors)
+    if stack.adapter is not None:
+        signals["gait_step_length"] = stack.adapter.step_length_output
+        signals["overloaded"] = stack.adapter.overloaded_output
     obs = stack.observer
     name = "force_estimate" if obs.HasOutputPort("force_estimate") else "force_raw"
     signals["force_estimate"] = obs.GetOutputPort(name)

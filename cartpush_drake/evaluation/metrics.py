@@ -33,6 +33,9 @@ Multibody runs also report
 Runs with a ``route:`` add the route's keys (:func:`route_metrics`):
 ``route_completed``, ``route_time_s``, ``cart_goal_position_error_m``,
 ``cart_goal_heading_error_deg``, ``cart_path_error_max_m`` and ``waypoints``.
+Straight multibody walks with the gait adapter (``adapt.enabled``) add
+:func:`gait_metrics`: ``gait_changes``, ``step_length_final_m`` and
+``overloaded_time_s``.
 """
 
 import dataclasses as dc
@@ -679,6 +682,32 @@ def path_distance(path, xy: np.ndarray) -> np.ndarray:
         d = np.linalg.norm(chunk[:, None, :] - pts[None, :, :], axis=-1)
         out[k0:k0 + 512] = d.min(axis=1)
     return out
+
+
+def gait_metrics(t: np.ndarray, step_length: np.ndarray, overloaded: np.ndarray,
+                 nominal_step: float, uncovered: str | None = None) -> tuple[dict, list]:
+    """The gait adapter's record and its warnings: ``gait_changes`` (each change of the
+    commanded step length: ``time_s``, ``step_length_m``), ``step_length_final_m``
+    (the nominal one when never changed), ``overloaded_time_s`` (when the load
+    was found beyond every gait, None: never); the warnings say that stop, or
+    why the map does not cover the walk."""
+    cmd = np.asarray(step_length, dtype=float).reshape(-1)
+    over = np.asarray(overloaded, dtype=float).reshape(-1)
+    changes, last = [], float(nominal_step)
+    for k, v in enumerate(cmd):
+        if math.isfinite(v) and abs(v - last) > 1e-12:
+            changes.append({"time_s": float(t[k]), "step_length_m": float(v)})
+            last = float(v)
+    hit = np.nonzero(over > 0.5)[0]
+    t_over = float(t[hit[0]]) if len(hit) else None
+    warnings = []
+    if t_over is not None:
+        warnings.append(f"the estimated load at {t_over:g} s is beyond every gait of the "
+                        "feasibility map: the robot stopped with the cart (stepping in place)")
+    if uncovered:
+        warnings.append(f"the gait was not adapted to the load: {uncovered}")
+    return {"gait_changes": changes, "step_length_final_m": last,
+            "overloaded_time_s": t_over}, warnings
 
 
 def route_metrics(t: np.ndarray, cart_pose: np.ndarray, route: RoutePlan) -> dict:

@@ -213,6 +213,10 @@ sensors:
     start: 11.5
     size: 0.3
   fault_detection: true
+adapt:
+  enabled: true
+  margin_kg: 0.25
+  map_file: ''
 plant:
   masses:
     mass_rel: 0.0

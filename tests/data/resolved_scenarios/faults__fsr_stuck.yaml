@@ -208,6 +208,10 @@ sensors:
     kind: stuck
     start: 5.6
   fault_detection: true
+adapt:
+  enabled: true
+  margin_kg: 0.25
+  map_file: ''
 plant:
   masses:
     mass_rel: 0.0

@@ -209,6 +209,10 @@ sensors:
     start: 5.0
     size: 0.01
   fault_detection: true
+adapt:
+  enabled: true
+  margin_kg: 0.25
+  map_file: ''
 plant:
   masses:
     mass_rel: 0.0

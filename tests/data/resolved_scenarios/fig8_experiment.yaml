@@ -205,6 +205,10 @@ sensors:
     period: 0.01
   faults: []
   fault_detection: false
+adapt:
+  enabled: false
+  margin_kg: 0.25
+  map_file: ''
 plant:
   masses:
     mass_rel: 0.0
