@@ -26,6 +26,8 @@ import math
 import numpy as np
 from pydrake.common.value import AbstractValue
 
+from cartpush_drake.robots.floor import c_rr_at
+
 
 @dc.dataclass
 class WalkConfig:
@@ -552,3 +554,70 @@ def declare_plan_input(system):
     :class:`FootstepPlan`; required: evaluating it unconnected raises), and
     returns it."""
     return system.DeclareAbstractInputPort("plan", AbstractValue.Make(None))
+
+
+@dc.dataclass(frozen=True)
+class FloorBelief:
+    """The rolling coefficient the robot believes under its cart's wheels
+    along a plan, from a map of floor patches (a user's map of the floor).
+
+    The cart frame C is ``cart_offset`` [m] ahead of the plan's mid-feet point
+    along its heading (the hands hold the cart at a fixed distance); its four
+    wheels sit at (±wheelbase/2, ±track/2) in C. At each time the believed
+    coefficient is the mean of the wheels' (the drag is the sum of the
+    wheels' C_rr·N, the load shared about equally):
+    :func:`~cartpush_drake.robots.floor.c_rr_at` of ``patches`` with ``mu``
+    off every patch.
+
+    Args:
+        mu: the coefficient off the patches [-] (``robot.mu``).
+        patches: the map's :class:`~cartpush_drake.robots.floor.FloorPatch`
+            rectangles (world frame) [m].
+        cart_offset: C's distance ahead of the mid-feet point [m].
+        wheelbase, track: the cart's wheel spacing along and across C [m].
+    """
+
+    mu: float
+    patches: tuple = ()
+    cart_offset: float = 0.0
+    wheelbase: float = 0.24
+    track: float = 0.20
+
+    def at(self, x: float, y: float, yaw: float) -> float:
+        """The mean believed coefficient of the four wheels of a cart frame at
+        world (x, y) [m] with heading ``yaw`` [rad] [-]."""
+        c, s = math.cos(yaw), math.sin(yaw)
+        total = 0.0
+        for dx in (-0.5 * self.wheelbase, 0.5 * self.wheelbase):
+            for dy in (-0.5 * self.track, 0.5 * self.track):
+                total += c_rr_at(self.patches, self.mu, x + c * dx - s * dy,
+                                 y + s * dx + c * dy)
+        return 0.25 * total
+
+    def cart_poses(self, plan: FootstepPlan, t) -> np.ndarray:
+        """The planned cart frame's (x, y, yaw) [m, m, rad] at the times ``t``
+        [s] (an array), (len(t), 3): linear between the plan's footstep lifts
+        and landings (where the mid-feet point is exact)."""
+        knots = sorted({0.0, plan.t_end_walk}
+                       | {fs.t_lift for fs in plan.footsteps}
+                       | {fs.t_land for fs in plan.footsteps})
+        poses = []
+        for tk in knots:
+            p = plan.feet_poses(tk)
+            yaw = 0.5 * float(p["L"][3] + p["R"][3])
+            mx, my = 0.5 * float(p["L"][0] + p["R"][0]), 0.5 * float(p["L"][1] + p["R"][1])
+            poses.append((mx + self.cart_offset * math.cos(yaw),
+                          my + self.cart_offset * math.sin(yaw), yaw))
+        poses = np.array(poses)
+        t = np.asarray(t, dtype=float)
+        return np.stack([np.interp(t, knots, poses[:, k]) for k in range(3)], axis=-1)
+
+    def ratios(self, plan: FootstepPlan, t) -> np.ndarray:
+        """The believed coefficient under the planned cart over ``mu`` at the
+        times ``t`` [s] (an array) [-]: 1 off every patch (and with ``mu``
+        0)."""
+        t = np.asarray(t, dtype=float)
+        if not self.patches or self.mu <= 0.0:
+            return np.ones_like(t)
+        poses = self.cart_poses(plan, t)
+        return np.array([self.at(*p) for p in poses]) / self.mu

@@ -48,6 +48,10 @@ class RobotModelConfig:
         cart_mass_kg: the cart's own rolling mass the robot believes [kg];
             null: the cart model's ``own_mass`` (multibody) or
             ``reduced.cart_mass`` (reduced).
+        floor_map: the robot is given the floor's patches (``floor.patches``:
+            their rectangles and coefficients, a map of the floor as a user
+            would give it; mu off them); false: it believes ``mu``
+            everywhere.
     """
 
     mass_kg: float = round(nao_model.TOTAL_MASS, 3)  # [kg]
@@ -58,6 +62,7 @@ class RobotModelConfig:
     mu_floor: str = ""
     slope_deg: typing.Optional[float] = None  # [deg]  # noqa: UP045 (yaml_load_typed)
     cart_mass_kg: typing.Optional[float] = None  # [kg]  # noqa: UP045
+    floor_map: bool = True
 
     def validate(self) -> None:
         """Raise ValueError on a belief the controller cannot use."""
@@ -108,6 +113,12 @@ def robot_slope_deg(scenario: Scenario) -> float:
     fl = scenario.floor
     return float(fl.slope_deg) if scenario.model == "multibody" and fl.kind == "incline" \
         else 0.0
+
+
+def robot_floor_patches(scenario: Scenario) -> tuple:
+    """The floor patches the robot is given (``floor.patches`` as the user
+    wrote them when ``robot.floor_map``, else none)."""
+    return tuple(scenario.floor.patches) if scenario.robot.floor_map else ()
 
 
 def robot_cart_mass(scenario: Scenario) -> float:

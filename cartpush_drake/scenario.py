@@ -37,6 +37,7 @@ from cartpush_drake.robot_side import (
     derived_values,
     resolve_robot,
     robot_cart_mass,
+    robot_floor_patches,
     robot_mu,
     robot_slope_deg,
 )
@@ -63,7 +64,8 @@ __all__ = [
     "DERIVED_KEYS", "MAX_DURATION_S", "MAX_LOAD_EVENTS", "LoadConfig", "MultibodyConfig",
     "PlantConfig", "RobotModelConfig", "Scenario", "ScenarioError", "SensorsConfig",
     "bundled_scenarios", "derived_key_error", "derived_values", "load_scenario",
-    "parse_scenario", "resolve_robot", "robot_cart_mass", "robot_mu", "robot_slope_deg",
+    "parse_scenario", "resolve_robot", "robot_cart_mass", "robot_floor_patches", "robot_mu",
+    "robot_slope_deg",
     "scenario_path",
 ]
 
@@ -191,6 +193,8 @@ class Scenario:
                    "multibody.plant.time_step must be in (0, robot.control_period_s]")
             _check(self.floor.kind != "incline" or multibody,
                    "floor.kind: incline needs model: multibody (reduced: reduced.slope_deg)")
+            _check(not self.floor.patches or multibody,
+                   "floor.patches need model: multibody (the wheels' contacts)")
             _check(self.observer.vertical_load == "model" or multibody,
                    "observer.vertical_load: measured needs model: multibody (the FSRs)")
             _check(not self.estimator.rolling_gate or multibody,

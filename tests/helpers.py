@@ -105,7 +105,7 @@ class CartRun:
 
     def __init__(self, *, push: float, floor: FloorConfig | None = None,
                  x0: float = 0.0, mode: str = "per_step", load: float = 0.0):
-        self.floor = floor or FloorConfig()
+        self.floor = floor or FloorConfig()  # its patches: the wheels' own C_rr
         builder = DiagramBuilder()
         self.plant, _ = AddMultibodyPlant(
             MultibodyPlantConfig(time_step=1e-3, contact_model="point",
@@ -115,7 +115,8 @@ class CartRun:
         self.plant.Finalize()
         self.rr, _ = add_rolling_resistance(
             builder, self.plant, self.cart,
-            RollingResistanceConfig(c_rr=self.floor.c_rr(), mode=mode))
+            RollingResistanceConfig(c_rr=self.floor.c_rr(), mode=mode,
+                                    patches=list(self.floor.patches)))
         X_WC = cart_pose_on_floor(self.floor, x0)
         self.dir_W = X_WC.rotation().col(0)  # chassis x = rolling direction
         force = ExternallyAppliedSpatialForce()

@@ -45,8 +45,15 @@ from pydrake.systems.primitives import Multiplexer, SymbolicVectorSystem
 
 from cartpush_drake.calibration import read_calibration
 from cartpush_drake.dynamics import zmp_offset
+from cartpush_drake.gait import FloorBelief
 from cartpush_drake.preview import GainTable, PreviewConfig
-from cartpush_drake.scenario import Scenario, robot_cart_mass, robot_mu, robot_slope_deg
+from cartpush_drake.scenario import (
+    Scenario,
+    robot_cart_mass,
+    robot_floor_patches,
+    robot_mu,
+    robot_slope_deg,
+)
 from cartpush_drake.systems.footstep_planner import FootstepPlanner
 from cartpush_drake.systems.force_observer import ForceObserver
 from cartpush_drake.systems.gain_scheduler import GainScheduler
@@ -131,7 +138,8 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
                       preview: PreviewConfig | None = None,
                       planner: FootstepPlanner | None = None,
                       table: GainTable | None = None,
-                      observer: ObserverFactory | None = None) -> ControlStack:
+                      observer: ObserverFactory | None = None,
+                      floor: FloorBelief | None = None) -> ControlStack:
     """Adds and wires the reference, the controller and the paper's four systems.
 
     Args:
@@ -146,6 +154,9 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
             ``preview.table_max_mass_kg``).
         observer: a replacement for :class:`ForceObserver` (default: the
             project's, configured by ``scenario.observer``).
+        floor: the robot's map of floor patches (:func:`floor_belief`), for
+            the reference's drag ratio and the change estimator (None: one
+            coefficient everywhere).
 
     Returns:
         The added systems; the controller's ``com_plan`` output is left for the
@@ -158,7 +169,7 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     table = table or GainTable(preview)
     reference = builder.AddNamedSystem("zmp_reference", ZmpReference(
         T, preview.n_preview, scenario.duration,
-        cart_drag_offset=cart_drag_offset(scenario, table.config)))
+        cart_drag_offset=cart_drag_offset(scenario, table.config), floor=floor))
     builder.Connect(planner.plan_output, reference.plan_input)
     scheduler = builder.AddNamedSystem(
         "gain_scheduler", GainScheduler(table, scenario.scheduler, T))
@@ -170,7 +181,7 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     if not obs.get_name():
         obs.set_name("force_observer")
     obs = builder.AddSystem(obs)
-    estimator = builder.AddNamedSystem("mass_estimator", make_estimator(scenario, T))
+    estimator = builder.AddNamedSystem("mass_estimator", make_estimator(scenario, T, floor))
     builder.Connect(planner.plan_output, estimator.plan_input)
     # sensors -> observer and estimator (measured signals only)
     for port_name, field in OBSERVER_INPUTS.items():
@@ -208,12 +219,15 @@ def add_gait_adapter(builder: DiagramBuilder, scenario: Scenario, planner: Foots
     walk: the scheduler's target mass (the load the controller acts on) into
     it, its step length into the planner (left unconnected where the map
     does not cover the walk). None otherwise (a route's plan takes no
-    step-length command)."""
+    step-length command). With a floor map the adapter reads the map at the
+    roughest coefficient the walk may meet (the robot's mu or a patch's):
+    conservative."""
     if not (scenario.adapt.enabled and scenario.model == "multibody"
             and scenario.route is None):
         return None
     adapter = builder.AddNamedSystem("gait_adapter", GaitAdapter(
-        scenario.adapt, scenario.walk.step_length, robot_mu(scenario),
+        scenario.adapt, scenario.walk.step_length,
+        max([robot_mu(scenario)] + [p.rolling_coefficient for p in robot_floor_patches(scenario)]),
         robot_slope_deg(scenario), period))
     builder.Connect(scheduler.target_mass_output, adapter.mass_estimate_input)
     if adapter.limits:
@@ -225,9 +239,12 @@ def cart_drag_offset(scenario: Scenario, preview: PreviewConfig) -> float:
     """The ZMP shift of the cart's own rolling drag on a straight that a route's
     reference takes out where the drag falls in turns [m]: ``mu m_cart z_h /
     M_c`` with the robot's beliefs (:func:`~cartpush_drake.dynamics.zmp_offset`
-    of the cart's own mass, ``robot.cart_mass_kg``); 0 for a straight walk or
-    without the friction compensation (``scheduler.compensate_friction``)."""
-    if scenario.route is None or not scenario.scheduler.compensate_friction:
+    of the cart's own mass, ``robot.cart_mass_kg``); also where the drag
+    changes on the robot's floor map (:func:`robot_floor_patches`); 0 for a
+    straight walk without one or without the friction compensation
+    (``scheduler.compensate_friction``)."""
+    if not scenario.scheduler.compensate_friction or (
+            scenario.route is None and not robot_floor_patches(scenario)):
         return 0.0
     return zmp_offset(robot_cart_mass(scenario), preview.friction_coefficient,
                       preview.robot_mass, preview.com_height, preview.lever)
@@ -292,10 +309,23 @@ def add_footstep_planner(builder: DiagramBuilder, scenario: Scenario,
         cart_wheels=(scenario.cart.track, scenario.cart.wheelbase)))
 
 
-def make_estimator(scenario: Scenario, period: float):
+def floor_belief(scenario: Scenario, cart_offset: float) -> FloorBelief | None:
+    """The robot's map of floor patches (:func:`robot_floor_patches`) as a
+    :class:`~cartpush_drake.gait.FloorBelief` at the robot's mu, the cart
+    frame ``cart_offset`` [m] ahead of the mid-feet point, the cart model's
+    wheel spacing; None without patches."""
+    patches = robot_floor_patches(scenario)
+    if not patches:
+        return None
+    return FloorBelief(robot_mu(scenario), patches, float(cart_offset),
+                       scenario.cart.wheelbase, scenario.cart.track)
+
+
+def make_estimator(scenario: Scenario, period: float, floor: FloorBelief | None = None):
     """The mass estimator of ``scenario.estimator.mode``, with the baseline and
     the mu of its calibration file when it names one (the change detector
-    knows the cart's own rolling mass, ``robot.cart_mass_kg``)."""
+    knows the cart's own rolling mass, ``robot.cart_mass_kg``, and the
+    robot's ``floor`` map; the paper's window estimator assumes one mu)."""
     config = scenario.estimator
     baseline = None
     if config.calibration_file:
@@ -303,8 +333,8 @@ def make_estimator(scenario: Scenario, period: float):
         baseline = (cal.baseline_force_N, cal.baseline_acc_mps2)
         config = dc.replace(config, friction_coefficient=cal.friction_coefficient)
     if config.mode == "changes":
-        return LoadChangeEstimator(config, period,
-                                   baseline=baseline, cart_mass=robot_cart_mass(scenario))
+        return LoadChangeEstimator(config, period, baseline=baseline,
+                                   cart_mass=robot_cart_mass(scenario), floor=floor)
     return MassEstimator(config, period, baseline=baseline)
 
 

@@ -74,13 +74,14 @@ from cartpush_drake.diagrams.control_stack import (
     ObserverFactory,
     add_control_stack,
     add_footstep_planner,
+    floor_belief,
     stack_signals,
 )
 from cartpush_drake.dynamics import LeverArmConfig
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.cart import add_cart, attach_hands
-from cartpush_drake.robots.cart_realism import plant_c_rr
+from cartpush_drake.robots.cart_realism import plant_c_rr, plant_patches
 from cartpush_drake.robots.dropped_load import add_drop_load, exclude_robot_collisions
 from cartpush_drake.robots.floor import add_floor
 from cartpush_drake.robots.mass_perturbation import perturbed_links
@@ -384,7 +385,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     if cart is not None:
         parts["plant_c_rr"] = plant_c_rr(scenario)
         add_rolling_resistance(builder, plant, cart, RollingResistanceConfig(
-            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T),
+            c_rr=parts["plant_c_rr"], omega_eps=mb.rolling_omega_eps, period=T,
+            patches=plant_patches(scenario)),
             normal_forces=None if contact_forces is None
             else contact_forces.wheel_normal_forces_output)
 
@@ -392,7 +394,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     #    joint targets for the in-plant PD.
     stack = add_control_stack(builder, scenario, measured,
                               preview=controller_preview(scenario, hand_height),
-                              planner=planner, table=table, observer=observer)
+                              planner=planner, table=table, observer=observer,
+                              floor=floor_belief(scenario, route_cart_offset(scenario)))
     c0 = stack.initial_com  # the reference at t = 0 plus the offset (on a slope: leaning)
     wik = builder.AddNamedSystem("walking_ik", WalkingIK(
         plant, nao, mb.walking_ik_config(), initial_com=tuple(c0), period=T,

@@ -295,6 +295,17 @@ def plant_c_rr(scenario) -> float:
     return floor_c_rr(scenario.floor.c_rr(), plant.cart.c_rr_spread, seed)
 
 
+def plant_patches(scenario) -> list:
+    """The floor patches of the simulated floor of a multibody ``scenario``:
+    ``floor.patches`` with each coefficient drawn like the floor's own, i.e.
+    scaled by :func:`plant_c_rr` / ``floor.c_rr()`` (the same draw for the
+    whole floor: a floor seed makes every surface of it rougher or smoother)."""
+    nominal = scenario.floor.c_rr()
+    scale = plant_c_rr(scenario) / nominal if nominal > 0 else 1.0
+    return [dc.replace(p, rolling_coefficient=p.rolling_coefficient * scale)
+            for p in scenario.floor.patches]
+
+
 def add_wheel(plant: MultibodyPlant, instance, chassis, name: str, p_CA, cart_config,
               realism: CartRealismConfig, caster_dir: int, add_visual,
               add_collision) -> tuple[RevoluteJoint, RigidBody, RevoluteJoint | None]:

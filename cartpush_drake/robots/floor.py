@@ -45,6 +45,53 @@ FLOOR_KINDS = ("flat", "carpet", "slope", "incline")
 
 
 @dc.dataclass
+class FloorPatch:
+    """A rectangle of the floor plane with a rolling coefficient of its own (a
+    carpet, a rug, a rough tile) [m, world frame].
+
+    Args:
+        x_min, x_max: its extent along world x [m].
+        y_min, y_max: its extent along world y [m] (default: a band across
+            the floor).
+        rolling_coefficient: C_rr of the cart's wheels on it [-].
+        name: what it is (for the plots and messages).
+    """
+
+    x_min: float = 0.0  # [m]
+    x_max: float = 0.0  # [m]
+    y_min: float = -10.0  # [m]
+    y_max: float = 10.0  # [m]
+    rolling_coefficient: float = 0.15  # [-]
+    name: str = ""
+
+    def validate(self, index: int) -> None:
+        """Raise ValueError (one line naming ``floor.patches[index]``) on an
+        empty rectangle or a negative coefficient."""
+        box = (self.x_min, self.x_max, self.y_min, self.y_max)
+        if not (all(math.isfinite(v) for v in box) and self.x_min < self.x_max
+                and self.y_min < self.y_max):
+            raise ValueError(f"floor.patches[{index}]: need x_min < x_max and y_min < y_max "
+                             f"(finite, m), got x {self.x_min:g}..{self.x_max:g}, "
+                             f"y {self.y_min:g}..{self.y_max:g}")
+        if not (math.isfinite(self.rolling_coefficient) and self.rolling_coefficient >= 0):
+            raise ValueError(f"floor.patches[{index}].rolling_coefficient must be >= 0, "
+                             f"got {self.rolling_coefficient}")
+
+    def contains(self, x: float, y: float) -> bool:
+        """Whether world (x, y) [m] is on the patch (its edges included)."""
+        return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
+
+
+def c_rr_at(patches, default: float, x: float, y: float) -> float:
+    """The rolling coefficient [-] at world (x, y) [m]: that of the last of
+    ``patches`` that holds the point, else ``default``."""
+    for p in reversed(patches):
+        if p.contains(x, y):
+            return float(p.rolling_coefficient)
+    return float(default)
+
+
+@dc.dataclass
 class FloorConfig:
     """The floor under robot and cart.
 
@@ -77,6 +124,10 @@ class FloorConfig:
         slope_start_x: World x where the ramp begins [m]; the default leaves robot
             (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground
             (``slope`` only).
+        patches: rectangles of the floor with a rolling coefficient of their
+            own (:class:`FloorPatch`; the last listed wins where they
+            overlap), on ``flat`` and ``carpet`` floors: each wheel feels the
+            C_rr of the patch its contact point is on.
     """
 
     kind: str = "flat"
@@ -85,6 +136,7 @@ class FloorConfig:
     friction: float = 1.0  # [-]
     slope_deg: float = 0.0  # [deg]
     slope_start_x: float = 0.6  # [m]
+    patches: list[FloorPatch] = dc.field(default_factory=list)
 
     def validate(self) -> None:
         """Raise ValueError on a floor that cannot be built."""
@@ -95,12 +147,21 @@ class FloorConfig:
             raise ValueError("floor: rolling coefficients >= 0, friction > 0")
         if not abs(self.slope_deg) < 30:
             raise ValueError("floor.slope_deg must be within ±30°")
+        if self.patches and self.kind not in ("flat", "carpet"):
+            raise ValueError(f"floor.patches: only on a flat or carpet floor, not {self.kind!r}")
+        for k, p in enumerate(self.patches):
+            p.validate(k)
 
     def c_rr(self) -> float:
         """The rolling-resistance coefficient in force on this floor [-]."""
         if self.kind == "carpet":
             return self.carpet_rolling_coefficient
         return self.rolling_coefficient
+
+    def c_rr_at(self, x: float, y: float) -> float:
+        """The rolling coefficient at world (x, y) [m]: a patch's there, else
+        :meth:`c_rr` [-]."""
+        return c_rr_at(self.patches, self.c_rr(), x, y)
 
     def incline_rad(self) -> float:
         """The uniform slope θ under robot and cart [rad]: ``slope_deg`` on an
@@ -171,6 +232,15 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
         plant.RegisterVisualGeometry(world, RigidTransform([0, 0, -0.005]),
                                      Box(6.0, 6.0, 0.01), f"floor_{fl.kind}_visual",
                                      rgba)
+        for k, p in enumerate(fl.patches):  # drawn 1 mm above the floor, no collision
+            lx = min(p.x_max, 3.0) - max(p.x_min, -3.0)
+            ly = min(p.y_max, 3.0) - max(p.y_min, -3.0)
+            if lx > 0 and ly > 0:
+                cx = (min(p.x_max, 3.0) + max(p.x_min, -3.0)) / 2
+                cy = (min(p.y_max, 3.0) + max(p.y_min, -3.0)) / 2
+                plant.RegisterVisualGeometry(world, RigidTransform([cx, cy, -0.004]),
+                                             Box(lx, ly, 0.01), f"floor_patch_{k}_visual",
+                                             _FLOOR_RGBA["carpet"])
         return
     length, width, thick = 20.0, 20.0, 1.0
     x0 = fl.slope_start_x

@@ -15,7 +15,7 @@ from cartpush_drake.estimation import (
     sample_weight,
     step_is_right,
 )
-from cartpush_drake.gait import declare_plan_input
+from cartpush_drake.gait import FloorBelief, declare_plan_input
 
 if TYPE_CHECKING:  # the config is the mass estimator's; no import at run time
     from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
@@ -142,16 +142,28 @@ class LoadChangeEstimator(LeafSystem):
         baseline: the empty-cart ``(B [N], ā [m/s²])`` of a calibration
             (ā is not used).
         cart_mass: the cart's own rolling mass m_c [kg].
+        floor: the robot's map of floor patches (a
+            :class:`~cartpush_drake.gait.FloorBelief`; None or no patches: mu
+            everywhere). A step's coefficient ``mu_k`` is then the map's mean
+            under the planned cart over the step, and eq. (3) reads
+            ``x = (F̄ − m_c ẍ̄ − B − m_c g cos θ (mu_k − mu)) /
+            (mu_k g cos θ + g sin θ + ẍ̄)``: ``B`` stays the empty cart's push
+            at ``mu`` (before it is known, the push is taken to ``mu`` by the
+            cart's own term alone: the walk is assumed to start empty), so a
+            patch is not a change of the load.
     """
 
     def __init__(self, config: MassEstimatorConfig, period: float = 0.01,
-                 baseline: tuple[float, float] | None = None, cart_mass: float = 0.0):
+                 baseline: tuple[float, float] | None = None, cart_mass: float = 0.0,
+                 floor: FloorBelief | None = None):
         super().__init__()
         config.validate()
         self._c = config
         self._m_c = float(cart_mass)
+        self._floor = floor if floor is not None and floor.patches else None
         th = math.radians(config.slope_deg)
         g = config.gravity
+        self._g_cos = g * math.cos(th)
         self._mu_g = config.friction_coefficient * g * math.cos(th) + g * math.sin(th)
         self.force_estimate_input = self.DeclareVectorInputPort("force_estimate", 2)
         self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
@@ -185,10 +197,24 @@ class LoadChangeEstimator(LeafSystem):
     def _out(self, context) -> np.ndarray:
         return context.get_discrete_state(self._out_index).get_value()
 
-    def _load(self, push: float, acc: float, ref) -> float:
+    def _load(self, push: float, acc: float, ref, floor_delta: float = 0.0) -> float:
         """Eq. (3) for a step of mean push ``push`` (less the cart's own
-        inertia) and planned acceleration ``acc`` [kg]."""
-        return (push - ref[_B]) / (self._mu_g + acc)
+        inertia and its own drag's change on the floor map) and planned
+        acceleration ``acc`` [kg]; ``floor_delta`` = g cos θ (mu_k − mu)
+        [m/s²]."""
+        return (push - ref[_B]) / (self._mu_g + floor_delta + acc)
+
+    def floor_delta(self, plan, index: int) -> float:
+        """``g cos θ (mu_k − mu)`` [m/s²] of step ``index`` of ``plan``: mu_k
+        the floor map's mean under the planned cart over the step (16 samples);
+        0 without a map."""
+        if self._floor is None:
+            return 0.0
+        b = plan.step_boundaries()
+        if not 0 <= index < len(b) - 1:
+            return 0.0
+        ratio = float(np.mean(self._floor.ratios(plan, np.linspace(b[index], b[index + 1], 16))))
+        return self._g_cos * self._floor.mu * (ratio - 1.0)
 
     def _segment_df(self, seg) -> float:
         """The degrees of freedom of the segment's scatter: its steps less
@@ -288,7 +314,8 @@ class LoadChangeEstimator(LeafSystem):
             ref[_SIDE], ref[_SIDE_KNOWN] = (d * self._mu_g if known else d), 1.0
 
     def close_step(self, f: float, a: float, t: float, seg, ref, out,
-                   disturbed: bool = False, step: int = 0, odd: bool | None = None) -> None:
+                   disturbed: bool = False, step: int = 0, odd: bool | None = None,
+                   floor_delta: float = 0.0) -> None:
         """Classifies one finished whole step of mean push ``f`` [N] and mean
         planned acceleration ``a`` [m/s²] at time ``t`` [s] (``disturbed``: the
         compensation was blending in during it); updates the segment,
@@ -297,11 +324,12 @@ class LoadChangeEstimator(LeafSystem):
         right swing (None: the index's parity, the straight walk's sides, left
         first). Left and right steps are compared with the level of their own
         side: after a stop a bout starts with a left swing again, so the
-        parity of the index alone may name the wrong side."""
+        parity of the index alone may name the wrong side. ``floor_delta``
+        (:meth:`floor_delta`) takes a floor patch's change of the drag out."""
         odd = bool(step % 2) if odd is None else bool(odd)
-        push = f - self._m_c * a
+        push = f - self._m_c * a - self._m_c * floor_delta
         known = bool(ref[_KNOWN])
-        x = self._load(push, a, ref) if known else push
+        x = self._load(push, a, ref, floor_delta) if known else push
         h = self._c.change_threshold_kg * (1.0 if known else self._mu_g)
         publish = False
         continuation = (seg[_N] > 0 and seg[_TENTATIVE]
@@ -343,7 +371,7 @@ class LoadChangeEstimator(LeafSystem):
                 self._pool(seg, ref, known)
                 if not known:  # the level before the first change: the empty cart
                     ref[_B], ref[_KNOWN] = self._level(seg), 1.0
-                    x = self._load(push, a, ref)
+                    x = self._load(push, a, ref, floor_delta)
                 self._start(seg, x, 1.0, sign, odd)
                 ref[_SIDE_KNOWN] = 0.0  # the new level's side offset is learnt anew
                 out[_CHANGES] += 1
@@ -393,7 +421,8 @@ class LoadChangeEstimator(LeafSystem):
         if step is not None:  # a whole step of the walk finished
             self.close_step(step.mean_f, step.mean_a, t, seg, ref, out,
                             disturbed=step.flagged, step=step.index,
-                            odd=step_is_right(plan, step.index))
+                            odd=step_is_right(plan, step.index),
+                            floor_delta=self.floor_delta(plan, step.index))
         discrete_state.set_value(self._acc_index, acc)
         discrete_state.set_value(self._seg_index, seg)
         discrete_state.set_value(self._ref_index, ref)

@@ -53,6 +53,7 @@ from pydrake.symbolic import abs as sym_abs
 from pydrake.systems.framework import BasicVector, DiagramBuilder, LeafSystem
 from pydrake.systems.primitives import MatrixGain, Multiplexer, SymbolicVectorSystem
 
+from cartpush_drake.robots.floor import FloorPatch, c_rr_at
 from cartpush_drake.systems.contact_forces import point_contact_loads, wheel_geometries
 
 
@@ -83,6 +84,10 @@ class RollingResistanceConfig:
             term [m/s] (0: none).
         breakaway: b of the breakaway factor 1 + b·exp(−|ω|/ω_b) [-] (0: none).
         breakaway_omega: ω_b of the breakaway factor [rad/s].
+        patches: floor rectangles with a C_rr of their own
+            (:class:`~cartpush_drake.robots.floor.FloorPatch`, the plant's
+            coefficients): a wheel whose contact point is on one takes its
+            C_rr in place of ``c_rr`` (the last listed wins).
     """
 
     c_rr: float = 0.07  # [-]
@@ -95,6 +100,7 @@ class RollingResistanceConfig:
     speed_reference: float = 0.0  # [m/s]
     breakaway: float = 0.0  # [-]
     breakaway_omega: float = 0.2  # [rad/s]
+    patches: list[FloorPatch] = dc.field(default_factory=list)
 
     def validate(self) -> None:
         """Raise ValueError on a law that cannot be evaluated."""
@@ -148,6 +154,7 @@ class RollingResistance(LeafSystem):
         output_ports:
         - torque_amplitude
         - wheel_normal_forces
+        - wheel_c_rr
         - generalized_force
 
     Ports:
@@ -158,7 +165,10 @@ class RollingResistance(LeafSystem):
             :class:`~cartpush_drake.systems.contact_forces.ContactForces` that
             also serves the FSRs (one pass over the contacts; the same values).
         torque_amplitude: a_k + τ_b = C_rr·(N_k/N_ref)^α·N_k·r + τ_b for the
-            wheels [N·m] (held; before the speed and breakaway factors).
+            wheels [N·m] (held; before the speed and breakaway factors); with
+            floor patches C_rr is each wheel's, at its contact point.
+        wheel_c_rr: the C_rr each wheel felt at the last tick [-] (held; the
+            config's ``c_rr`` for a wheel off every patch or without contact).
         wheel_normal_forces: N_k, the normal contact force of each wheel [N] (held).
         generalized_force: τ with τ[v_k] = the law's τ_k (module docstring) at
             the wheel joints' velocity indices, zero elsewhere [N·m], computed at
@@ -186,14 +196,17 @@ class RollingResistance(LeafSystem):
         self._normal_forces_port = self.DeclareVectorInputPort(
             "wheel_normal_forces", self._nw)
         self._N_index = self.DeclareDiscreteState(self._nw)
+        self._c_index = self.DeclareDiscreteState(np.full(self._nw, float(config.c_rr)))
         self._tau_index = self.DeclareDiscreteState(self._nv)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=config.period, offset_sec=0.0, update=self._Update)
         self.torque_amplitude_port = self.DeclareVectorOutputPort(
             "torque_amplitude", BasicVector(self._nw), self._CalcAmplitude,
-            {self.discrete_state_ticket(self._N_index)})
+            {self.discrete_state_ticket(self._N_index),
+             self.discrete_state_ticket(self._c_index)})
         self.wheel_normal_forces_port = self.DeclareStateOutputPort(
             "wheel_normal_forces", self._N_index)
+        self.wheel_c_rr_port = self.DeclareStateOutputPort("wheel_c_rr", self._c_index)
         self.generalized_force_port = self.DeclareStateOutputPort(
             "generalized_force", self._tau_index)
 
@@ -202,18 +215,37 @@ class RollingResistance(LeafSystem):
         """Indices of the wheel joint rates in the plant's velocity vector."""
         return self._v_index
 
-    def _amplitude(self, N: np.ndarray) -> np.ndarray:
-        """a_k = C_rr·N_k·r, times (N_k/N_ref)^α when α is not 0 (+ τ_b when it is
-        not 0) [N·m]."""
+    def _amplitude(self, N: np.ndarray, c_rr) -> np.ndarray:
+        """a_k = C_rr,k·N_k·r, times (N_k/N_ref)^α when α is not 0 (+ τ_b when it
+        is not 0) [N·m]."""
         c = self._config
-        a = c.c_rr * self._r * N
+        a = c_rr * self._r * N
         if c.load_exponent:
             a = a * (np.maximum(N, 0.0) / c.load_reference) ** c.load_exponent
         return a + c.bearing_torque if c.bearing_torque else a
 
     def _CalcAmplitude(self, context, output):
         N = context.get_discrete_state(self._N_index).get_value()
-        output.SetFromVector(self._amplitude(N))
+        c_rr = context.get_discrete_state(self._c_index).get_value()
+        output.SetFromVector(self._amplitude(N, c_rr))
+
+    def _wheel_c_rr(self, results) -> np.ndarray:
+        """Each wheel's C_rr at its contact point (the first contact of its
+        geometry; ``c_rr`` without contact)."""
+        c = np.full(self._nw, float(self._config.c_rr))
+        seen = [False] * self._nw
+        for i in range(results.num_point_pair_contacts()):
+            info = results.point_pair_contact_info(i)
+            pair = info.point_pair()
+            w = self._wheel_of_geometry.get(pair.id_A)
+            if w is None:
+                w = self._wheel_of_geometry.get(pair.id_B)
+            if w is None or seen[w]:
+                continue
+            p = info.contact_point()
+            c[w] = c_rr_at(self._config.patches, self._config.c_rr, p[0], p[1])
+            seen[w] = True
+        return c
 
     def _Update(self, context, discrete_state):
         if self._normal_forces_port.HasValue(context):
@@ -222,10 +254,14 @@ class RollingResistance(LeafSystem):
             N = np.array(point_contact_loads(self._contact_port.Eval(context), {},
                                              self._wheel_of_geometry, 0, self._nw)[4])
         discrete_state.set_value(self._N_index, N)
+        c_rr = np.full(self._nw, float(self._config.c_rr))
+        if self._config.patches:
+            c_rr = self._wheel_c_rr(self._contact_port.Eval(context))
+            discrete_state.set_value(self._c_index, c_rr)
         if self._config.mode == "held":
             w = self._state_port.Eval(context)[self._nq + self._v_index]
             tau = np.zeros(self._nv)
-            tau[self._v_index] = (-law_factor(self._config, self._r, self._amplitude(N), w)
+            tau[self._v_index] = (-law_factor(self._config, self._r, self._amplitude(N, c_rr), w)
                                   * np.tanh(w / self._config.omega_eps))
             discrete_state.set_value(self._tau_index, tau)
 
@@ -270,10 +306,10 @@ def add_rolling_resistance(builder: DiagramBuilder, plant: MultibodyPlant, cart,
     rr = builder.AddSystem(RollingResistance(
         plant, cart.wheel_bodies, cart.wheel_joints, cart.wheel_radius, config))
     rr.set_name("rolling_resistance")
-    if normal_forces is None:
+    if normal_forces is None or config.patches:  # the patches: the contact points
         builder.Connect(plant.get_contact_results_output_port(),
                         rr.GetInputPort("contact_results"))
-    else:
+    if normal_forces is not None:
         builder.Connect(normal_forces, rr.GetInputPort("wheel_normal_forces"))
     builder.Connect(plant.get_state_output_port(), rr.GetInputPort("plant_state"))
     if config.mode == "held":

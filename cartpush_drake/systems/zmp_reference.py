@@ -6,7 +6,7 @@ import numpy as np
 from pydrake.common.value import AbstractValue
 from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
-from cartpush_drake.gait import FootstepPlan, declare_plan_input
+from cartpush_drake.gait import FloorBelief, FootstepPlan, declare_plan_input
 
 #: Half the window over which the hands' lead follows the drag ratio [s].
 LEAN_HALF_WINDOW_S = 0.5
@@ -29,7 +29,11 @@ class ZmpReference(LeafSystem):
     (:meth:`~cartpush_drake.gait.FootstepPlan.drag_ratios`): the sample's x
     is ``κ_k o_x + (κ_k − 1) o_cart``, the load's share scaled and the cart's
     own drag (``cart_drag_offset``, in the no-load offset on a straight)
-    taken out as far as it falls; κ = 1 gives ``o_x``. The
+    taken out as far as it falls; κ = 1 gives ``o_x``. With a map of floor
+    patches (``floor``, a :class:`~cartpush_drake.gait.FloorBelief`) κ_k
+    also holds the believed coefficient under the planned cart over the
+    robot's mu (straight walks too): the drag grows on a rougher patch and
+    the preview leans into it before the wheels reach it. The
     reference is sampled at every tick up to
     ``duration`` + N + 2 ticks once per plan (a cache entry that depends on
     the ``plan`` input only): when the planner changes the plan, the window
@@ -60,11 +64,12 @@ class ZmpReference(LeafSystem):
         offset: the offset the window's sample at ``k+1`` holds (x, y) [m],
             world frame (the ``zmp_offset`` input as it is on a straight walk).
         drag_lean: how far the planned CoM leans back along the heading at
-            ``k+1`` for the turning drag, ``(1 − κ̄)(o_x + o_cart)`` [m] with κ̄
-            the drag ratio averaged over ±0.5 s (:meth:`smoothed_drag_ratio`:
-            the CoM moves smoothly where the offset steps); 0 on straights
-            and on a straight walk. The hands lead by it to stay on the
-            cart's path (``WalkingIK.hand_lead``).
+            ``k+1`` for the turning drag, ``κ̄_f (1 − κ̄_t)(o_x + o_cart)`` [m]
+            with κ̄_t the turning drag ratio and κ̄_f the floor map's
+            (:meth:`lean_factor`), each averaged over ±0.5 s
+            (:meth:`smoothed_drag_ratio`: the CoM moves smoothly where the
+            offset steps); 0 on straights and on a straight walk. The hands
+            lead by it to stay on the cart's path (``WalkingIK.hand_lead``).
 
     Args:
         period: control period T [s].
@@ -73,11 +78,14 @@ class ZmpReference(LeafSystem):
         cart_drag_offset: the ZMP shift of the cart's own rolling drag on a
             straight, ``mu m_cart z_h / M_c`` [m] (0: the cart's drag is left
             in the no-load offset in turns too).
+        floor: the robot's map of floor patches (None or no patches: one
+            coefficient everywhere).
     """
 
     def __init__(self, period: float, n_preview: int, duration: float,
-                 cart_drag_offset: float = 0.0):
+                 cart_drag_offset: float = 0.0, floor: FloorBelief | None = None):
         super().__init__()
+        self._floor = floor if floor is not None and floor.patches else None
         self._period = period
         self._cart_drag = float(cart_drag_offset)
         self._n = n_preview
@@ -106,11 +114,11 @@ class ZmpReference(LeafSystem):
                     self.sampled_drag_ratio(self.plan_input.Eval(ctx)))),
             prerequisites_of_calc={self.plan_input.ticket()})
         self._kappa_lean = self.DeclareCacheEntry(
-            description="the plan's drag ratio smoothed for the hands' lead (K,)",
+            description="the hands' lead factor (K,), None: the straight walk",
             value_producer=ValueProducer(
                 allocate=lambda: AbstractValue.Make(None),
                 calc=lambda ctx, value: value.set_value(
-                    self.smoothed_drag_ratio(self._kappa.Eval(ctx)))),
+                    self.lean_factor(self.plan_input.Eval(ctx)))),
             prerequisites_of_calc={self.plan_input.ticket()})
         self.zmp_ref_window_output = self.DeclareVectorOutputPort(
             "zmp_ref_window", 2 * (n_preview + 1), self._CalcWindow
@@ -135,18 +143,55 @@ class ZmpReference(LeafSystem):
         )
 
     def sampled_drag_ratio(self, plan: FootstepPlan) -> np.ndarray | None:
-        """The ``plan``'s drag ratio at the ticks of :meth:`sampled` (K,) [-];
-        None for the straight walk."""
+        """The ``plan``'s drag ratio at the ticks of :meth:`sampled` (K,) [-],
+        times the floor map's ratio when there is one; None for the straight
+        walk without a floor map."""
+        if not plan.is_route and self._floor is None:
+            return None
+
+        def compute():
+            kappa = self._ticks_of(plan.drag_ratios, plan)
+            if self._floor is not None:
+                kappa = kappa * self.sampled_floor_ratio(plan)
+            kappa.flags.writeable = False
+            return kappa
+
+        return plan.memo(("drag_ratio", self._period, self._t_end, id(self)), compute)
+
+    def _ticks_of(self, f, plan: FootstepPlan) -> np.ndarray:
+        k = np.arange(int(np.floor(self._t_end / self._period + 1e-9)) + 1)
+        return np.asarray(f(k * self._period), dtype=float)
+
+    def sampled_floor_ratio(self, plan: FootstepPlan) -> np.ndarray | None:
+        """The floor map's ratio (:meth:`~cartpush_drake.gait.FloorBelief.ratios`)
+        at the ticks of :meth:`sampled` (K,) [-]; None without a floor map."""
+        if self._floor is None:
+            return None
+
+        def compute():
+            r = self._ticks_of(lambda t: self._floor.ratios(plan, t), plan)
+            r.flags.writeable = False
+            return r
+
+        return plan.memo(("floor_ratio", self._period, self._t_end, id(self)), compute)
+
+    def lean_factor(self, plan: FootstepPlan) -> np.ndarray | None:
+        """``κ̄_f (1 − κ̄_t)`` at the ticks (K,) [-]: the turning drag ratio κ_t
+        (:meth:`~cartpush_drake.gait.FootstepPlan.drag_ratios`) and the floor
+        map's κ_f, each averaged over ±``LEAN_HALF_WINDOW_S``
+        (:meth:`smoothed_drag_ratio`); None for the straight walk (no turn: the
+        offset's change on a patch moves the CoM along the cart's own line)."""
         if not plan.is_route:
             return None
 
         def compute():
-            k = np.arange(int(np.floor(self._t_end / self._period + 1e-9)) + 1)
-            kappa = plan.drag_ratios(k * self._period)
-            kappa.flags.writeable = False
-            return kappa
+            kt = self.smoothed_drag_ratio(self._ticks_of(plan.drag_ratios, plan))
+            kf = self.sampled_floor_ratio(plan)
+            out = 1.0 - kt if kf is None else self.smoothed_drag_ratio(kf) * (1.0 - kt)
+            out.flags.writeable = False
+            return out
 
-        return plan.memo(("drag_ratio", self._period, self._t_end), compute)
+        return plan.memo(("lean_factor", self._period, self._t_end, id(self)), compute)
 
     def sampled(self, plan: FootstepPlan) -> np.ndarray:
         """The ``plan``'s reference at ticks ``0 … duration/T + N + 2`` (K, 2) [m]."""
@@ -178,13 +223,15 @@ class ZmpReference(LeafSystem):
         ratio ``kappa`` (:meth:`sampled_drag_ratio`) unless None, rotated by
         the sampled ``heading`` (:meth:`sampled_heading`) unless None."""
         ox, oy = float(offset[0]), float(offset[1])
-        if heading is None:
+        if heading is None and kappa is None:
             return np.broadcast_to(np.array([ox, oy]), (len(idx), 2))
         if kappa is None:
             kx = np.full(len(idx), ox)
         else:
             kk = kappa[np.minimum(idx, len(kappa) - 1)]
             kx = kk * ox + (kk - 1.0) * self._cart_drag
+        if heading is None:
+            return np.stack([kx, np.full(len(idx), oy)], axis=-1)
         c, s = np.cos(heading[idx]), np.sin(heading[idx])
         return np.stack([c * kx - s * oy, s * kx + c * oy], axis=-1)
 
@@ -196,7 +243,7 @@ class ZmpReference(LeafSystem):
         :meth:`offsets_at` gives it."""
         k = int(round(t / self._period))
         idx = np.minimum(np.arange(k, k + self._n + 1), len(ref) - 1)
-        if heading is None:
+        if heading is None and kappa is None:
             return ref[idx] + np.asarray(offset)
         return ref[idx] + self.offsets_at(idx, offset, heading, kappa)
 
@@ -208,13 +255,13 @@ class ZmpReference(LeafSystem):
 
     def _CalcOffset(self, context, output: BasicVector):
         offset = self.zmp_offset_input.Eval(context)
-        psi = self._psi.Eval(context)
-        if psi is None:
+        psi, kappa = self._psi.Eval(context), self._kappa.Eval(context)
+        if psi is None and kappa is None:
             output.SetFromVector(offset)
             return
-        k = min(int(round(context.get_time() / self._period)) + 1, len(psi) - 1)
-        output.SetFromVector(self.offsets_at(np.array([k]), offset, psi,
-                                             self._kappa.Eval(context))[0])
+        n = len(psi) if psi is not None else len(kappa)
+        k = min(int(round(context.get_time() / self._period)) + 1, n - 1)
+        output.SetFromVector(self.offsets_at(np.array([k]), offset, psi, kappa)[0])
 
     def smoothed_drag_ratio(self, kappa: np.ndarray | None) -> np.ndarray | None:
         """The sampled drag ratio averaged over ±``LEAN_HALF_WINDOW_S`` about
@@ -230,14 +277,13 @@ class ZmpReference(LeafSystem):
         return out
 
     def _CalcDragLean(self, context, output: BasicVector):
-        kappa = self._kappa.Eval(context)
-        if kappa is None:
+        lean = self._kappa_lean.Eval(context)
+        if lean is None:
             output.SetFromVector([0.0])
             return
-        kappa = self._kappa_lean.Eval(context)
-        k = min(int(round(context.get_time() / self._period)) + 1, len(kappa) - 1)
+        k = min(int(round(context.get_time() / self._period)) + 1, len(lean) - 1)
         ox = float(self.zmp_offset_input.Eval(context)[0])
-        output.SetFromVector([(1.0 - kappa[k]) * (ox + self._cart_drag)])
+        output.SetFromVector([lean[k] * (ox + self._cart_drag)])
 
     def _CalcHeading(self, context, output: BasicVector):
         psi = self._psi.Eval(context)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from helpers import CartRun
 
 
@@ -30,3 +31,30 @@ def test_rolling_resistance_ports_and_law():
     np.testing.assert_allclose(tau[vi], -a * np.tanh(v[vi] / 0.05), atol=1e-12)
     np.testing.assert_allclose(v[vi], 0.3484 / 0.03, rtol=0.02)
     assert np.count_nonzero(tau) == 4
+
+
+def test_each_wheel_feels_the_patch_its_contact_point_is_on():
+    """A carpet patch (C_rr 0.15) under the front axle only (x ≥ 0, the axles
+    at ±0.12 m): the front wheels' C_rr is 0.15, the rear wheels' the floor's
+    0.07 (the ``wheel_c_rr`` output), each torque amplitude C_rr,k·N_k·r; the
+    cart pushed at 2.5 N accelerates as the push less the sum of the wheels'
+    drags: (2.5 − (0.15 + 0.07)/2·m g) against (2.5 − 0.07 m g) on the bare
+    floor (the same effective mass)."""
+    from cartpush_drake.robots.floor import FloorConfig, FloorPatch
+
+    patch = FloorPatch(x_min=0.0, x_max=3.0, rolling_coefficient=0.15, name="carpet")
+    run = CartRun(push=2.5, floor=FloorConfig(patches=[patch]))
+    bare = CartRun(push=2.5)
+    run.advance(0.5)
+    bare.advance(0.5)
+    ctx = run.rr.GetMyContextFromRoot(run.ctx)
+    c = run.rr.GetOutputPort("wheel_c_rr").Eval(ctx)
+    np.testing.assert_array_equal(c, [0.15, 0.15, 0.07, 0.07])  # FL, FR, RL, RR
+    N = run.rr.GetOutputPort("wheel_normal_forces").Eval(ctx)
+    np.testing.assert_allclose(run.rr.GetOutputPort("torque_amplitude").Eval(ctx),
+                               c * 0.03 * N, rtol=1e-12)
+    bare_ctx = bare.rr.GetMyContextFromRoot(bare.ctx)
+    np.testing.assert_array_equal(bare.rr.GetOutputPort("wheel_c_rr").Eval(bare_ctx), 0.07)
+    mg = 1.415 * 9.81
+    a_run, a_bare = run.acceleration(0.2, 0.5), bare.acceleration(0.2, 0.5)
+    assert a_run / a_bare == pytest.approx((2.5 - 0.11 * mg) / (2.5 - 0.07 * mg), rel=0.03)

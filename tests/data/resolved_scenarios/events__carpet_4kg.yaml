@@ -11,6 +11,7 @@ robot:
   mu: 0.15
   mu_file: ''
   mu_floor: ''
+  floor_map: true
 load:
   mass_kg: 0.0
   time: 4.0
@@ -171,6 +172,7 @@ floor:
   friction: 1.0
   slope_deg: 0.0
   slope_start_x: 0.6
+  patches: []
 sensors:
   fsr:
     period: 0.01

@@ -12,6 +12,7 @@ robot:
   mu: 0.07
   mu_file: ''
   mu_floor: ''
+  floor_map: true
 load:
   mass_kg: 5.0
   time: 7.65
@@ -167,6 +168,7 @@ floor:
   friction: 1.0
   slope_deg: 0.0
   slope_start_x: 0.6
+  patches: []
 sensors:
   fsr:
     period: 0.01
