@@ -26,7 +26,8 @@ def test_the_patch_is_not_a_load_and_a_load_on_it_is_estimated(mapped):
     not taken for a load (no false trigger, no change before the load), and a
     3 kg load put on at 9.1 s, mid-step, with the front wheels on the carpet
     and the rear ones not, is estimated within 5 %; the robot does not fall
-    and the true centre of pressure ends within 3 mm of the no-load value."""
+    and the true centre of pressure's mean deviation from the planned ZMP over
+    the last four steps is within 3 mm."""
     m = mapped.metrics
     assert not m["fell"]
     assert m["false_triggers"] == 0
