@@ -9,6 +9,7 @@ that fails inside the simulation gives one line and exit status 1
 import argparse
 import json
 import logging
+import math
 import os
 import signal
 import sys
@@ -179,6 +180,27 @@ def _cmd_sweep(args) -> int:
     return 0
 
 
+def _cmd_plan(args) -> int:
+    from cartpush_drake.reporting.outputs import check_output_dir
+    from cartpush_drake.studies.route_planning import plan
+
+    if not (math.isfinite(args.load) and args.load >= 0):
+        raise CliError(f"--load must be >= 0 kg, got {args.load}")
+    if not all(math.isfinite(v) for v in args.goal):
+        raise CliError(f"--goal needs three finite numbers X Y HEADING, got {args.goal}")
+    out = check_output_dir(args.out, force=args.force)
+    route, written = plan(args.map, args.load, args.goal, out, base=args.scenario)
+    feasible = ", ".join(f"{100 * float(k):g} cm {'no faster route' if v is None else f'{v:.0f} s'}"
+                         for k, v in sorted(route.gaits.items()))
+    print(f"plan {Path(args.map).name}: {args.load:g} kg with "
+          f"{100 * route.step_length:g} cm steps, {route.length_m:.2f} m in {route.time_s:.0f} s, "
+          f"{len(route.waypoints)} waypoints ({feasible}); planned in "
+          f"{route.planning_time_s:.2f} s")
+    for p in written:
+        print(f"  {p}")
+    return 0
+
+
 def _cmd_feasibility(args) -> int:
     from cartpush_drake import feasibility
     from cartpush_drake.sweep import check_sweep_dir
@@ -333,6 +355,22 @@ def build_parser() -> argparse.ArgumentParser:
     dg.add_argument("--depth", type=int, default=1,
                     help="levels of subsystems drawn (1: the top diagram's systems)")
     dg.set_defaults(func=_cmd_diagram)
+
+    pl = sub.add_parser("plan", help="the fastest route of the loaded cart across a floor "
+                        "map that the feasibility map says the robot carries it on")
+    pl.add_argument("map", help="map file (YAML: area, floor patches, obstacles; e.g. "
+                    "diagrams/maps/carpet_room.yml)")
+    pl.add_argument("--load", type=float, required=True, help="the load on the cart [kg]")
+    pl.add_argument("--goal", type=float, nargs=3, required=True,
+                    metavar=("X", "Y", "HEADING"),
+                    help="the cart frame's goal: x [m], y [m], heading [deg] (world frame: x "
+                    "forward from the robot's start, y left)")
+    pl.add_argument("--scenario", default="route_locomanip",
+                    help="the multibody scenario whose robot and cart are planned for")
+    pl.add_argument("--out", required=True, help="output folder")
+    pl.add_argument("--force", action="store_true",
+                    help="replace --out even if it is not an output folder of cartpush-drake")
+    pl.set_defaults(func=_cmd_plan)
 
     fe = sub.add_parser("feasibility", help="the largest safe load by floor, slope and step "
                         "length (every load of a 1 kg grid over 5 seeds, on the sweep engine)")

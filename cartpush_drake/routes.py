@@ -529,6 +529,14 @@ def _dubins(start, goal, radius: float, s0: float) -> list[Segment] | None:
     return None if best is None else best[1]
 
 
+def dubins_leg(start, goal, radius: float) -> list[Segment] | None:
+    """The shortest Dubins path of ``radius`` [m] from pose ``start`` to pose
+    ``goal`` (x, y, yaw) [m, m, rad] of the steering point, as segments from
+    arc length 0: the leg :func:`cart_path` plans between two goals; None if
+    no path of the six words reaches the goal."""
+    return _dubins(tuple(start), tuple(goal), float(radius), 0.0)
+
+
 def cart_path(start_pose, route: RouteConfig, limits: RouteLimits | None = None, *,
               horizon: float | None = None, axle_x: float = DEFAULT_AXLE_X) -> CartPath:
     """The planned path of the cart from ``start_pose`` along ``route``.
