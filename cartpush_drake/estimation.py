@@ -196,6 +196,12 @@ class WholeStepMeans:
         """The state vector before the first tick (no running step)."""
         return np.array([-1.0, 0.0, 0.0, 0.0, 0.0, 0.0])
 
+    @staticmethod
+    def tick_step(t: float, step_times, pauses=None) -> int:
+        """The step a tick at ``t`` [s] belongs to (see :meth:`update`): its
+        index among ``step_times``, or a negative number in a stop of the walk."""
+        return _PAUSED if pauses is not None and in_pause(pauses, t) else step_index(step_times, t)
+
     def update(self, acc: np.ndarray, t: float, step_times,
                sample: Callable[[], tuple[float, float, float, bool]],
                pauses=None) -> WholeStep | None:
@@ -222,7 +228,7 @@ class WholeStepMeans:
             (see the class doc), else None.
         """
         n = len(step_times) - 1
-        k = _PAUSED if pauses is not None and in_pause(pauses, t) else step_index(step_times, t)
+        k = self.tick_step(t, step_times, pauses)
         finished = None
         if k != int(acc[self._STEP]):
             done = int(acc[self._STEP])

@@ -564,10 +564,23 @@ class FloorBelief:
     The cart frame C is ``cart_offset`` [m] ahead of the plan's mid-feet point
     along its heading (the hands hold the cart at a fixed distance); its four
     wheels sit at (±wheelbase/2, ±track/2) in C. At each time the believed
-    coefficient is the mean of the wheels' (the drag is the sum of the
-    wheels' C_rr·N, the load shared about equally):
-    :func:`~cartpush_drake.robots.floor.c_rr_at` of ``patches`` with ``mu``
-    off every patch.
+    coefficient is the drag over the weight, sum(C_rr,k N_k) / sum(N_k), of
+    the wheels' coefficients (:func:`~cartpush_drake.robots.floor.c_rr_at`
+    of ``patches``, ``mu`` off every patch), with the weight shared equally
+    between the sides and, between the axles, by the push's pitch moment:
+    the drag mu_eff W acts at the floor and the hands push at the handle,
+    ``pitch_ratio`` = handle height / wheelbase above it, so the front axle
+    carries the share s = 1/2 + pitch_ratio mu_eff (the load over the wheels'
+    centre; a static balance of the cart, no acceleration). With the front
+    and rear axles' mean coefficients c_f and c_r, mu_eff = c_r + s (c_f −
+    c_r) solves to
+
+        mu_eff = (c_r + (c_f − c_r) / 2) / (1 − pitch_ratio (c_f − c_r)),
+
+    the plain mean of the four when ``pitch_ratio`` is 0 or both axles stand
+    on the same floor (where it matters: as the front wheels roll onto a
+    carpet they carry more than half the weight, so the drag rises more than
+    the mean says).
 
     Args:
         mu: the coefficient off the patches [-] (``robot.mu``).
@@ -575,6 +588,8 @@ class FloorBelief:
             rectangles (world frame) [m].
         cart_offset: C's distance ahead of the mid-feet point [m].
         wheelbase, track: the cart's wheel spacing along and across C [m].
+        pitch_ratio: the handle's height above the floor over the wheelbase
+            [-] (0: the weight shared equally by the axles).
     """
 
     mu: float
@@ -582,17 +597,20 @@ class FloorBelief:
     cart_offset: float = 0.0
     wheelbase: float = 0.24
     track: float = 0.20
+    pitch_ratio: float = 0.0
 
     def at(self, x: float, y: float, yaw: float) -> float:
-        """The mean believed coefficient of the four wheels of a cart frame at
-        world (x, y) [m] with heading ``yaw`` [rad] [-]."""
+        """The believed coefficient (drag over weight, the class doc) of the
+        four wheels of a cart frame at world (x, y) [m] with heading ``yaw``
+        [rad] [-]."""
         c, s = math.cos(yaw), math.sin(yaw)
-        total = 0.0
-        for dx in (-0.5 * self.wheelbase, 0.5 * self.wheelbase):
-            for dy in (-0.5 * self.track, 0.5 * self.track):
-                total += c_rr_at(self.patches, self.mu, x + c * dx - s * dy,
-                                 y + s * dx + c * dy)
-        return 0.25 * total
+        axle = []
+        for dx in (0.5 * self.wheelbase, -0.5 * self.wheelbase):  # front, rear
+            axle.append(0.5 * sum(c_rr_at(self.patches, self.mu, x + c * dx - s * dy,
+                                          y + s * dx + c * dy)
+                                  for dy in (-0.5 * self.track, 0.5 * self.track)))
+        d = axle[0] - axle[1]
+        return (axle[1] + 0.5 * d) / (1.0 - self.pitch_ratio * d)
 
     def cart_poses(self, plan: FootstepPlan, t) -> np.ndarray:
         """The planned cart frame's (x, y, yaw) [m, m, rad] at the times ``t``

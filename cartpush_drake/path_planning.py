@@ -22,7 +22,9 @@ the route's smallest turning radius between the two poses, the very path
 planned route is the one the robot walks. The goal (generally off the
 lattice) is joined by a Dubins path from every expanded node within
 ``goal_reach`` of it. The heuristic is the straight-line time at the gait's
-speed, admissible because arcs are walked slower.
+speed, admissible because arcs are walked slower. The route starts with
+``lead_in`` straight ahead (a load on the cart from the start is weighed on
+straight steps) where that is free and carries the load.
 
 **Costs and limits.** An edge's cost is its walking time with the gait: a
 straight at ``step_length`` per ``step_period``, an arc at the path per step
@@ -108,6 +110,11 @@ class PlannerConfig:
         goal_reach: nodes within this of the goal try to join it [m].
         step_lengths: the gaits tried [m] (empty: the feasibility map's).
         max_expansions: the search gives up after this many nodes.
+        lead_in: the route starts with this much straight ahead [m] (rounded
+            to whole lattice steps; none where it is blocked or the goal is
+            nearer): the load on the cart from the start is weighed on
+            straight steps (the change detector does not judge steps in a
+            turn), before the first turn.
     """
 
     resolution: float = 0.1  # [m]
@@ -118,6 +125,7 @@ class PlannerConfig:
     goal_reach: float = 0.6  # [m]
     step_lengths: list[float] = dc.field(default_factory=list)  # [m]
     max_expansions: int = 200000
+    lead_in: float = 0.2  # [m]
 
     def validate(self) -> None:
         """Raise ValueError (one line) on settings the search cannot use."""
@@ -127,8 +135,10 @@ class PlannerConfig:
                              f"[0.02, 1] m, got {self.resolution}")
         if self.headings not in (4, 8, 16):
             raise ValueError(f"planner.headings must be 4, 8 or 16, got {self.headings}")
-        if not (self.margin_kg >= 0 and self.clearance >= 0 and self.goal_reach > 0):
-            raise ValueError("planner: margin_kg >= 0, clearance >= 0, goal_reach > 0 needed")
+        if not (self.margin_kg >= 0 and self.clearance >= 0 and self.goal_reach > 0
+                and 0 <= self.lead_in <= 5.0):
+            raise ValueError("planner: margin_kg >= 0, clearance >= 0, goal_reach > 0 and "
+                             "lead_in in [0, 5] m needed")
         if not 0.1 <= self.turn_radius <= 2.0:
             raise ValueError(f"planner.turn_radius must be in [0.1, 2] m, got {self.turn_radius}")
         if any(not 0 < s <= 0.08 for s in self.step_lengths):
@@ -478,22 +488,56 @@ def _time(segments, speed_straight, speed_arc) -> float:
                for seg in segments)
 
 
+def _lead_in(edges: _Edges, cells: int, carries):
+    """The first ``cells`` straight edges from node (0, 0, 0): ``(path of
+    (from node, (to node, leg)) pairs, end node)``, or None where one is blocked or
+    does not carry the load."""
+    path, node = [], (0, 0, 0)
+    for _ in range(cells):
+        prim = next(p for p in edges.primitives(0) if p[:3] == (1, 0, 0))
+        hit, worst = edges.check_edge(node, prim)
+        if hit != 0 or (carries is not None and not carries(worst)):
+            return None
+        nxt = (node[0] + 1, 0, 0)
+        path.append((node, (nxt, prim[3])))  # (from, (to, leg)) as the search's
+        node = nxt
+    return path, node
+
+
 def _search(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
             bound: float = math.inf):
-    """A* from node (0, 0, 0) to ``goal_a``. ``carries(c_rr)``: whether a C_rr
-    carries the load (None: every C_rr does); ``bound``: give up once no route
-    can be faster (a faster gait's time). Returns (path of (node, leg) pairs
-    with the goal leg last, or None; expansions; the blocking C_rr seen)."""
+    """A* to ``goal_a`` from node (0, 0, 0), through ``config.lead_in``
+    straight ahead first (without it when that finds nothing).
+    ``carries(c_rr)``: whether a C_rr carries the load (None: every C_rr
+    does); ``bound``: give up once no route can be faster (a faster gait's
+    time). Returns (path of (node, leg) pairs with the goal leg last, or None;
+    expansions; the blocking C_rr seen)."""
+    cells = int(round(config.lead_in / config.resolution))
+    lead = _lead_in(edges, cells, carries) if cells > 0 else None
+    if lead is not None:
+        v_s = speeds[0]
+        g0 = cells * config.resolution / v_s
+        path, n, blocked = _astar(edges, goal_a, carries, speeds, config, bound,
+                                  lead[1], g0)
+        if path is not None:
+            return lead[0] + path, n, blocked
+        more, n2, blocked2 = _astar(edges, goal_a, carries, speeds, config, bound)
+        return more, n + n2, blocked | blocked2
+    return _astar(edges, goal_a, carries, speeds, config, bound)
+
+
+def _astar(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
+           bound: float = math.inf, start=(0, 0, 0), g0: float = 0.0):
+    """A* from ``start`` (reached at cost ``g0``) to ``goal_a`` (see :func:`_search`)."""
     v_s, v_a = speeds
     gx, gy = goal_a[0], goal_a[1]
 
     def h(pose):
         return math.hypot(pose[0] - gx, pose[1] - gy) / v_s
 
-    start = (0, 0, 0)
-    best = {start: 0.0}
+    best = {start: g0}
     parent: dict = {}
-    heap = [(h(edges.pose(start)), 0.0, start)]
+    heap = [(g0 + h(edges.pose(start)), g0, start)]
     expansions = 0
     blocked_by = set()
     while heap:

@@ -100,6 +100,25 @@ def test_the_believed_coefficient_under_the_planned_cart():
     assert FloorBelief(0.07).ratios(plan, t) == pytest.approx(np.ones_like(t))
 
 
+def test_the_pitch_moment_weights_the_front_axle():
+    """With ``pitch_ratio`` k the front axle carries 1/2 + k mu_eff of the
+    weight: front wheels alone on the 0.15 carpet of a 0.07 floor give
+    mu_eff = 0.11 / (1 − 0.08 k), the rear alone 0.11 / (1 + 0.08 k) (hand
+    solutions of mu_eff = c_r + (1/2 + k mu_eff)(c_f − c_r)); both axles on
+    one floor give that floor's coefficient whatever k."""
+    k = 0.247 / 0.24
+    belief = FloorBelief(0.07, (CARPET,), cart_offset=0.2, wheelbase=0.24, track=0.20,
+                         pitch_ratio=k)
+    front = belief.at(0.5 - 0.12 + 0.05, 0.0, 0.0)  # front axle at 0.55, rear at 0.31
+    assert front == pytest.approx(0.11 / (1.0 - 0.08 * k))
+    s = 0.5 + k * front
+    assert front == pytest.approx(s * 0.15 + (1.0 - s) * 0.07)
+    rear = belief.at(0.5 - 0.12 + 0.05, 0.0, math.pi)  # turned round: the rear on it
+    assert rear == pytest.approx(0.11 / (1.0 + 0.08 * k))
+    assert belief.at(2.0, 0.0, 0.3) == pytest.approx(0.15)
+    assert belief.at(0.0, 0.0, 0.0) == pytest.approx(0.07)
+
+
 def test_the_reference_offset_on_a_patch_of_a_straight_walk():
     """With a floor map each window sample's offset along x is
     ``κ_f o_x + (κ_f − 1) o_cart`` with κ_f the believed ratio under the planned
@@ -166,3 +185,43 @@ def test_eq3_takes_the_patch_out_of_the_push():
     assert dut.floor_delta(plan, 0) == 0.0
     assert dut.floor_delta(plan, len(plan.step_boundaries()) - 3) == pytest.approx(delta)
     assert LoadChangeEstimator(MassEstimatorConfig(mode="changes")).floor_delta(plan, 30) == 0.0
+
+
+def _run_estimator_over_carpet(lead: float, hands: bool, cart_mass: float = 6.0):
+    """The change detector's updates over a 4 cm straight walk onto the
+    carpet, tick by tick, with the push of the cart's own drag on the floor
+    under the true cart, ``lead`` [m] ahead of the plan's cart pose."""
+    plan = FootstepPlan(WalkConfig(), 30.0)
+    belief = FloorBelief(0.07, (CARPET,), cart_offset=0.2, wheelbase=0.24, track=0.20)
+    B = cart_mass * 0.07 * G
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"), baseline=(B, 0.0),
+                              cart_mass=cart_mass, floor=belief, hand_to_cart=0.2)
+    ctx = dut.CreateDefaultContext()
+    dut.plan_input.FixValue(ctx, plan)
+    dut.com_plan_input.FixValue(ctx, np.zeros(6))
+    dut.compensating_input.FixValue(ctx, [0.0])
+    ticks = np.arange(1, 2500) * 0.01
+    poses = belief.cart_poses(plan, ticks)
+    for t, (x, y, yaw) in zip(ticks, poses, strict=True):
+        ctx.SetTime(t)
+        true_x = x + lead
+        dut.force_estimate_input.FixValue(
+            ctx, [B + cart_mass * G * (belief.at(true_x, y, yaw) - 0.07), 0.0])
+        if hands:
+            dut.hand_position_input.FixValue(ctx, [true_x - 0.2, y])
+        ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx))
+    return dut.change_count_output.Eval(ctx)[0], dut.mass_estimate_output.Eval(ctx)[0]
+
+
+def test_the_measured_hands_place_the_cart_and_edge_steps_are_not_judged():
+    """A heavy cart (6 kg of its own, no load) rolled onto the carpet 3 cm
+    ahead of the plan's cart pose, as the compensation's lean puts it: placed
+    by the measured hands (``hand_position``, 0.2 m behind the cart frame)
+    the carpet's drag is taken out and the steps across the edges are not
+    judged, so nothing is detected and the estimate stays 0; placed by the
+    plan (the input unconnected) the late edges read as load changes (each
+    taken back a step later)."""
+    changes, mass = _run_estimator_over_carpet(0.03, hands=True)
+    assert changes == 0 and mass == 0.0
+    changes, mass = _run_estimator_over_carpet(0.03, hands=False)
+    assert changes >= 2

@@ -100,7 +100,7 @@ def test_the_waypoints_reproduce_the_planned_path(carpet_room, geometry, table):
     end = path.arrivals[-1].pose
     assert end[0] == pytest.approx(CARPET_GOAL[0], abs=1e-3)
     assert end[1] == pytest.approx(CARPET_GOAL[1], abs=1e-3)
-    assert math.degrees(abs(end[2] - CARPET_GOAL[2])) < 0.01
+    assert math.degrees(abs(math.remainder(end[2] - CARPET_GOAL[2], 2 * math.pi))) < 0.01
     assert path.length == pytest.approx(r.length_m, abs=1e-3)
     carpet = carpet_room.floor.patches[0]
     for x, y, yaw in poses:

@@ -93,7 +93,8 @@ class Measured:
             (tared when the tare is on), ``fsr_forces_raw``, ``foot_forces``,
             ``joint_positions``, ``imu_orientation``,
             ``imu_linear_acceleration``, ``imu_angular_velocity``,
-            ``imu_roll_pitch_yaw``, with the tare ``fsr_tare_offsets``, with
+            ``imu_roll_pitch_yaw``, ``hand_position`` (the measured hands'
+            midpoint), with the tare ``fsr_tare_offsets``, with
             fault detection ``fsr_faults`` and ``sample_weight``, 0 at stale
             sensor frames), for observers and estimators that need them.
         robot: multibody: ``(plant, nao_instance)``, for systems that need the
@@ -195,6 +196,8 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     if factors:  # none on: the input stays unconnected (every sample weighs 1)
         builder.Connect(weight_product(builder, list(factors.values())),
                         estimator.sample_weight_input)
+    if estimator.HasInputPort("hand_position") and "hand_position" in measured.extra:
+        builder.Connect(measured.extra["hand_position"], estimator.GetInputPort("hand_position"))
     if estimator.HasInputPort("com_acc_measured"):
         builder.Connect(measured.com_acc, estimator.GetInputPort("com_acc_measured"))
     if estimator.HasInputPort("compensating"):  # the controller's own transient
@@ -313,12 +316,14 @@ def floor_belief(scenario: Scenario, cart_offset: float) -> FloorBelief | None:
     """The robot's map of floor patches (:func:`robot_floor_patches`) as a
     :class:`~cartpush_drake.gait.FloorBelief` at the robot's mu, the cart
     frame ``cart_offset`` [m] ahead of the mid-feet point, the cart model's
-    wheel spacing; None without patches."""
+    wheel spacing and handle height (the push's pitch moment); None without
+    patches."""
     patches = robot_floor_patches(scenario)
     if not patches:
         return None
     return FloorBelief(robot_mu(scenario), patches, float(cart_offset),
-                       scenario.cart.wheelbase, scenario.cart.track)
+                       scenario.cart.wheelbase, scenario.cart.track,
+                       pitch_ratio=scenario.cart.handle_height / scenario.cart.wheelbase)
 
 
 def make_estimator(scenario: Scenario, period: float, floor: FloorBelief | None = None):
@@ -334,7 +339,8 @@ def make_estimator(scenario: Scenario, period: float, floor: FloorBelief | None 
         config = dc.replace(config, friction_coefficient=cal.friction_coefficient)
     if config.mode == "changes":
         return LoadChangeEstimator(config, period, baseline=baseline,
-                                   cart_mass=robot_cart_mass(scenario), floor=floor)
+                                   cart_mass=robot_cart_mass(scenario), floor=floor,
+                                   hand_to_cart=-scenario.cart.handle_offset_x)
     return MassEstimator(config, period, baseline=baseline)
 
 

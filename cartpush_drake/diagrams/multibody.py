@@ -377,7 +377,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
                "imu_orientation": imu.orientation_port,
                "imu_linear_acceleration": imu.linear_acceleration_port,
                "imu_angular_velocity": imu.angular_velocity_port,
-               "imu_roll_pitch_yaw": imu.roll_pitch_yaw_port, **extra},
+               "imu_roll_pitch_yaw": imu.roll_pitch_yaw_port,
+               "hand_position": kcom.hand_position_output, **extra},
         robot=(plant, nao))
 
     # 4. The cart's rolling resistance (C++ systems at the plant rate) on the

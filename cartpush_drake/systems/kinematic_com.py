@@ -18,6 +18,9 @@ kinematic context of the plant (a scratch context, not state):
   belief, anchored at the support foot's planned position);
 * ``hand_height``: the mean height of the two hand points above the loaded
   soles [m] (the lever arm of the push);
+* ``hand_position``: the two hand points' midpoint (x, y), placed like the
+  CoM: ``zmp_measured + (h − p)_xy`` [m] (where the robot holds the handle,
+  so where its cart is, from its own sensors);
 * ``com_acc_measured``: the torso acceleration in world from the accelerometer,
   ``a = R_WT f + g_W`` [m/s²] (f the specific force in T, g_W the gravity the
   robot knows: ``(0, 0, −g)``, or on a planned uniform slope θ, where the world
@@ -59,6 +62,7 @@ class KinematicCom(LeafSystem):
         - com_minus_zmp
         - hand_height
         - com_acc_measured
+        - hand_position
 
     Ports:
         joint_positions: the 26 encoder angles in ``nao.JOINT_NAMES`` order [rad].
@@ -72,6 +76,8 @@ class KinematicCom(LeafSystem):
             CoM height above the loaded soles.
         com_minus_zmp: (c − p)_xy in the level frame [m].
         hand_height: mean hand-point height above the loaded soles [m].
+        hand_position: (x, y) [m] of the hand points' midpoint,
+            zmp_measured + (h − p) (the world of the robot's belief).
         com_acc_measured: torso acceleration in world (x, y, z) [m/s²].
 
     Args:
@@ -115,6 +121,7 @@ class KinematicCom(LeafSystem):
         self._diff_index = self.DeclareDiscreteState(2)
         self._hand_index = self.DeclareDiscreteState(1)
         self._acc_index = self.DeclareDiscreteState(3)
+        self._hand_xy_index = self.DeclareDiscreteState(2)
         self.com_measured_output = self.DeclareStateOutputPort(
             "com_measured", self._com_index)
         self.com_minus_zmp_output = self.DeclareStateOutputPort(
@@ -123,6 +130,8 @@ class KinematicCom(LeafSystem):
             "hand_height", self._hand_index)
         self.com_acc_measured_output = self.DeclareStateOutputPort(
             "com_acc_measured", self._acc_index)
+        self.hand_position_output = self.DeclareStateOutputPort(
+            "hand_position", self._hand_xy_index)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=period, offset_sec=0.0, update=self._Update)
 
@@ -152,12 +161,14 @@ class KinematicCom(LeafSystem):
         f = np.asarray(fsr_forces, dtype=float)
         if float(f.sum()) < self._min_load:
             return None
-        c, px, py, z_s, z_h = self._measure(joint_positions, _level_rotation(quaternion_wxyz), f)
+        c, px, py, z_s, z_h, _ = self._measure(joint_positions,
+                                                _level_rotation(quaternion_wxyz), f)
         return c, np.array([px, py]), z_s, z_h
 
     def _measure(self, joint_positions, R_WT: RotationMatrix, f: np.ndarray):
         """:meth:`measure` with the IMU rotation given and a load, p as floats:
-        ``(c, p_x, p_y, z_support, hand_height)``."""
+        ``(c, p_x, p_y, z_support, hand_height, hands)``, ``hands`` the hand
+        points' midpoint in the level frame [m]."""
         total = float(f.sum())
         plant, ctx = self._plant, self._kin
         self._pose.set(ctx, R_WT, joint_positions)
@@ -175,8 +186,8 @@ class KinematicCom(LeafSystem):
         f_l = float(f[:4].sum())
         w = min(max(f_l / total, 0.0), 1.0)
         z_s = w * X_L.translation()[2] + (1.0 - w) * X_R.translation()[2]
-        z_h = 0.5 * sum(h.CalcPoseInWorld(ctx).translation()[2] for h in self._hands)
-        return c, px / total, py / total, z_s, z_h - z_s
+        h = 0.5 * sum(f.CalcPoseInWorld(ctx).translation() for f in self._hands)
+        return c, px / total, py / total, z_s, float(h[2]) - z_s, h
 
     def _Update(self, context, discrete_state):
         q = self.imu_orientation_input.Eval(context)
@@ -190,13 +201,15 @@ class KinematicCom(LeafSystem):
             discrete_state.set_value(self._acc_index, a)
         if not loaded:
             return
-        c, px, py, z_s, z_h = self._measure(self.joint_positions_input.Eval(context), R, f)
+        c, px, py, z_s, z_h, h = self._measure(self.joint_positions_input.Eval(context), R, f)
         zmp = self.zmp_measured_input.Eval(context)
         d = [c[0] - px, c[1] - py]
         discrete_state.set_value(self._com_index,
                                  [zmp[0] + d[0], zmp[1] + d[1], c[2] - z_s])
         discrete_state.set_value(self._diff_index, d)
         discrete_state.set_value(self._hand_index, [z_h])
+        discrete_state.set_value(self._hand_xy_index,
+                                 [zmp[0] + h[0] - px, zmp[1] + h[1] - py])
 
 
 def _level_rotation(quaternion_wxyz) -> RotationMatrix:

@@ -20,6 +20,10 @@ from cartpush_drake.gait import FloorBelief, declare_plan_input
 if TYPE_CHECKING:  # the config is the mass estimator's; no import at run time
     from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 
+#: How far along its heading the cart may be from where the hands place it,
+#: for a step to count as one at a patch's edge [m].
+EDGE_MARGIN_M = 0.015
+
 # Layout of the segment state: the whole steps since the last change, in the
 # step variable x (N before the empty-cart level is known, kg after), and the
 # last step that joined untested (its x, and its side while it is the latest
@@ -110,6 +114,7 @@ class LoadChangeEstimator(LeafSystem):
         - compensating
         - sample_weight
         - plan
+        - hand_position
         output_ports:
         - mass_estimate
         - estimate_count
@@ -119,7 +124,11 @@ class LoadChangeEstimator(LeafSystem):
 
     Ports:
         force_estimate: the push (F_x, F_y) [N]; only x is used.
-        com_plan: the preview controller's ``[x, ẋ, ẍ, y, ẏ, ÿ]``; only ẍ is used.
+        com_plan: the preview controller's ``[x, ẋ, ẍ, y, ẏ, ÿ]``; only ẍ
+            is used.
+        hand_position: the measured hands' midpoint (x, y) [m]
+            (``KinematicCom.hand_position``; optional: with a floor map it
+            places the cart, unconnected the plan does).
         compensating: 1 while the gain scheduler blends a new mass in (its
             ``ramping`` output), else 0.
         sample_weight: the weight w in [0, 1] of this tick's samples [-]
@@ -142,10 +151,26 @@ class LoadChangeEstimator(LeafSystem):
         baseline: the empty-cart ``(B [N], ā [m/s²])`` of a calibration
             (ā is not used).
         cart_mass: the cart's own rolling mass m_c [kg].
+        hand_to_cart: the cart frame's distance ahead of the hands' midpoint
+            along the heading [m] (the handle's place on the cart).
         floor: the robot's map of floor patches (a
             :class:`~cartpush_drake.gait.FloorBelief`; None or no patches: mu
             everywhere). A step's coefficient ``mu_k`` is then the map's mean
-            under the planned cart over the step, and eq. (3) reads
+            under the cart over the step's ticks, the cart placed where the
+            robot measures its hands (``hand_position``, from the encoders
+            and the FSRs) and ``hand_to_cart`` ahead of them along the plan's
+            heading: the cart leads the footstep plan by the compensation's
+            lean, so the plan's own cart pose
+            (:meth:`~cartpush_drake.gait.FloorBelief.cart_poses`, the
+            fallback with ``hand_position`` unconnected) puts a patch's edge
+            under the wheels up to a step late. A step in which the believed
+            coefficient changes under the cart placed within
+            :data:`EDGE_MARGIN_M` of there (a wheel crossing a patch's edge,
+            or close to it) is not judged, as a step of the compensation's
+            transient is not: the drag's rise spreads over the step, the
+            observer lags it and the cart's place is known to about a
+            centimetre; nor is the step after it (the push settles on the
+            new floor). Eq. (3) reads
             ``x = (F̄ − m_c ẍ̄ − B − m_c g cos θ (mu_k − mu)) /
             (mu_k g cos θ + g sin θ + ẍ̄)``: ``B`` stays the empty cart's push
             at ``mu`` (before it is known, the push is taken to ``mu`` by the
@@ -155,9 +180,10 @@ class LoadChangeEstimator(LeafSystem):
 
     def __init__(self, config: MassEstimatorConfig, period: float = 0.01,
                  baseline: tuple[float, float] | None = None, cart_mass: float = 0.0,
-                 floor: FloorBelief | None = None):
+                 floor: FloorBelief | None = None, hand_to_cart: float = 0.0):
         super().__init__()
         config.validate()
+        self._hand_to_cart = float(hand_to_cart)
         self._c = config
         self._m_c = float(cart_mass)
         self._floor = floor if floor is not None and floor.patches else None
@@ -170,6 +196,7 @@ class LoadChangeEstimator(LeafSystem):
         self.compensating_input = self.DeclareVectorInputPort("compensating", 1)
         self.sample_weight_input = self.DeclareVectorInputPort("sample_weight", 1)
         self.plan_input = declare_plan_input(self)
+        self.hand_position_input = self.DeclareVectorInputPort("hand_position", 2)
         # the running step's weighted sums of F and ẍ, flagged "disturbed" by a
         # tick of compensation (see WholeStepMeans)
         self._means = WholeStepMeans(config.skip_steps, config.min_step_weight)
@@ -179,6 +206,11 @@ class LoadChangeEstimator(LeafSystem):
         self._ref_index = self.DeclareDiscreteState(
             np.array([b0, 0.0 if baseline is None else 1.0, 0.0, 0.0, 0.0, 0.0]))
         self._out_index = self.DeclareDiscreteState(np.array([0.0, 0.0, 0.0, np.nan]))
+        # with a floor map and the hands measured: the running step's
+        # [index, Σ mu, ticks, min mu, max mu, the last step was at an edge]
+        # (min and max within the margin)
+        self._floor_index = self.DeclareDiscreteState(
+            np.array([-1.0, 0.0, 0.0, np.inf, -np.inf, 0.0]))
         ticket = {self.discrete_state_ticket(self._out_index)}
         for name, k in (("mass_estimate", _MASS), ("estimate_count", _COUNT),
                         ("change_count", _CHANGES), ("change_time", _CHANGE_TIME)):
@@ -206,7 +238,8 @@ class LoadChangeEstimator(LeafSystem):
 
     def floor_delta(self, plan, index: int) -> float:
         """``g cos θ (mu_k − mu)`` [m/s²] of step ``index`` of ``plan``: mu_k
-        the floor map's mean under the planned cart over the step (16 samples);
+        the floor map's mean under the plan's own cart pose over the step (16
+        samples; a run uses the cart placed by the CoM plan, the class doc);
         0 without a map."""
         if self._floor is None:
             return 0.0
@@ -215,6 +248,38 @@ class LoadChangeEstimator(LeafSystem):
             return 0.0
         ratio = float(np.mean(self._floor.ratios(plan, np.linspace(b[index], b[index + 1], 16))))
         return self._g_cos * self._floor.mu * (ratio - 1.0)
+
+    def cart_pose(self, hands_xy, psi: float) -> tuple[float, float, float]:
+        """The cart frame's (x, y, yaw) [m, m, rad]: ``hand_to_cart`` ahead of
+        the hands' midpoint ``hands_xy`` [m] along the heading ``psi`` [rad]."""
+        d = self._hand_to_cart
+        return (float(hands_xy[0]) + d * math.cos(psi),
+                float(hands_xy[1]) + d * math.sin(psi), psi)
+
+    def _floor_tick(self, fl, t, steps, pauses, plan, context):
+        """One tick of the floor map's per-step mean (``fl`` in place): the
+        believed coefficient under the cart placed by the measured hands.
+        Returns ``(index, mean mu, edge)`` of the step this tick finished (edge:
+        the coefficient changed within the step or the one before, the cart
+        taken anywhere within :data:`EDGE_MARGIN_M` along its heading), or
+        None."""
+        k = WholeStepMeans.tick_step(t, steps, pauses)
+        finished = None
+        if k != int(fl[0]):
+            edge = bool(fl[2] > 0 and fl[4] - fl[3] > 1e-9)
+            if fl[0] >= 0 and fl[2] > 0:
+                finished = (int(fl[0]), fl[1] / fl[2], edge or fl[5] > 0.5)
+            fl[:] = [k, 0.0, 0.0, np.inf, -np.inf, float(edge)]
+        if 0 <= k < len(steps) - 1:
+            x, y, psi = self.cart_pose(self.hand_position_input.Eval(context), plan.heading(t))
+            mu = self._floor.at(x, y, psi)
+            fl[1] += mu
+            fl[2] += 1.0
+            c, s = EDGE_MARGIN_M * math.cos(psi), EDGE_MARGIN_M * math.sin(psi)
+            lo, hi = (self._floor.at(x - c, y - s, psi), self._floor.at(x + c, y + s, psi))
+            fl[3] = min(fl[3], mu, lo, hi)
+            fl[4] = max(fl[4], mu, lo, hi)
+        return finished
 
     def _segment_df(self, seg) -> float:
         """The degrees of freedom of the segment's scatter: its steps less
@@ -416,13 +481,23 @@ class LoadChangeEstimator(LeafSystem):
                     along_heading(float(x[2]), float(x[5]), psi),
                     self.compensating_input.Eval(context)[0] > 0.5)
 
-        step = self._means.update(acc, t, steps, sample, plan_pauses(
-            plan, self._c.max_step_turn, self._c.turn_settle_steps))
+        pauses = plan_pauses(plan, self._c.max_step_turn, self._c.turn_settle_steps)
+        floor_means = None
+        if self._floor is not None and self.hand_position_input.HasValue(context):
+            fl = context.get_discrete_state(self._floor_index).get_value().copy()
+            floor_means = self._floor_tick(fl, t, steps, pauses, plan, context)
+            discrete_state.set_value(self._floor_index, fl)
+        step = self._means.update(acc, t, steps, sample, pauses)
         if step is not None:  # a whole step of the walk finished
+            edge = False
+            if floor_means is not None and floor_means[0] == step.index:
+                delta = self._g_cos * (floor_means[1] - self._floor.mu)
+                edge = floor_means[2]
+            else:
+                delta = self.floor_delta(plan, step.index)
             self.close_step(step.mean_f, step.mean_a, t, seg, ref, out,
-                            disturbed=step.flagged, step=step.index,
-                            odd=step_is_right(plan, step.index),
-                            floor_delta=self.floor_delta(plan, step.index))
+                            disturbed=step.flagged or edge, step=step.index,
+                            odd=step_is_right(plan, step.index), floor_delta=delta)
         discrete_state.set_value(self._acc_index, acc)
         discrete_state.set_value(self._seg_index, seg)
         discrete_state.set_value(self._ref_index, ref)

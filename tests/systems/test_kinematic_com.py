@@ -51,3 +51,35 @@ def test_measure_equals_the_per_joint_form_bit_for_bit(nao_plant):
         for a, b in zip(got, want, strict=True):
             assert np.array_equal(a, b)
     assert kcom.measure(angles, q, np.full(8, 0.5)) is None  # 4 N < min_load 5 N
+
+
+def test_hand_position_is_placed_like_the_com(nao_plant):
+    """One update with random encoders, IMU and FSRs: ``hand_position`` is
+    zmp_measured + (h − p)_xy, h the hand points' midpoint and p the FSR ZMP
+    of the per-joint implementation's level frame (within 1e-12 m), the same
+    placement as ``com_measured``'s (c − p)."""
+    plant, nao = nao_plant
+    kcom = KinematicCom(plant, nao)
+    rng = np.random.default_rng(11)
+    angles = rng.uniform(-0.4, 0.4, len(nao_model.JOINT_NAMES))
+    q = np.array([1.0, 0.02, -0.03, 0.01])
+    f = rng.uniform(2.0, 12.0, 8)
+    zmp = np.array([0.31, -0.02])
+    ctx = kcom.CreateDefaultContext()
+    kcom.joint_positions_input.FixValue(ctx, angles)
+    kcom.imu_orientation_input.FixValue(ctx, q)
+    kcom.imu_linear_acceleration_input.FixValue(ctx, [0.0, 0.0, 9.81])
+    kcom.fsr_forces_input.FixValue(ctx, f)
+    kcom.zmp_measured_input.FixValue(ctx, zmp)
+    ctx.SetDiscreteState(kcom.EvalUniquePeriodicDiscreteUpdate(ctx))
+    c, p, _, _ = _measure_per_joint(kcom, plant, nao, angles, q, f)
+    pctx = plant.CreateDefaultContext()
+    for joint, angle in zip(kcom._joints, angles, strict=True):
+        joint.set_angle(pctx, float(angle))
+    R = RotationMatrix(Quaternion(q / np.linalg.norm(q)))
+    plant.SetFreeBodyPose(pctx, kcom._torso, RigidTransform(R, np.zeros(3)))
+    h = 0.5 * sum(fr.CalcPoseInWorld(pctx).translation() for fr in kcom._hands)
+    np.testing.assert_allclose(kcom.hand_position_output.Eval(ctx), zmp + h[:2] - p,
+                               atol=1e-12)
+    np.testing.assert_allclose(kcom.com_measured_output.Eval(ctx)[:2], zmp + c[:2] - p,
+                               atol=1e-12)

@@ -39,7 +39,7 @@ def test_ports_and_config():
     dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes"))
     ins, outs = ports(dut)
     assert ins == {"force_estimate": 2, "com_plan": 6, "compensating": 1, "sample_weight": 1,
-                   "plan": 0}  # plan: abstract
+                   "plan": 0, "hand_position": 2}  # plan: abstract
     assert outs == {"mass_estimate": 1, "estimate_count": 1, "change_count": 1,
                     "change_time": 1, "baseline_known": 1}
     with pytest.raises(ValueError):
