@@ -10,9 +10,9 @@ route in full physics, the scenario ``cartpush-drake plan`` writes
 sensors, estimated mass, the default robot side, the controller's own plant
 with the cart on swivel casters, the load on from 0 s), two at a time, and
 reports ``fell``, the route metrics, the torso's largest tilt, the estimate
-and the false triggers, and the footprint's smallest distance to the map's
-obstacles along the true cart path (the cart frame's logged pose; the walls
-are not bodies of the plant).
+and the false triggers, and the run's obstacle metrics (the footprint's
+smallest distance to the map's walls at the true poses and whether it touched
+one; the walls are not bodies of the plant).
 
     python benchmarks/bench_planning.py [--repeats N] [--no-physics] [--out FILE]
 """
@@ -64,33 +64,6 @@ def plan_times(name: str, repeats: int) -> dict:
             "expansions": route.expansions}
 
 
-def obstacle_clearance(pose, geometry, obstacles):
-    """The smallest distance of the footprint (table and robot outline, at
-    the logged cart frame poses ``pose`` (3, K)) to any obstacle rectangle [m]
-    (negative: inside one); None without obstacles."""
-    import numpy as np
-
-    if not obstacles:
-        return None
-    outline = geometry.outline()  # in the steering point's frame
-    best = math.inf
-    for k in range(0, pose.shape[1], 5):
-        x, y, yaw = pose[:, k]
-        c, s = math.cos(yaw), math.sin(yaw)
-        ax, ay = x + c * geometry.axle_x, y + s * geometry.axle_x
-        px = ax + c * outline[:, 0] - s * outline[:, 1]
-        py = ay + s * outline[:, 0] + c * outline[:, 1]
-        for o in obstacles:
-            dx = np.maximum(np.maximum(o.x_min - px, px - o.x_max), 0.0)
-            dy = np.maximum(np.maximum(o.y_min - py, py - o.y_max), 0.0)
-            inside = (px > o.x_min) & (px < o.x_max) & (py > o.y_min) & (py < o.y_max)
-            d = np.where(inside, -np.minimum.reduce([px - o.x_min, o.x_max - px,
-                                                     py - o.y_min, o.y_max - py]),
-                         np.hypot(dx, dy))
-            best = min(best, float(d.min()))
-    return best
-
-
 def walk(name: str) -> dict:
     import yaml
 
@@ -100,7 +73,7 @@ def walk(name: str) -> dict:
     from cartpush_drake.simulation import simulate
     from cartpush_drake.studies.route_planning import DEFAULT_BASE, planned_scenario
 
-    world, geometry, run = _plan(name)
+    world, _, run = _plan(name)
     route = run()
     text = yaml.safe_dump(planned_scenario(route, world, DEFAULT_BASE), sort_keys=False)
     sc = parse_scenario(text, source=f"bench_planning:{name}", base_dir=DIAGRAMS_DIR)
@@ -117,8 +90,8 @@ def walk(name: str) -> dict:
         "mass_estimate_kg": m.get("mass_estimate_kg"),
         "false_triggers": m.get("false_triggers"),
         "false_trigger_times_s": m.get("false_trigger_times_s"),
-        "obstacle_clearance_min_m": obstacle_clearance(r.series["cart_pose"], geometry,
-                                                       world.obstacles),
+        "obstacle_clearance_min_m": m.get("obstacle_clearance_min_m"),
+        "obstacle_contact": m.get("obstacle_contact"),
         "random_seed": sc.random_seed,
     }}
 

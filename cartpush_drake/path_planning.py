@@ -170,6 +170,9 @@ class PlanningMap:
         """Raise ValueError (one line) on a map that cannot be planned on."""
         self.area.validate("area")
         self.floor.validate()
+        if self.floor.obstacles:
+            raise ValueError("a map's obstacles go in its top-level 'obstacles:', "
+                             "not in floor.obstacles")
         for k, o in enumerate(self.obstacles):
             o.validate(f"obstacles[{k}]")
         self.planner.validate()

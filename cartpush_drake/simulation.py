@@ -378,6 +378,19 @@ def simulate(scenario: Scenario, *, record: bool = False, observer=None,
         from cartpush_drake.evaluation.metrics import route_metrics
 
         metrics.update(route_metrics(s["t"], s["cart_pose"], route_plan))
+    if scenario.floor.obstacles and "cart_pose" in s:
+        from cartpush_drake.evaluation.metrics import obstacle_metrics
+        from cartpush_drake.path_planning import Geometry
+
+        obstacles = obstacle_metrics(s["t"], s["cart_pose"], s["feet"], scenario.floor.obstacles,
+                                     table=scenario.cart.table_size[:2], robot=Geometry().robot)
+        metrics.update(obstacles)
+        if obstacles["obstacle_contact"]:
+            metrics["success"] = False
+            what = obstacles["obstacle_contact_name"] or "an obstacle"
+            metrics.setdefault("warnings", []).append(
+                f"the cart or the robot touched {what} at "
+                f"{obstacles['obstacle_contact_time_s']:.2f} s")
     adapter = built.stack.adapter
     if adapter is not None:
         from cartpush_drake.evaluation.metrics import gait_metrics

@@ -181,6 +181,8 @@ def test_a_patch_across_the_room_names_the_patch_and_what_it_carries(geometry, t
     ("planner: {resolution: 0.105}\n", r"planner.resolution must be a whole number"),
     ("area: [1, 2]\n", r"map.yml: "),
     ("- a\n", r"a map file is a mapping"),
+    ("floor: {obstacles: [{x_min: 0, x_max: 1, y_min: 0, y_max: 1}]}\n",
+     r"a map's obstacles go in its top-level 'obstacles:'"),
 ])
 def test_map_file_errors(tmp_path, text, message):
     """Bad map files: an unknown key with the closest one, an empty area, bad
@@ -195,7 +197,8 @@ def test_map_file_errors(tmp_path, text, message):
 def test_cli_plan_writes_a_scenario_that_walks_the_route(tmp_path, capsys):
     """``cartpush-drake plan`` on the doorway: exit 0, ``plan.json``,
     ``plan.png`` and ``route.yaml``; the scenario parses, carries the load from
-    0 s, the map's floor, the planned gait as its step length and route limit,
+    0 s, the map's floor with its walls as ``floor.obstacles`` (judged by the
+    run's metrics), the planned gait as its step length and route limit,
     and its waypoints reach the goal (by ``routes.cart_path``)."""
     out = tmp_path / "door"
     assert main(["plan", str(MAPS / "doorway.yml"), "--load", "3", "--goal", "1.8", "0.9",
@@ -208,6 +211,8 @@ def test_cli_plan_writes_a_scenario_that_walks_the_route(tmp_path, capsys):
     assert [(e.time, e.mass_kg) for e in sc.load.events] == [(0.0, 3.0)]
     assert sc.walk.step_length == pytest.approx(d["step_length_m"])
     assert sc.route.limits.max_step_length == pytest.approx(d["step_length_m"])
+    assert [o.name for o in sc.floor.obstacles] == ["wall (right of the door)",
+                                                     "wall (left of the door)"]
     path = cart_path(tuple(d["start"]), sc.route, axle_x=planning_geometry(sc).axle_x)
     end = path.arrivals[-1].pose
     assert math.hypot(end[0] - 1.8, end[1] - 0.9) < 1e-3

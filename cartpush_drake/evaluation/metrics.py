@@ -33,6 +33,9 @@ Multibody runs also report
 Runs with a ``route:`` add the route's keys (:func:`route_metrics`):
 ``route_completed``, ``route_time_s``, ``cart_goal_position_error_m``,
 ``cart_goal_heading_error_deg``, ``cart_path_error_max_m`` and ``waypoints``.
+Runs on a floor with ``obstacles`` add :func:`obstacle_metrics`:
+``obstacle_clearance_min_m``, ``obstacle_contact`` (then ``success`` is
+false), ``obstacle_contact_time_s`` and ``obstacle_contact_name``.
 Straight multibody walks with the gait adapter (``adapt.enabled``) add
 :func:`gait_metrics`: ``gait_changes``, ``step_length_final_m`` and
 ``overloaded_time_s``.
@@ -759,3 +762,74 @@ def route_metrics(t: np.ndarray, cart_pose: np.ndarray, route: RoutePlan) -> dic
         metrics["cart_goal_heading_error_deg"] = float(_heading_error_deg(pose[2, -1],
                                                                           last[2]))
     return metrics
+
+
+#: Obstacle metrics: the outlines' sample spacing [m] and the time step of the
+#: samples [s].
+OBSTACLE_SPACING_M = 0.01
+OBSTACLE_DT_S = 0.05
+
+
+def _rect_outline(x0: float, x1: float, y0: float, y1: float, ds: float) -> np.ndarray:
+    """Points (M, 2) every ``ds`` [m] along a rectangle's edges."""
+    nx = max(2, int(math.ceil((x1 - x0) / ds)) + 1)
+    ny = max(2, int(math.ceil((y1 - y0) / ds)) + 1)
+    xs, ys = np.linspace(x0, x1, nx), np.linspace(y0, y1, ny)
+    return np.concatenate([np.c_[xs, np.full(nx, y0)], np.c_[xs, np.full(nx, y1)],
+                           np.c_[np.full(ny, x0), ys], np.c_[np.full(ny, x1), ys]])
+
+
+def obstacle_metrics(t, cart_pose, feet, obstacles, *, table, robot) -> dict:
+    """The footprint's distance to the floor's obstacles over a run.
+
+    The footprint is the cart's table outline (``table``: length, width [m]
+    about the cart frame C) at C's true pose and the robot's box (``robot``:
+    back, front, half width [m] about the true mid-feet point, along C's
+    heading: the soles, the body and the arms up to the handle) at the true
+    soles, both sampled every :data:`OBSTACLE_SPACING_M` along their edges,
+    every :data:`OBSTACLE_DT_S` of the run.
+
+    Args:
+        t: the sample times [s] (K,).
+        cart_pose: C's logged pose (3, K) [m, m, rad].
+        feet: the true soles (6, K): left then right x, y, z [m].
+        obstacles: :class:`~cartpush_drake.robots.floor.FloorObstacle` list.
+        table, robot: the outlines (see above) [m].
+
+    Returns:
+        ``obstacle_clearance_min_m``: the smallest distance of a footprint
+        point to an obstacle [m] (negative: the depth inside one);
+        ``obstacle_contact``: whether a point was ever inside one;
+        ``obstacle_contact_time_s`` and ``obstacle_contact_name``: the first
+        (None without contact).
+    """
+    t = np.asarray(t, dtype=float)
+    pose, feet = np.asarray(cart_pose, dtype=float), np.asarray(feet, dtype=float)
+    lx, ly = float(table[0]), float(table[1])
+    back, front, hy = (float(v) for v in robot)
+    table_pts = _rect_outline(-lx / 2, lx / 2, -ly / 2, ly / 2, OBSTACLE_SPACING_M)
+    robot_pts = _rect_outline(-back, front, -hy, hy, OBSTACLE_SPACING_M)
+    stride = max(1, int(round(OBSTACLE_DT_S / max(float(np.median(np.diff(t))), 1e-9))))
+    best, first, name = math.inf, None, None
+    for k in range(0, len(t), stride):
+        x, y, yaw = pose[:, k]
+        c, s = math.cos(yaw), math.sin(yaw)
+        mx, my = 0.5 * (feet[0, k] + feet[3, k]), 0.5 * (feet[1, k] + feet[4, k])
+        pts = np.concatenate([
+            np.c_[x + c * table_pts[:, 0] - s * table_pts[:, 1],
+                  y + s * table_pts[:, 0] + c * table_pts[:, 1]],
+            np.c_[mx + c * robot_pts[:, 0] - s * robot_pts[:, 1],
+                  my + s * robot_pts[:, 0] + c * robot_pts[:, 1]]])
+        for o in obstacles:
+            px, py = pts[:, 0], pts[:, 1]
+            dx = np.maximum(np.maximum(o.x_min - px, px - o.x_max), 0.0)
+            dy = np.maximum(np.maximum(o.y_min - py, py - o.y_max), 0.0)
+            depth = np.minimum.reduce([px - o.x_min, o.x_max - px, py - o.y_min, o.y_max - py])
+            d = np.where(depth > 0.0, -depth, np.hypot(dx, dy))
+            dmin = float(d.min())
+            best = min(best, dmin)
+            if dmin < 0.0 and first is None:
+                first, name = float(t[k]), o.name
+    return {"obstacle_clearance_min_m": None if math.isinf(best) else best,
+            "obstacle_contact": first is not None,
+            "obstacle_contact_time_s": first, "obstacle_contact_name": name}

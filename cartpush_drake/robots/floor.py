@@ -39,6 +39,8 @@ _FLOOR_RGBA = {
     "slope": np.array([0.6, 0.7, 0.6, 1.0]),
     "incline": np.array([0.6, 0.7, 0.6, 1.0]),
 }
+#: The obstacles' colour in the recording.
+_OBSTACLE_RGBA = np.array([0.35, 0.35, 0.4, 0.8])
 
 #: The floor kinds :func:`add_floor` builds.
 FLOOR_KINDS = ("flat", "carpet", "slope", "incline")
@@ -80,6 +82,40 @@ class FloorPatch:
     def contains(self, x: float, y: float) -> bool:
         """Whether world (x, y) [m] is on the patch (its edges included)."""
         return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
+
+
+@dc.dataclass
+class FloorObstacle:
+    """A keep-out rectangle of the floor plane (a wall, furniture), world frame.
+
+    Not a body of the plant: the run's metrics judge the cart's table and the
+    robot's footprint at their true poses against it
+    (:func:`cartpush_drake.evaluation.metrics.obstacle_metrics`), and the
+    recording shows it.
+
+    Args:
+        x_min, x_max: its extent along world x [m].
+        y_min, y_max: its extent along world y [m].
+        height: its height, for the recording [m].
+        name: what it is (for the messages).
+    """
+
+    x_min: float = 0.0  # [m]
+    x_max: float = 0.0  # [m]
+    y_min: float = 0.0  # [m]
+    y_max: float = 0.0  # [m]
+    height: float = 0.5  # [m]
+    name: str = ""
+
+    def validate(self, index: int) -> None:
+        """Raise ValueError (one line naming ``floor.obstacles[index]``) on an
+        empty or non-finite rectangle."""
+        box = (self.x_min, self.x_max, self.y_min, self.y_max, self.height)
+        if not (all(math.isfinite(v) for v in box) and self.x_min < self.x_max
+                and self.y_min < self.y_max and self.height > 0):
+            raise ValueError(f"floor.obstacles[{index}]: need x_min < x_max, y_min < y_max "
+                             f"and height > 0 (finite, m), got x {self.x_min:g}..{self.x_max:g}, "
+                             f"y {self.y_min:g}..{self.y_max:g}")
 
 
 def c_rr_at(patches, default: float, x: float, y: float) -> float:
@@ -128,6 +164,8 @@ class FloorConfig:
             own (:class:`FloorPatch`; the last listed wins where they
             overlap), on ``flat`` and ``carpet`` floors: each wheel feels the
             C_rr of the patch its contact point is on.
+        obstacles: keep-out rectangles (:class:`FloorObstacle`: walls,
+            furniture; not bodies of the plant, judged by the metrics).
     """
 
     kind: str = "flat"
@@ -137,6 +175,7 @@ class FloorConfig:
     slope_deg: float = 0.0  # [deg]
     slope_start_x: float = 0.6  # [m]
     patches: list[FloorPatch] = dc.field(default_factory=list)
+    obstacles: list[FloorObstacle] = dc.field(default_factory=list)
 
     def validate(self) -> None:
         """Raise ValueError on a floor that cannot be built."""
@@ -151,6 +190,8 @@ class FloorConfig:
             raise ValueError(f"floor.patches: only on a flat or carpet floor, not {self.kind!r}")
         for k, p in enumerate(self.patches):
             p.validate(k)
+        for k, o in enumerate(self.obstacles):
+            o.validate(k)
 
     def c_rr(self) -> float:
         """The rolling-resistance coefficient in force on this floor [-]."""
@@ -208,6 +249,9 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
     beginning there, inclined by ``slope_deg`` about world y (uphill along +x for a
     positive angle); both top faces meet at (slope_start_x, ·, 0).
 
+    The obstacles (``floor.obstacles``) are drawn as boxes of their height,
+    without collision geometry.
+
     Args:
         plant: An unfinalized MultibodyPlant (with its default gravity).
         floor: The floor description; defaults to ``FloorConfig()``.
@@ -223,6 +267,12 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
                       CoulombFriction(fl.friction, fl.friction))
     world = plant.world_body()
     rgba = _FLOOR_RGBA[fl.kind]
+    for k, o in enumerate(fl.obstacles):  # drawn only: judged by the metrics, no collision
+        plant.RegisterVisualGeometry(
+            world, RigidTransform([(o.x_min + o.x_max) / 2, (o.y_min + o.y_max) / 2,
+                                   o.height / 2]),
+            Box(o.x_max - o.x_min, o.y_max - o.y_min, o.height), f"floor_obstacle_{k}_visual",
+            _OBSTACLE_RGBA)
     if fl.kind == "incline":
         g = float(np.linalg.norm(plant.gravity_field().gravity_vector()))
         plant.mutable_gravity_field().set_gravity_vector(fl.gravity_vector(g))

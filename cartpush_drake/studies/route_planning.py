@@ -57,7 +57,8 @@ def planned_scenario(route: PlannedRoute, world: PlanningMap, base: str) -> dict
         "description": f"Planned: {route.load_kg:g} kg, {100 * route.step_length:g} cm steps, "
                        f"{route.length_m:.2f} m in {route.time_s:.0f} s",
         "duration": float(math.ceil(route.time_s + DURATION_MARGIN_S)),
-        "floor": dc.asdict(world.floor),
+        "floor": {**dc.asdict(world.floor),
+                  "obstacles": [dc.asdict(o) for o in world.obstacles]},
         "walk": {"step_length": route.step_length},
         "estimator": {"calibration_file": str(calibration)},
         "load": {"events": [{"time": 0.0, "mass_kg": route.load_kg}] if route.load_kg > 0

@@ -169,6 +169,7 @@ floor:
   slope_deg: 0.0
   slope_start_x: 0.6
   patches: []
+  obstacles: []
 sensors:
   fsr:
     period: 0.01
