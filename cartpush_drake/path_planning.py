@@ -56,7 +56,7 @@ import numpy as np
 
 from cartpush_drake.feasibility_map import load_table, max_load
 from cartpush_drake.gait import WalkConfig
-from cartpush_drake.robots.floor import FloorConfig, FloorPatch
+from cartpush_drake.robots.floor import FloorConfig, FloorObstacle, FloorPatch
 from cartpush_drake.routes import (
     DEFAULT_AXLE_X,
     RouteLimits,
@@ -154,7 +154,8 @@ class PlanningMap:
         floor: the floor's kind (``flat`` or ``carpet``) and its patches of
             another rolling coefficient (:class:`~cartpush_drake.robots.floor.FloorPatch`),
             as in a scenario's ``floor:``.
-        obstacles: keep-out rectangles (furniture, walls) [m].
+        obstacles: keep-out rectangles (furniture, walls:
+            :class:`~cartpush_drake.robots.floor.FloorObstacle`) [m].
         feasibility_file: the feasibility map (``feasibility.json``), relative
             to the map file; empty: the bundled one.
         planner: the search's settings (:class:`PlannerConfig`).
@@ -162,7 +163,7 @@ class PlanningMap:
 
     area: Area = dc.field(default_factory=lambda: Area(-0.5, 3.0, -1.5, 1.5))
     floor: FloorConfig = dc.field(default_factory=FloorConfig)
-    obstacles: list[Area] = dc.field(default_factory=list)
+    obstacles: list[FloorObstacle] = dc.field(default_factory=list)
     feasibility_file: str = ""
     planner: PlannerConfig = dc.field(default_factory=lambda: PlannerConfig())
 
@@ -174,7 +175,10 @@ class PlanningMap:
             raise ValueError("a map's obstacles go in its top-level 'obstacles:', "
                              "not in floor.obstacles")
         for k, o in enumerate(self.obstacles):
-            o.validate(f"obstacles[{k}]")
+            try:
+                o.validate(k)
+            except ValueError as e:
+                raise ValueError(str(e).removeprefix("floor.")) from None
         self.planner.validate()
 
 
@@ -745,15 +749,15 @@ def load_planning_map(path) -> PlanningMap:
     import yaml
     from pydrake.common.yaml import yaml_load_typed
 
-    from cartpush_drake.yaml_schema import resolve_annotations, type_error, yaml_tree
+    from cartpush_drake.yaml_schema import (
+        read_text_file,
+        resolve_annotations,
+        type_error,
+        yaml_tree,
+    )
 
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise ValueError(f"cannot read map file {path}: {e.strerror}") from None
-    except UnicodeDecodeError as e:
-        raise ValueError(f"{path}: not UTF-8 text (byte {e.start})") from None
+    text = read_text_file(path, ValueError, "map file ")
     data = yaml_tree(text, str(path), ValueError) or {}
     if not isinstance(data, dict):
         raise ValueError(f"{path}: a map file is a mapping (area:, floor:, obstacles: ...)")

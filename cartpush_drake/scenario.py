@@ -52,6 +52,7 @@ from cartpush_drake.systems.gait_adapter import GaitAdapterConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
 from cartpush_drake.yaml_schema import (
     ScenarioError,
+    read_text_file,
     resolve_annotations,
     type_error,
     unknown_key,
@@ -271,12 +272,7 @@ def bundled_scenarios() -> list[Path]:
 
 
 def _read(path: Path) -> str:
-    try:
-        return path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise ScenarioError(f"cannot read {path}: {e.strerror}") from None
-    except UnicodeDecodeError as e:
-        raise ScenarioError(f"{path}: not UTF-8 text (byte {e.start})") from None
+    return read_text_file(path, ScenarioError)
 
 
 def load_scenario(path: str | Path, allow_long: bool = False) -> Scenario:

@@ -29,6 +29,21 @@ def resolve_annotations(cls, seen=None) -> None:
                 resolve_annotations(t, seen)
 
 
+def read_text_file(path, error=ValueError, what: str = "") -> str:
+    """The UTF-8 text of the file ``path``; an unreadable file or one that is
+    not UTF-8 raises ``error`` with one line (``what``: how the file is
+    named in it, e.g. ``"map file "``)."""
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        return path.read_text(encoding="utf-8")
+    except OSError as e:
+        raise error(f"cannot read {what}{path}: {e.strerror}") from None
+    except UnicodeDecodeError as e:
+        raise error(f"{path}: not UTF-8 text (byte {e.start})") from None
+
+
 def yaml_tree(text: str, source: str, error=ValueError):
     """The YAML document as plain Python data; a key given twice in one mapping
     (YAML would keep the last silently) or bad YAML raises ``error`` with one line."""

@@ -28,7 +28,13 @@ from cartpush_drake.scenario import (
     resolve_robot,
     scenario_path,
 )
-from cartpush_drake.yaml_schema import resolve_annotations, type_error, unknown_key, yaml_tree
+from cartpush_drake.yaml_schema import (
+    read_text_file,
+    resolve_annotations,
+    type_error,
+    unknown_key,
+    yaml_tree,
+)
 
 #: Most runs a sweep may have without ``allow_long`` (a typo in a grid must not
 #: start a sweep of months).
@@ -251,12 +257,7 @@ def load_sweep(path: str | Path) -> Sweep:
         SweepError: missing file, bad YAML, an unknown key or path, a wrong type.
     """
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except OSError as e:
-        raise SweepError(f"cannot read sweep file {path}: {e.strerror}") from None
-    except UnicodeDecodeError as e:
-        raise SweepError(f"{path}: not UTF-8 text (byte {e.start})") from None
+    text = read_text_file(path, SweepError, "sweep file ")
     return parse_sweep(text, source=str(path), base_dir=path.parent)
 
 
