@@ -743,16 +743,13 @@ def load_planning_map(path) -> PlanningMap:
         ValueError: one line naming the file: unreadable, bad YAML, an
             unknown key (with the closest one), a wrong type, a bad value.
     """
-    import difflib
     from pathlib import Path
 
-    import yaml
-    from pydrake.common.yaml import yaml_load_typed
-
     from cartpush_drake.yaml_schema import (
+        load_typed,
         read_text_file,
         resolve_annotations,
-        type_error,
+        unknown_key,
         yaml_tree,
     )
 
@@ -761,18 +758,11 @@ def load_planning_map(path) -> PlanningMap:
     data = yaml_tree(text, str(path), ValueError) or {}
     if not isinstance(data, dict):
         raise ValueError(f"{path}: a map file is a mapping (area:, floor:, obstacles: ...)")
-    keys = [f.name for f in dc.fields(PlanningMap)]
-    for key in data:
-        if key not in keys:
-            close = difflib.get_close_matches(str(key), keys, n=1)
-            hint = f"did you mean '{close[0]}'?" if close else f"one of: {', '.join(keys)}"
-            raise ValueError(f"{path}: unknown key '{key}' ({hint})")
     resolve_annotations(PlanningMap)
-    try:
-        world = yaml_load_typed(schema=PlanningMap, data=yaml.safe_dump(data))
-    except Exception as e:
-        msg = type_error(data, PlanningMap) or " ".join(str(e).split()) or type(e).__name__
-        raise ValueError(f"{path}: {msg}") from None
+    unknown = unknown_key(data, PlanningMap)
+    if unknown:
+        raise ValueError(f"{path}: {unknown}")
+    world = load_typed(PlanningMap, data, str(path))
     if world.feasibility_file:
         f = Path(world.feasibility_file)
         world.feasibility_file = str(f if f.is_absolute() else path.parent / f)

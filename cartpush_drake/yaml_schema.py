@@ -124,6 +124,21 @@ def unknown_key(data, cls, prefix: str = "") -> str | None:
     return None
 
 
+def load_typed(schema, data, source: str, error=ValueError):
+    """``data`` (plain YAML data) as the dataclass ``schema`` by Drake's
+    ``yaml_load_typed``; a wrong type raises ``error`` with one line naming
+    ``source`` and the key (:func:`type_error`)."""
+    import yaml
+    from pydrake.common.yaml import yaml_load_typed
+
+    resolve_annotations(schema)
+    try:
+        return yaml_load_typed(schema=schema, data=yaml.safe_dump(data))
+    except Exception as e:
+        msg = type_error(data, schema) or " ".join(str(e).split()) or type(e).__name__
+        raise error(f"{source}: {msg}") from None
+
+
 def _item_error(value, t, name: str) -> str | None:
     if dc.is_dataclass(t):
         return type_error(value, t, name + ".")

@@ -29,6 +29,7 @@ from cartpush_drake.scenario import (
     scenario_path,
 )
 from cartpush_drake.yaml_schema import (
+    load_typed,
     read_text_file,
     resolve_annotations,
     type_error,
@@ -264,8 +265,6 @@ def load_sweep(path: str | Path) -> Sweep:
 def parse_sweep(text: str, source: str = "<string>", base_dir: str | Path | None = None
                 ) -> Sweep:
     """Parse sweep YAML text (see :func:`load_sweep`)."""
-    import yaml
-    from pydrake.common.yaml import yaml_load_typed
 
     data = yaml_tree(text, source, SweepError)
     if data is None:
@@ -279,12 +278,7 @@ def parse_sweep(text: str, source: str = "<string>", base_dir: str | Path | None
             raise SweepError(f"{source}: unknown key '{key}' ({hint})")
     axes = ("duration", "overrides", "grid", "runs")
     settings = {k: v for k, v in data.items() if k not in axes}
-    resolve_annotations(Sweep)
-    try:
-        sweep = yaml_load_typed(schema=Sweep, data=yaml.safe_dump(settings))
-    except Exception as e:
-        msg = type_error(settings, Sweep) or " ".join(str(e).split()) or type(e).__name__
-        raise SweepError(f"{source}: {msg}") from None
+    sweep = load_typed(Sweep, settings, source, SweepError)
     sweep.source, sweep.base_dir = source, str(base_dir or "")
     sweep.base_path()  # a missing base fails here, before any run
     if sweep.retries < 0:
