@@ -239,7 +239,8 @@ class LoadChangeEstimator(LeafSystem):
     def floor_delta(self, plan, index: int) -> float:
         """``g cos θ (mu_k − mu)`` [m/s²] of step ``index`` of ``plan``: mu_k
         the floor map's mean under the plan's own cart pose over the step (16
-        samples; a run uses the cart placed by the CoM plan, the class doc);
+        samples; a run uses the cart placed by the measured hands, the class
+        doc);
         0 without a map."""
         if self._floor is None:
             return 0.0
