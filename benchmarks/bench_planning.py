@@ -14,7 +14,7 @@ and the false triggers, and the run's obstacle metrics (the footprint's
 smallest distance to the map's walls at the true poses and whether it touched
 one; the walls are not bodies of the plant).
 
-    python benchmarks/bench_planning.py [--repeats N] [--no-physics] [--out FILE]
+    python benchmarks/bench_planning.py [--repeats N] [--no-physics] [--seeds S ...] [--out FILE]
 """
 
 import argparse
@@ -64,7 +64,7 @@ def plan_times(name: str, repeats: int) -> dict:
             "expansions": route.expansions}
 
 
-def walk(name: str) -> dict:
+def walk(name: str, seed: int | None = None) -> dict:
     import yaml
 
     from cartpush_drake import DIAGRAMS_DIR
@@ -76,6 +76,8 @@ def walk(name: str) -> dict:
     world, _, run = _plan(name)
     route = run()
     text = yaml.safe_dump(planned_scenario(route, world, DEFAULT_BASE), sort_keys=False)
+    if seed is not None:  # another world: sensor noise and plant draws
+        text += f"random_seed: {seed}\n"
     sc = parse_scenario(text, source=f"bench_planning:{name}", base_dir=DIAGRAMS_DIR)
     r = simulate(sc)
     m = r.metrics
@@ -102,6 +104,8 @@ def main(argv=None) -> dict:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--repeats", type=int, default=5)
     p.add_argument("--no-physics", action="store_true")
+    p.add_argument("--seeds", type=int, nargs="*", default=None,
+                   help="walk each route once per seed (default: the scenario's own)")
     p.add_argument("names", nargs="*", default=list(CASES))
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
@@ -109,8 +113,10 @@ def main(argv=None) -> dict:
     if not a.no_physics:
         out["physics"] = {}
         with ProcessPoolExecutor(max_workers=2) as pool:
-            for r in pool.map(walk, a.names):
-                out["physics"].update(r)
+            jobs = [(n, s) for n in a.names for s in (a.seeds or [None])]
+            results = pool.map(walk, [n for n, _ in jobs], [s for _, s in jobs])
+            for (n, s), r in zip(jobs, results, strict=True):
+                out["physics"].update(r if s is None else {f"{n}_seed{s}": r[n]})
     out["summary"] = {
         "planning_time_max_s": max(v["planning_time_max_s"] for v in out["planning"].values()),
         "all_upright": None if a.no_physics else not any(
