@@ -56,7 +56,7 @@ import numpy as np
 
 from cartpush_drake.feasibility_map import load_table, max_load
 from cartpush_drake.gait import WalkConfig
-from cartpush_drake.robots.floor import FloorConfig, FloorObstacle, FloorPatch
+from cartpush_drake.robots.floor import FloorConfig, FloorObstacle, FloorPatch, FloorRect
 from cartpush_drake.routes import (
     DEFAULT_AXLE_X,
     RouteLimits,
@@ -70,25 +70,8 @@ from cartpush_drake.routes import (
 RASTER_M = 0.01
 
 
-@dc.dataclass
-class Area:
-    """A rectangle of the floor plane, world frame [m]."""
-
-    x_min: float = 0.0  # [m]
-    x_max: float = 0.0  # [m]
-    y_min: float = 0.0  # [m]
-    y_max: float = 0.0  # [m]
-    name: str = ""
-
-    def validate(self, label: str) -> None:
-        """Raise ValueError (one line naming ``label``) on an empty or
-        non-finite rectangle."""
-        box = (self.x_min, self.x_max, self.y_min, self.y_max)
-        if not (all(math.isfinite(v) for v in box) and self.x_min < self.x_max
-                and self.y_min < self.y_max):
-            raise ValueError(f"{label}: need x_min < x_max and y_min < y_max (finite, m), "
-                             f"got x {self.x_min:g}..{self.x_max:g}, "
-                             f"y {self.y_min:g}..{self.y_max:g}")
+#: A rectangle of the floor plane, world frame [m] (the planning area).
+Area = FloorRect
 
 
 @dc.dataclass
@@ -175,10 +158,7 @@ class PlanningMap:
             raise ValueError("a map's obstacles go in its top-level 'obstacles:', "
                              "not in floor.obstacles")
         for k, o in enumerate(self.obstacles):
-            try:
-                o.validate(k)
-            except ValueError as e:
-                raise ValueError(str(e).removeprefix("floor.")) from None
+            o.validate(f"obstacles[{k}]")
         self.planner.validate()
 
 

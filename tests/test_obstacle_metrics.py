@@ -51,7 +51,7 @@ def test_a_wall_across_the_footprint_is_a_contact():
 
 def test_an_empty_obstacle_is_a_one_line_scenario_error():
     """An obstacle with x_min > x_max or no height: one line naming it."""
-    for bad in ("{x_min: 1.0, x_max: 0.5, y_min: 0, y_max: 1}",
-                "{x_min: 1.0, x_max: 1.5, y_min: 0, y_max: 1, height: 0}"):
-        with pytest.raises(ScenarioError, match=r"floor.obstacles\[0\]: need x_min < x_max"):
+    for bad, why in (("{x_min: 1.0, x_max: 0.5, y_min: 0, y_max: 1}", "x_min < x_max"),
+                     ("{x_min: 1.0, x_max: 1.5, y_min: 0, y_max: 1, height: 0}", "height > 0")):
+        with pytest.raises(ScenarioError, match=rf"floor.obstacles\[0\]: need {why}"):
             parse_scenario(f"base: route_locomanip\nfloor: {{obstacles: [{bad}]}}\n")

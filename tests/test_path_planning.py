@@ -21,7 +21,7 @@ from cartpush_drake.path_planning import (
     load_planning_map,
     plan_route,
 )
-from cartpush_drake.robots.floor import FloorPatch
+from cartpush_drake.robots.floor import FloorObstacle, FloorPatch
 from cartpush_drake.routes import RouteConfig, RouteLimits, cart_path
 from cartpush_drake.scenario import load_scenario
 from cartpush_drake.studies.route_planning import DEFAULT_BASE, planning_geometry
@@ -139,7 +139,7 @@ def test_the_doorway_route_keeps_the_footprint_off_the_walls(geometry, table):
 
 def _closed_room():
     return PlanningMap(area=Area(-0.5, 2.6, -1.2, 1.8),
-                       obstacles=[Area(1.0, 1.1, -1.2, 1.8, "wall")])
+                       obstacles=[FloorObstacle(1.0, 1.1, -1.2, 1.8, "wall")])
 
 
 @pytest.mark.parametrize("world, load, goal, message", [

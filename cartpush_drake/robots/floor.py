@@ -85,7 +85,34 @@ class FloorPatch:
 
 
 @dc.dataclass
-class FloorObstacle:
+class FloorRect:
+    """A rectangle of the floor plane, world frame.
+
+    Args:
+        x_min, x_max: its extent along world x [m].
+        y_min, y_max: its extent along world y [m].
+        name: what it is (for the messages).
+    """
+
+    x_min: float = 0.0  # [m]
+    x_max: float = 0.0  # [m]
+    y_min: float = 0.0  # [m]
+    y_max: float = 0.0  # [m]
+    name: str = ""
+
+    def validate(self, label: str) -> None:
+        """Raise ValueError (one line naming ``label``) on an empty or
+        non-finite rectangle."""
+        box = (self.x_min, self.x_max, self.y_min, self.y_max)
+        if not (all(math.isfinite(v) for v in box) and self.x_min < self.x_max
+                and self.y_min < self.y_max):
+            raise ValueError(f"{label}: need x_min < x_max and y_min < y_max (finite, m), "
+                             f"got x {self.x_min:g}..{self.x_max:g}, "
+                             f"y {self.y_min:g}..{self.y_max:g}")
+
+
+@dc.dataclass
+class FloorObstacle(FloorRect):
     """A keep-out rectangle of the floor plane (a wall, furniture), world frame.
 
     Not a body of the plant: the run's metrics judge the cart's table and the
@@ -94,28 +121,18 @@ class FloorObstacle:
     recording shows it.
 
     Args:
-        x_min, x_max: its extent along world x [m].
-        y_min, y_max: its extent along world y [m].
+        x_min, x_max, y_min, y_max, name: the rectangle (:class:`FloorRect`) [m].
         height: its height, for the recording [m].
-        name: what it is (for the messages).
     """
 
-    x_min: float = 0.0  # [m]
-    x_max: float = 0.0  # [m]
-    y_min: float = 0.0  # [m]
-    y_max: float = 0.0  # [m]
     height: float = 0.5  # [m]
-    name: str = ""
 
-    def validate(self, index: int) -> None:
-        """Raise ValueError (one line naming ``floor.obstacles[index]``) on an
-        empty or non-finite rectangle."""
-        box = (self.x_min, self.x_max, self.y_min, self.y_max, self.height)
-        if not (all(math.isfinite(v) for v in box) and self.x_min < self.x_max
-                and self.y_min < self.y_max and self.height > 0):
-            raise ValueError(f"floor.obstacles[{index}]: need x_min < x_max, y_min < y_max "
-                             f"and height > 0 (finite, m), got x {self.x_min:g}..{self.x_max:g}, "
-                             f"y {self.y_min:g}..{self.y_max:g}")
+    def validate(self, label: str) -> None:
+        """Raise ValueError (one line naming ``label``, e.g.
+        ``floor.obstacles[0]``) on an empty rectangle or a height ≤ 0."""
+        super().validate(label)
+        if not (math.isfinite(self.height) and self.height > 0):
+            raise ValueError(f"{label}: need height > 0 (finite, m), got {self.height:g}")
 
 
 def c_rr_at(patches, default: float, x: float, y: float) -> float:
@@ -191,7 +208,7 @@ class FloorConfig:
         for k, p in enumerate(self.patches):
             p.validate(k)
         for k, o in enumerate(self.obstacles):
-            o.validate(k)
+            o.validate(f"floor.obstacles[{k}]")
 
     def c_rr(self) -> float:
         """The rolling-resistance coefficient in force on this floor [-]."""
