@@ -47,44 +47,6 @@ FLOOR_KINDS = ("flat", "carpet", "slope", "incline")
 
 
 @dc.dataclass
-class FloorPatch:
-    """A rectangle of the floor plane with a rolling coefficient of its own (a
-    carpet, a rug, a rough tile) [m, world frame].
-
-    Args:
-        x_min, x_max: its extent along world x [m].
-        y_min, y_max: its extent along world y [m] (default: a band across
-            the floor).
-        rolling_coefficient: C_rr of the cart's wheels on it [-].
-        name: what it is (for the plots and messages).
-    """
-
-    x_min: float = 0.0  # [m]
-    x_max: float = 0.0  # [m]
-    y_min: float = -10.0  # [m]
-    y_max: float = 10.0  # [m]
-    rolling_coefficient: float = 0.15  # [-]
-    name: str = ""
-
-    def validate(self, index: int) -> None:
-        """Raise ValueError (one line naming ``floor.patches[index]``) on an
-        empty rectangle or a negative coefficient."""
-        box = (self.x_min, self.x_max, self.y_min, self.y_max)
-        if not (all(math.isfinite(v) for v in box) and self.x_min < self.x_max
-                and self.y_min < self.y_max):
-            raise ValueError(f"floor.patches[{index}]: need x_min < x_max and y_min < y_max "
-                             f"(finite, m), got x {self.x_min:g}..{self.x_max:g}, "
-                             f"y {self.y_min:g}..{self.y_max:g}")
-        if not (math.isfinite(self.rolling_coefficient) and self.rolling_coefficient >= 0):
-            raise ValueError(f"floor.patches[{index}].rolling_coefficient must be >= 0, "
-                             f"got {self.rolling_coefficient}")
-
-    def contains(self, x: float, y: float) -> bool:
-        """Whether world (x, y) [m] is on the patch (its edges included)."""
-        return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
-
-
-@dc.dataclass
 class FloorRect:
     """A rectangle of the floor plane, world frame.
 
@@ -109,6 +71,35 @@ class FloorRect:
             raise ValueError(f"{label}: need x_min < x_max and y_min < y_max (finite, m), "
                              f"got x {self.x_min:g}..{self.x_max:g}, "
                              f"y {self.y_min:g}..{self.y_max:g}")
+
+
+@dc.dataclass
+class FloorPatch(FloorRect):
+    """A rectangle of the floor plane with a rolling coefficient of its own (a
+    carpet, a rug, a rough tile) [m, world frame].
+
+    Args:
+        x_min, x_max, name: as in :class:`FloorRect` [m].
+        y_min, y_max: its extent along world y [m] (default: a band across
+            the floor).
+        rolling_coefficient: C_rr of the cart's wheels on it [-].
+    """
+
+    y_min: float = -10.0  # [m]
+    y_max: float = 10.0  # [m]
+    rolling_coefficient: float = 0.15  # [-]
+
+    def validate(self, label: str) -> None:
+        """Raise ValueError (one line naming ``label``, e.g.
+        ``floor.patches[0]``) on an empty rectangle or a negative coefficient."""
+        super().validate(label)
+        if not (math.isfinite(self.rolling_coefficient) and self.rolling_coefficient >= 0):
+            raise ValueError(f"{label}.rolling_coefficient must be >= 0, "
+                             f"got {self.rolling_coefficient}")
+
+    def contains(self, x: float, y: float) -> bool:
+        """Whether world (x, y) [m] is on the patch (its edges included)."""
+        return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
 
 
 @dc.dataclass
@@ -206,7 +197,7 @@ class FloorConfig:
         if self.patches and self.kind not in ("flat", "carpet"):
             raise ValueError(f"floor.patches: only on a flat or carpet floor, not {self.kind!r}")
         for k, p in enumerate(self.patches):
-            p.validate(k)
+            p.validate(f"floor.patches[{k}]")
         for k, o in enumerate(self.obstacles):
             o.validate(f"floor.obstacles[{k}]")
 
