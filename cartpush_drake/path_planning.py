@@ -379,8 +379,10 @@ class _Edges:
         self._prims: dict = {}
         self._checked: dict = {}
         self._joins: dict = {}
-        # the lattice is axis-aligned (the start's yaw is 0) on whole raster cells
+        # the lattice is axis-aligned (its origin's yaw is 0) on whole raster cells
         self.cells_per_node = int(round(self.h / RASTER_M))
+        #: the start node: heading k0 of the lattice at its origin
+        self.start_node = (0, 0, 0)
 
     def pose(self, node) -> tuple[float, float, float]:
         """World pose of the steering point at lattice node (i, j, k)."""
@@ -447,8 +449,13 @@ class _Edges:
         out = self._joins.get(node)
         if out is None:
             leg = dubins_leg(self.pose(node), goal_a, self.radius)
-            out = self._joins[node] = (leg, (-1, math.inf) if leg is None
-                                       else self.check(None, leg))
+            if leg is None:
+                out = (None, (-1, math.inf))
+            elif not leg:  # the node is the goal: nothing to check
+                out = ([], (0, None))
+            else:
+                out = (leg, self.check(None, leg))
+            self._joins[node] = out
         return out
 
     def check(self, key, segments):
@@ -476,16 +483,18 @@ def _time(segments, speed_straight, speed_arc) -> float:
 
 
 def _lead_in(edges: _Edges, cells: int, carries):
-    """The first ``cells`` straight edges from node (0, 0, 0): ``(path of
+    """The first ``cells`` straight edges from the start node: ``(path of
     (from node, (to node, leg)) pairs, end node)``, or None where one is blocked or
     does not carry the load."""
-    path, node = [], (0, 0, 0)
+    path, node = [], edges.start_node
+    k = node[2]
+    di, dj = edges.direction(k)
     for _ in range(cells):
-        prim = next(p for p in edges.primitives(0) if p[:3] == (1, 0, 0))
+        prim = next(p for p in edges.primitives(k) if p[:3] == (di, dj, k))
         hit, worst = edges.check_edge(node, prim)
         if hit != 0 or (carries is not None and not carries(worst)):
             return None
-        nxt = (node[0] + 1, 0, 0)
+        nxt = (node[0] + di, node[1] + dj, k)
         path.append((node, (nxt, prim[3])))  # (from, (to, leg)) as the search's
         node = nxt
     return path, node
@@ -493,7 +502,7 @@ def _lead_in(edges: _Edges, cells: int, carries):
 
 def _search(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
             bound: float = math.inf):
-    """A* to ``goal_a`` from node (0, 0, 0), through ``config.lead_in``
+    """A* to ``goal_a`` from the start node, through ``config.lead_in``
     straight ahead first (without it when that finds nothing).
     ``carries(c_rr)``: whether a C_rr carries the load (None: every C_rr
     does); ``bound``: give up once no route can be faster (a faster gait's
@@ -514,21 +523,23 @@ def _search(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
 
 
 def _astar(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
-           bound: float = math.inf, start=(0, 0, 0), g0: float = 0.0):
+           bound: float = math.inf, start=None, g0: float = 0.0):
     """A* from ``start`` (reached at cost ``g0``) to ``goal_a`` (see :func:`_search`)."""
     v_s, v_a = speeds
     gx, gy = goal_a[0], goal_a[1]
+    start = edges.start_node if start is None else start
 
     def h(pose):
         return math.hypot(pose[0] - gx, pose[1] - gy) / v_s
 
     best = {start: g0}
     parent: dict = {}
-    heap = [(g0 + h(edges.pose(start)), g0, start)]
+    # ties of cost broken by the node: the goal first, then (i, j, k) in order
+    heap = [(g0 + h(edges.pose(start)), g0, (0, start), start)]
     expansions = 0
     blocked_by = set()
     while heap:
-        f, g, node = heapq.heappop(heap)
+        f, g, _, node = heapq.heappop(heap)
         if f >= bound:
             break
         if node == "goal":
@@ -546,12 +557,12 @@ def _astar(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
         if math.hypot(pose[0] - gx, pose[1] - gy) <= config.goal_reach:
             leg, (hit, worst) = edges.join_goal(node, goal_a)
             if leg is not None and hit == 0:
-                if carries is None or carries(worst):
+                if carries is None or not leg or carries(worst):
                     g2 = g + _time(leg, v_s, v_a)
                     if g2 < best.get("goal", math.inf):
                         best["goal"] = g2
                         parent["goal"] = (node, ("goal", leg))
-                        heapq.heappush(heap, (g2, g2, "goal"))
+                        heapq.heappush(heap, (g2, g2, (-1,), "goal"))
                 else:
                     blocked_by.add(worst)
         i, j, k = node
@@ -568,7 +579,7 @@ def _astar(edges: _Edges, goal_a, carries, speeds, config: PlannerConfig,
             if g2 < best.get(nxt, math.inf) - 1e-12:
                 best[nxt] = g2
                 parent[nxt] = (node, (nxt, leg))
-                heapq.heappush(heap, (g2 + h(edges.pose(nxt)), g2, nxt))
+                heapq.heappush(heap, (g2 + h(edges.pose(nxt)), g2, (0, nxt), nxt))
     return None, expansions, blocked_by
 
 
@@ -585,7 +596,7 @@ def _waypoints(goals_c) -> list[Waypoint]:
 
 def plan_route(world: PlanningMap, load_kg: float, goal, *,
                geometry: Geometry | None = None, config: PlannerConfig | None = None,
-               table: dict | None = None) -> PlannedRoute:
+               table: dict | None = None, start=None) -> PlannedRoute:
     """The fastest route of the cart from the robot's start to ``goal`` that the
     feasibility map says carries ``load_kg`` everywhere (module docstring).
 
@@ -593,6 +604,11 @@ def plan_route(world: PlanningMap, load_kg: float, goal, *,
         world: the floor, its patches and obstacles.
         load_kg: the load on the cart [kg].
         goal: C's goal pose (x [m], y [m], yaw [rad]), world frame.
+        start: C's start pose (x [m], y [m], yaw [rad]), world frame, its yaw
+            a whole number of the lattice's heading steps (a replan during a
+            walk, from a pose of a planned route); default: the robot's start,
+            ``(geometry.cart_offset, 0, 0)``. The lattice is laid from the
+            start's position, along world x.
         geometry: the robot and cart (default: the default scenario's).
         config: the search's settings (default: ``world.planner``).
         table: the feasibility map's content (default: ``world.feasibility_file``
@@ -615,11 +631,18 @@ def plan_route(world: PlanningMap, load_kg: float, goal, *,
     steps = sorted(config.step_lengths) or sorted(
         {c["step_length_m"] for c in table["cells"]})
     rasters = _Rasters(world, config.clearance)
-    start_c = (geometry.cart_offset, 0.0, 0.0)
+    start_c = (geometry.cart_offset, 0.0, 0.0) if start is None else tuple(
+        float(v) for v in start)
     start_a = _compose(start_c, geometry.axle_x, 0.0, 0.0)
+    step_yaw = 2.0 * math.pi / config.headings
+    k0 = round(start_a[2] / step_yaw)
+    if abs(start_a[2] - k0 * step_yaw) > 1e-9:
+        raise ValueError(f"the start heading {math.degrees(start_a[2]):g}° is not a multiple "
+                         f"of the lattice's {math.degrees(step_yaw):g}°")
     gx, gy, gyaw = (float(v) for v in goal)
     goal_a = _compose((gx, gy, gyaw), geometry.axle_x, 0.0, 0.0)
-    edges = _Edges(world, config, geometry, rasters, start_a)
+    edges = _Edges(world, config, geometry, rasters, (start_a[0], start_a[1], 0.0))
+    edges.start_node = (0, 0, k0 % config.headings)
     names = {k + 1: (o.name or f"obstacles[{k}]") for k, o in enumerate(world.obstacles)}
     for label, pose in (("the start", start_a), ("the goal", goal_a)):
         hit = rasters.hit(_place(edges.outline, np.array([pose])))
@@ -657,7 +680,7 @@ def plan_route(world: PlanningMap, load_kg: float, goal, *,
             gaits[step] = None
             continue
         legs = [edges.world(node, leg) if tag != "goal" else leg
-                for node, (tag, leg) in path]
+                for node, (tag, leg) in path if leg]  # a node on the goal: no leg
         t = sum(_time(leg, v_s, v_a) for leg in legs)
         gaits[step] = t
         if best is None or t < best[0] - 1e-9:
@@ -675,7 +698,8 @@ def plan_route(world: PlanningMap, load_kg: float, goal, *,
                              f"{math.degrees(gyaw):g}°) without touching an obstacle or "
                              f"leaving the area (clearance {config.clearance:g} m, lattice "
                              f"{config.resolution:g} m)")
-        legs = [edges.world(node, leg) if tag != "goal" else leg for node, (tag, leg) in free]
+        legs = [edges.world(node, leg) if tag != "goal" else leg
+                for node, (tag, leg) in free if leg]
         worst = max(edges.check(None, leg)[1] for leg in legs)
         most = _most_carried(worst, steps, table)
         where = _patch_named(world.floor, worst)

@@ -243,8 +243,64 @@ class RouteLimits:
 
 
 @dc.dataclass
+class RoutePlanRequest:
+    """A route the robot plans itself on a floor map, to a goal
+    (:mod:`cartpush_drake.path_planning`), and plans again when its estimate
+    of the load changes.
+
+    Args:
+        map: the planning map file (:class:`~cartpush_drake.path_planning.PlanningMap`,
+            a YAML file; relative to the scenario file).
+        goal_x: the cart frame C's goal, world x [m].
+        goal_y: the goal's world y [m].
+        goal_heading_deg: the goal's heading, counter-clockwise from world +x [deg].
+        load_kg: the load the first plan is made for [kg]: what the robot is
+            told before it walks (default 0: an empty cart, the estimator finds
+            the rest).
+        replan: plan again from a point of the walk ahead when the load the
+            controller acts on moves by ``replan_threshold_kg`` from the one
+            the route was planned for.
+        replan_threshold_kg: the change of the load that plans again [kg].
+        lead_steps: the footsteps that lift within this many step periods of
+            a replan are kept; the new route starts where the last of them
+            lands [-].
+    """
+
+    map: str = ""
+    goal_x: float = 0.0  # [m]
+    goal_y: float = 0.0  # [m]
+    goal_heading_deg: float = 0.0  # [deg]
+    load_kg: float = 0.0  # [kg]
+    replan: bool = True
+    replan_threshold_kg: float = 0.5  # [kg]
+    lead_steps: int = 2
+
+    @property
+    def goal(self) -> tuple[float, float, float]:
+        """The goal pose (x, y, yaw) of the cart frame C [m, m, rad]."""
+        return (float(self.goal_x), float(self.goal_y), math.radians(self.goal_heading_deg))
+
+    def validate(self) -> None:
+        """Raise ValueError (one line) on a request that cannot be planned."""
+        if not self.map:
+            raise ValueError("route.plan.map: give the planning map file")
+        values = (self.goal_x, self.goal_y, self.goal_heading_deg, self.load_kg,
+                  self.replan_threshold_kg)
+        if not all(math.isfinite(v) for v in values):
+            raise ValueError(f"route.plan: non-finite goal or load {values}")
+        if self.load_kg < 0:
+            raise ValueError(f"route.plan.load_kg must be >= 0 kg, got {self.load_kg}")
+        if not self.replan_threshold_kg > 0:
+            raise ValueError("route.plan.replan_threshold_kg must be > 0 kg, got "
+                             f"{self.replan_threshold_kg}")
+        if self.lead_steps < 1:
+            raise ValueError(f"route.plan.lead_steps must be >= 1, got {self.lead_steps}")
+
+
+@dc.dataclass
 class RouteConfig:
-    """The cart's route: goal poses (``waypoints``) or velocity commands, not both.
+    """The cart's route: goal poses (``waypoints``), velocity commands, or a
+    route planned on a map (``plan``): one of the three.
 
     Args:
         waypoints: goal poses of the cart frame C, each relative to the
@@ -252,6 +308,10 @@ class RouteConfig:
         velocity: piecewise-constant commands of the cart, by increasing
             ``time``; before the first one the cart stands.
         limits: the step and turning limits.
+        plan: a route the robot plans on a map to a goal, and plans again
+            when the load changes (:class:`RoutePlanRequest`; multibody). The
+            diagram turns it into ``waypoints`` (and the gait's step length
+            and the arcs' radius into ``walk`` and ``limits``) before it walks.
         end_at_last_goal: waypoint mode, multibody: the run ends once the feet
             are together after the last step and the cart frame C is within
             5 cm and 3° of the last goal (the route metrics' reach), instead
@@ -261,20 +321,28 @@ class RouteConfig:
     waypoints: list[Waypoint] = dc.field(default_factory=list)
     velocity: list[VelocityCommand] = dc.field(default_factory=list)
     limits: RouteLimits = dc.field(default_factory=RouteLimits)
+    plan: RoutePlanRequest | None = None
     end_at_last_goal: bool = False
 
     @property
     def mode(self) -> str:
-        """``"waypoints"`` or ``"velocity"`` (after :meth:`validate`)."""
-        return "waypoints" if self.waypoints else "velocity"
+        """``"waypoints"``, ``"velocity"`` or ``"plan"`` (after :meth:`validate`;
+        a planned route with its waypoints filled in is ``"waypoints"``)."""
+        if self.waypoints:
+            return "waypoints"
+        return "plan" if self.plan is not None else "velocity"
 
     def validate(self) -> None:
         """Raise ValueError (one line, naming the item 1-based) on a bad route."""
         self.limits.validate()
+        if self.plan is not None:
+            self.plan.validate()
+            if self.velocity:
+                raise ValueError("route: give plan or velocity, not both")
         if self.waypoints and self.velocity:
             raise ValueError("route: give waypoints or velocity, not both")
-        if not (self.waypoints or self.velocity):
-            raise ValueError("route: give waypoints or velocity (both lists are empty)")
+        if not (self.waypoints or self.velocity or self.plan is not None):
+            raise ValueError("route: give waypoints, velocity or plan (all are empty)")
         for k, w in enumerate(self.waypoints, 1):
             values = (w.forward, w.left, w.turn_deg)
             if not all(math.isfinite(v) for v in values):
@@ -568,6 +636,9 @@ def cart_path(start_pose, route: RouteConfig, limits: RouteLimits | None = None,
     route.validate()
     x, y, yaw = (float(v) for v in start_pose)
     start_a = _compose((x, y, yaw), axle_x, 0.0, 0.0)
+    if route.mode == "plan":
+        raise ValueError("route: a planned route (route.plan) has no waypoints yet: the "
+                         "diagram plans it (cartpush_drake.diagrams.control_stack)")
     if route.mode == "waypoints":
         return _waypoint_path((x, y, yaw), start_a, route, axle_x)
     if horizon is None or not horizon > 0.0:
@@ -781,19 +852,25 @@ class _Feet:
 
 
 def _bout(feet: _Feet, walk: WalkConfig, t_start: float, s_start: float, s_end: float,
-          target, out: list[RouteFootstep], goals: tuple[float, ...] = ()) -> float:
+          target, out: list[RouteFootstep], goals: tuple[float, ...] = (),
+          resume: tuple[int, dict[str, float]] | None = None) -> float:
     """Footsteps from feet together at ``s_start`` to feet together at ``s_end``,
     as FootstepPlan times them from ``t_start`` (its ``t_walk``); each lands at
     ``target(t_land)`` (None: as far as the limits allow). Each foot lands on
     every arc length of ``goals`` it would otherwise step over (the feet side by
-    side there: the pair's heading is the goal's). Returns the time the feet are
-    together again (FootstepPlan's ``t_end_walk``)."""
+    side there: the pair's heading is the goal's). ``resume`` = (i, the feet's
+    arc lengths {"L": s, "R": s}) continues a bout under way from its footstep
+    i (``s_start`` unused). Returns the time the feet are together again
+    (FootstepPlan's ``t_end_walk``)."""
     w = walk
     ss = w.step_period - w.double_support
     t_first = t_start + w.double_support
     s_feet = {"L": s_start, "R": s_start}
     reached = {"L": False, "R": False}
     i = 0
+    if resume is not None:
+        i, s_feet = int(resume[0]), dict(resume[1])
+        reached = {k: abs(v - s_end) <= _REACH for k, v in s_feet.items()}
     while True:
         side = "L" if i % 2 == 0 else "R"
         other = "R" if side == "L" else "L"
@@ -884,6 +961,108 @@ def footsteps_along(path: CartPath, walk: WalkConfig, cart_offset: float,
         return RoutePlan(path, walk, cart_offset, [], [(0.0, math.inf, 0.0)], t_walk, 0.0)
     stands.append((steps[-1].t_land, math.inf, steps[-1].s))
     return RoutePlan(path, walk, cart_offset, steps, stands, t_walk, t_free)
+
+
+def splice_route(plan: RoutePlan, keep: int, tail: list[Segment], *,
+                 walk: WalkConfig | None = None,
+                 limits: RouteLimits | None = None) -> RoutePlan:
+    """A waypoint route's plan that walks ``plan``'s first ``keep`` footsteps
+    exactly and then the path ``tail`` (a route planned again during the walk).
+
+    The new path is ``plan``'s up to the arc length ``s_b`` where footstep
+    ``keep − 1`` lands, then the ``tail`` segments (the steering point's,
+    from arc length 0), which must start at the old path's pose at ``s_b``
+    (within 1e-9 m, any whole turns of yaw taken out); the goals are the old
+    ones up to ``s_b`` and the tail's end. From footstep ``keep`` on the feet
+    step as :func:`footsteps_along` places them (``walk``'s step length,
+    ``limits``), on the same timing, the last closing the feet. An empty
+    ``tail`` ends the walk at ``s_b`` (a stop: the next step closes the feet).
+
+    Args:
+        plan: a waypoint route's plan (one bout: no stops).
+        keep: the footsteps kept (≥ 1, at most all but the last).
+        tail: the new path's segments from the branch pose, or [] to stop.
+        walk: the gait from footstep ``keep`` on (default ``plan.walk``; its
+            timing must be the plan's).
+        limits: the step limits from then on (default the path's).
+
+    Raises:
+        ValueError: one line: a velocity route, ``keep`` out of range, a tail
+            that does not start at the branch pose, other timing.
+    """
+    path = plan.path
+    if path.mode != "waypoints":
+        raise ValueError("splice_route: only a waypoint route's plan is spliced")
+    if not 1 <= keep <= plan.n_steps - 1:
+        raise ValueError(f"splice_route: keep must be in [1, {plan.n_steps - 1}], got {keep}")
+    walk = plan.walk if walk is None else walk
+    limits = path.limits if limits is None else limits
+    if (walk.step_period, walk.double_support, walk.initial_stand) != (
+            plan.walk.step_period, plan.walk.double_support, plan.walk.initial_stand):
+        raise ValueError("splice_route: the new walk must keep the plan's timing")
+    kept = plan.footsteps[:keep]
+    s_b = kept[-1].s
+    segments = []
+    for seg in path.segments:  # the old path up to s_b
+        if seg.s0 >= s_b - _EPS:
+            break
+        segments.append(dc.replace(seg, length=min(seg.length, s_b - seg.s0)))
+    arrivals = [a for a in path.arrivals if a.s <= s_b + _REACH]
+    if tail:
+        bx, by, byaw = path.point(s_b)
+        t0 = tail[0]
+        if math.hypot(t0.x0 - bx, t0.y0 - by) > 1e-9 or abs(_wrap(t0.yaw0 - byaw)) > 1e-9:
+            raise ValueError("splice_route: the tail does not start at the branch pose "
+                             f"({bx:.4f}, {by:.4f}, {math.degrees(byaw):.2f}°)")
+        s, yaw = s_b, byaw
+        for seg in tail:  # the yaw continuous (whole turns taken out)
+            seg = dc.replace(seg, s0=s, yaw0=seg.yaw0 + _TWO_PI * round((yaw - seg.yaw0)
+                                                                         / _TWO_PI))
+            segments.append(seg)
+            s, yaw = s + seg.length, seg.end[2]
+        end = segments[-1].end
+        arrivals.append(GoalArrival(len(arrivals) + 1, s,
+                                    _compose(end, -path.axle_x, 0.0, 0.0)))
+    new_path = CartPath(segments, path.axle_x, limits, "waypoints", arrivals=arrivals)
+    feet = _Feet(new_path, plan.cart_offset + path.axle_x, walk.foot_width, limits)
+    s_feet = {fs.side: fs.s for fs in kept}
+    for side in "LR":
+        s_feet.setdefault(side, plan.stands[0][2])
+    steps = list(kept)
+    t_end = _bout(feet, walk, plan.t_walk, 0.0, new_path.length, None, steps,
+                  goals=tuple(a.s for a in arrivals if a.s > s_b + _REACH),
+                  resume=(keep, s_feet))
+    stands = [plan.stands[0], (t_end, math.inf, steps[-1].s)]
+    return RoutePlan(new_path, walk, plan.cart_offset, steps, stands, plan.t_walk, t_end)
+
+
+@dc.dataclass(frozen=True)
+class RouteCommand:
+    """A replanned route for the footstep planner: walk the plan's first
+    ``keep`` footsteps, then ``tail`` (:func:`splice_route`).
+
+    Attributes:
+        revision: 0 for the route planned before the walk, +1 per replan.
+        keep: the footsteps kept (0 with revision 0).
+        tail: the new path's segments from the branch pose (the steering
+            point's, world frame, from arc length 0); empty: stop there.
+        walk: the gait from footstep ``keep`` on (None: the plan's).
+        limits: the step limits from then on (None: the path's).
+        load_kg: the load the route was planned for [kg].
+        time_s: when it was planned [s].
+        infeasible: no route carries ``load_kg`` from the branch: the walk stops there.
+        message: why (the planner's one line), or "".
+    """
+
+    revision: int = 0
+    keep: int = 0
+    tail: tuple[Segment, ...] = ()
+    walk: WalkConfig | None = None
+    limits: RouteLimits | None = None
+    load_kg: float = 0.0
+    time_s: float = 0.0
+    infeasible: bool = False
+    message: str = ""
 
 
 def _moving_stretches(path: CartPath) -> list[tuple[float, float]]:

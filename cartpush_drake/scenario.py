@@ -342,12 +342,18 @@ def _absolute_files(tree: dict, base_dir: Path | None) -> None:
         if isinstance(sub, dict) and isinstance(sub.get(key), str) and sub[key] \
                 and not Path(sub[key]).is_absolute():
             sub[key] = str((base_dir / sub[key]).resolve())
+    route = tree.get("route")
+    plan = route.get("plan") if isinstance(route, dict) else None
+    if isinstance(plan, dict) and isinstance(plan.get("map"), str) and plan["map"] \
+            and not Path(plan["map"]).is_absolute():
+        plan["map"] = str((base_dir / plan["map"]).resolve())
 
 
 def parse_scenario(text: str, source: str = "<string>", base_dir: Path | None = None,
                    allow_long: bool = False) -> Scenario:
     """Parse scenario YAML text (see :func:`load_scenario`); relative file
-    names in it (``estimator.calibration_file``, ``robot.mu_file``, ``base``)
+    names in it (``estimator.calibration_file``, ``robot.mu_file``,
+    ``route.plan.map``, ``base``)
     are relative to ``base_dir`` (default: the working directory).
 
     Resolution: the profile's scenario (:meth:`Scenario.for_profile`, the

@@ -26,6 +26,7 @@ SATELLITES: dict[str, str] = {
     "cartpush_drake.diagrams.picture": "Graphviz rendering of a diagram (the CLI's picture "
                                        "command), no part of building one",
     "cartpush_drake.studies.show_models": "one study per module; the CLI dispatches",
+    "cartpush_drake.studies.route_planning": "one study per module (`plan`); the CLI dispatches",
     "cartpush_drake.sweep.worker": "what a Dask worker process imports, kept apart from the "
                                    "client-side engine",
 }

@@ -398,7 +398,7 @@ def test_a_command_too_fast_for_its_arc_is_refused():
 
 
 BAD_ROUTES = [
-    (R.RouteConfig(), "give waypoints or velocity"),
+    (R.RouteConfig(), "give waypoints, velocity or plan"),
     (R.RouteConfig(waypoints=[R.Waypoint(0.6)], velocity=[R.VelocityCommand(0.0, 0.03)]),
      "not both"),
     (R.RouteConfig(velocity=[R.VelocityCommand(0.0, 0.03), R.VelocityCommand(2.0, -0.01)]),

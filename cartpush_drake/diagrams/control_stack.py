@@ -68,6 +68,7 @@ from cartpush_drake.systems.zmp_reference import ZmpReference
 #: side, :class:`~cartpush_drake.diagrams.built.SystemSides`); a replacement
 #: observer is named ``force_observer`` unless it has a name of its own.
 STACK_SYSTEMS = frozenset({"footstep_planner", "zmp_reference", "gain_scheduler", "gait_adapter",
+                           "route_replanner",
                            "preview_controller",
                            "force_observer", "mass_estimator", "rolling_gate",
                            "sample_weight_mux", "sample_weight_product"})
@@ -133,6 +134,9 @@ class ControlStack:
     weight_factors: dict[str, OutputPort] = dc.field(default_factory=dict)
     #: the gait adapter (None: off, a route, or the reduced model)
     adapter: GaitAdapter | None = None
+    #: a planned route's replanner (None: no ``route.plan`` with replanning;
+    #: :func:`~cartpush_drake.diagrams.planned_route.add_route_replanner`)
+    replanner: LeafSystem | None = None
 
 
 def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Measured, *,
@@ -363,6 +367,10 @@ def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
     if stack.adapter is not None:
         signals["gait_step_length"] = stack.adapter.step_length_output
         signals["overloaded"] = stack.adapter.overloaded_output
+    if stack.replanner is not None:
+        signals["planned_load"] = stack.replanner.planned_load_output
+        signals["replans"] = stack.replanner.replans_output
+        signals["route_infeasible"] = stack.replanner.infeasible_output
     obs = stack.observer
     name = "force_estimate" if obs.HasOutputPort("force_estimate") else "force_raw"
     signals["force_estimate"] = obs.GetOutputPort(name)

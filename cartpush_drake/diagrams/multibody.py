@@ -77,6 +77,12 @@ from cartpush_drake.diagrams.control_stack import (
     floor_belief,
     stack_signals,
 )
+from cartpush_drake.diagrams.planned_route import (
+    add_route_replanner,
+    resolve_planned_route,
+    route_axle_x,
+    route_cart_offset,
+)
 from cartpush_drake.dynamics import LeverArmConfig
 from cartpush_drake.preview import GainTable, PreviewConfig
 from cartpush_drake.robots import nao as nao_model
@@ -176,26 +182,6 @@ def _route_end(scenario: Scenario, planner, cart) -> dict:
     return {"route_goal": rp.path.arrivals[-1].pose, "route_end_time": rp.t_end_walk}
 
 
-def route_cart_offset(scenario: Scenario) -> float:
-    """The cart frame C's distance ahead of the robot's mid-feet point at the
-    arm pose, the torso above the feet [m] (a route's ``cart_offset``; the
-    torso's start shift of the whole-body CoM fit, millimetres, is left out)."""
-    mb = scenario.multibody
-    p_l, p_r = nao_model.hand_points_at_pose(
-        shoulder_pitch=mb.shoulder_pitch, shoulder_roll=mb.shoulder_roll,
-        elbow_yaw=mb.elbow_yaw, elbow_roll=mb.elbow_roll)
-    return float(0.5 * (p_l[0] + p_r[0]) - scenario.cart.handle_offset_x)
-
-
-def route_axle_x(scenario: Scenario) -> float:
-    """The chassis-x of the point a route steers [m]: the axle at the handle
-    (−wheelbase/2), the fixed one when the far axle has swivel casters
-    (``plant.cart.casters``). The plan is the same with four fixed wheels
-    (the default cart), which then skid in every turn: the route is the
-    robot's, the casters are the plant's."""
-    return -0.5 * scenario.cart.wheelbase
-
-
 @dc.dataclass
 class Physics:
     """The plant of a multibody scenario (see :func:`add_physics`)."""
@@ -265,6 +251,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         probes: extra signals to log (see :data:`~cartpush_drake.diagrams.built.Probes`).
     """
     scenario = resolve_robot(scenario)  # the robot-side copies from scenario.robot
+    scenario = resolve_planned_route(scenario)  # route.plan: planned for the told load
     mb = scenario.multibody
     T = scenario.preview.period
     builder = DiagramBuilder()
@@ -397,6 +384,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
                               preview=controller_preview(scenario, hand_height),
                               planner=planner, table=table, observer=observer,
                               floor=floor_belief(scenario, route_cart_offset(scenario)))
+    stack.replanner = add_route_replanner(builder, scenario, planner, stack.scheduler,
+                                          stack.estimator.estimate_count_output, T)
     c0 = stack.initial_com  # the reference at t = 0 plus the offset (on a slope: leaning)
     wik = builder.AddNamedSystem("walking_ik", WalkingIK(
         plant, nao, mb.walking_ik_config(), initial_com=tuple(c0), period=T,

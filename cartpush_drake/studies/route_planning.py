@@ -15,9 +15,8 @@ import math
 from pathlib import Path
 
 from cartpush_drake import DIAGRAMS_DIR
-from cartpush_drake.diagrams.multibody import route_axle_x, route_cart_offset
+from cartpush_drake.diagrams.planned_route import planning_geometry
 from cartpush_drake.path_planning import (
-    Geometry,
     PlannedRoute,
     PlanningMap,
     load_planning_map,
@@ -25,23 +24,13 @@ from cartpush_drake.path_planning import (
     plot_plan,
 )
 from cartpush_drake.reporting.outputs import atomic_output_dir, dumps
-from cartpush_drake.scenario import Scenario, load_scenario
+from cartpush_drake.scenario import load_scenario
 
 #: The scenario whose robot and cart a plan is made for, by default.
 DEFAULT_BASE = "route_locomanip"
 #: The time a planned scenario runs beyond the plan (the stand, the start and
 #: stop steps, the end check) [s].
 DURATION_MARGIN_S = 15.0
-
-
-def planning_geometry(scenario: Scenario) -> Geometry:
-    """The robot and cart of a multibody ``scenario`` as the planner sees them."""
-    cart = scenario.cart
-    limits = scenario.route.limits if scenario.route is not None else Geometry().limits
-    return Geometry(cart_offset=route_cart_offset(scenario), axle_x=route_axle_x(scenario),
-                    wheelbase=cart.wheelbase, track=cart.track,
-                    table=(float(cart.table_size[0]), float(cart.table_size[1])),
-                    walk=scenario.walk, limits=limits)
 
 
 def planned_scenario(route: PlannedRoute, world: PlanningMap, base: str) -> dict:

@@ -59,12 +59,24 @@ list (a footstep lifted at or before ``t`` is the same in the new plan). A
 forward speed and a turn rate of 0 is a stop. The route with every command so
 far is :meth:`FootstepPlanner.route_plan_in` of the Context.
 
+A waypoint route can be planned again during the walk from the optional
+``route_command`` input (a :class:`~cartpush_drake.routes.RouteCommand`, e.g.
+from :class:`~cartpush_drake.systems.route_replanner.RouteReplanner`): when its
+``revision`` is newer than the plan's, the route plan becomes
+:func:`~cartpush_drake.routes.splice_route` of it (its first ``keep``
+footsteps exactly, then the command's path and gait), and the plan is built
+from that. A command whose kept footsteps do not include every one lifted by
+then is an error (the replanner keeps the next ``lead_steps`` step periods).
+
 Ports: ``step_length`` in, the commanded forward advance of each footstep [m]
 (optional: unconnected or NaN, no change); ``velocity_command`` in, the
 cart's (forward speed [m/s], turn rate [rad/s]) (optional: unconnected or NaN,
-no change; velocity routes only); ``plan`` out, the current snapshot
+no change; velocity routes only); ``route_command`` in, a replanned route
+(optional; waypoint routes only); ``plan`` out, the current snapshot
 (an AbstractValue; world frame: x forward, y left, z up, SI units, as in
-:mod:`cartpush_drake.gait`).
+:mod:`cartpush_drake.gait`); ``route_plan`` out, the route's cart path and
+footsteps in force (:class:`~cartpush_drake.routes.RoutePlan`, an
+AbstractValue; None on a straight walk).
 """
 
 from __future__ import annotations
@@ -84,6 +96,7 @@ from cartpush_drake.routes import (
     VelocityCommand,
     cart_path,
     footsteps_along,
+    splice_route,
     turning_drag_ratio,
 )
 
@@ -97,8 +110,10 @@ class FootstepPlanner(LeafSystem):
         input_ports:
         - step_length
         - velocity_command
+        - route_command
         output_ports:
         - plan
+        - route_plan
 
     Ports:
         step_length: the commanded forward advance of each footstep [m]
@@ -106,8 +121,12 @@ class FootstepPlanner(LeafSystem):
         velocity_command: the cart's forward speed [m/s] (≥ 0) and turn rate
             [rad/s, counter-clockwise] (optional: unconnected or NaN, no
             change; a velocity route only, see the module doc).
+        route_command: a :class:`~cartpush_drake.routes.RouteCommand`
+            (optional; a waypoint route only, see the module doc).
         plan: the current :class:`~cartpush_drake.gait.FootstepPlan` (an
             AbstractValue; world frame, SI units as in :mod:`cartpush_drake.gait`).
+        route_plan: the :class:`~cartpush_drake.routes.RoutePlan` in force
+            (an AbstractValue; None: a straight walk).
 
     Args:
         walk: the gait of the initial straight walk.
@@ -146,12 +165,18 @@ class FootstepPlanner(LeafSystem):
             self._initial = self._footstep_plan(rp)
         self._plan_index = self.DeclareAbstractState(AbstractValue.Make(self._initial))
         self._route_index = self.DeclareAbstractState(AbstractValue.Make(
-            (route, self._route_plan)))
+            (route, self._route_plan, 0)))  # (route, route plan, command revision)
         self.step_length_input = self.DeclareVectorInputPort("step_length", 1)
         self.velocity_command_input = self.DeclareVectorInputPort("velocity_command", 2)
+        self.route_command_input = self.DeclareAbstractInputPort(
+            "route_command", AbstractValue.Make(None))
         self.plan_output = self.DeclareAbstractOutputPort(
             "plan", lambda: AbstractValue.Make(self._initial), self._CalcPlan,
             prerequisites_of_calc={self.abstract_state_ticket(self._plan_index)})
+        self.route_plan_output = self.DeclareAbstractOutputPort(
+            "route_plan", lambda: AbstractValue.Make(self._route_plan),
+            lambda ctx, out: out.set_value(self.route_plan_in(ctx)),
+            prerequisites_of_calc={self.abstract_state_ticket(self._route_index)})
         self.DeclarePeriodicUnrestrictedUpdateEvent(
             period_sec=self._period, offset_sec=0.0, update=self._Update)
 
@@ -176,7 +201,7 @@ class FootstepPlanner(LeafSystem):
         if self._cart_wheels is not None:
             t = self._period * np.arange(int(math.ceil(rp.t_end_walk / self._period)) + 1)
             drag = (t, turning_drag_ratio(rp.curvatures(t), *self._cart_wheels))
-        return FootstepPlan.from_footsteps(self._walk, rp.footsteps, rp.stands,
+        return FootstepPlan.from_footsteps(rp.walk, rp.footsteps, rp.stands,
                                            rp.initial_feet, rp.t_end_walk, drag_ratio=drag)
 
     def route_plan_in(self, context: Context) -> RoutePlan | None:
@@ -226,18 +251,40 @@ class FootstepPlanner(LeafSystem):
     def _CalcPlan(self, context, output):
         output.set_value(self.plan(context))
 
+    def splice(self, rp: RoutePlan, command, t: float) -> RoutePlan:
+        """The route plan after the replanned route ``command`` (a
+        :class:`~cartpush_drake.routes.RouteCommand`) read at ``t`` [s]."""
+        if rp is None or rp.path.mode != "waypoints":
+            raise ValueError("footstep_planner: a route_command needs a waypoint route")
+        if command.keep < rp.n_steps and rp.footsteps[command.keep].t_lift <= t + 1e-9:
+            raise ValueError(f"footstep_planner: a route_command at {t:g} s keeps "
+                             f"{command.keep} footsteps, but footstep {command.keep} lifted "
+                             f"at {rp.footsteps[command.keep].t_lift:g} s")
+        return splice_route(rp, command.keep, list(command.tail), walk=command.walk,
+                            limits=command.limits)
+
     def _Update(self, context: Context, state: State):
         changed = False
+        if self.route_command_input.HasValue(context):
+            command = self.route_command_input.Eval(context)
+            route, rp, revision = context.get_abstract_state(self._route_index).get_value()
+            if command is not None and command.revision > revision:
+                rp = self.splice(rp, command, context.get_time())
+                state.get_mutable_abstract_state(self._route_index).set_value(
+                    (route, rp, command.revision))
+                state.get_mutable_abstract_state(self._plan_index).set_value(
+                    self._footstep_plan(rp))
+                changed = True
         if self.velocity_command_input.HasValue(context):
             cmd = self.velocity_command_input.Eval(context)
             if not (math.isnan(cmd[0]) or math.isnan(cmd[1])):
-                route, _ = context.get_abstract_state(self._route_index).get_value()
+                route, _, revision = context.get_abstract_state(self._route_index).get_value()
                 new_route = self.command_route(route, context.get_time(), float(cmd[0]),
                                                float(cmd[1]))
                 if new_route is not route:
                     rp = self._plan_route(new_route)
                     state.get_mutable_abstract_state(self._route_index).set_value(
-                        (new_route, rp))
+                        (new_route, rp, revision))
                     state.get_mutable_abstract_state(self._plan_index).set_value(
                         self._footstep_plan(rp))
                     changed = True
