@@ -35,8 +35,9 @@ which the ``lead_steps`` of kept footsteps (1.5 s by default) covers on a robot.
 
 Ports: ``load`` in, the load the controller acts on [kg] (NaN: no change);
 ``estimate_count`` in, the estimates published so far (optional: when
-connected, nothing is replanned before the first, the scheduler's prior being
-no news);
+connected, nothing is replanned before the count moves from its value at the
+first update: the scheduler's prior, and a baseline published at the start,
+are no news);
 ``route_plan`` in, the footstep planner's
 :class:`~cartpush_drake.routes.RoutePlan` (an AbstractValue); ``route_command``
 out (an AbstractValue); ``planned_load`` out, the load the route in force was
@@ -100,6 +101,8 @@ class RouteReplanner(LeafSystem):
         self._table = table if table is not None else load_table(world.feasibility_file or None)
         self._initial = RouteCommand(load_kg=float(initial_load))
         self._state = self.DeclareAbstractState(AbstractValue.Make(self._initial))
+        #: the estimate count at the first update (NaN before it)
+        self._count0 = self.DeclareDiscreteState([math.nan])
         self.load_input = self.DeclareVectorInputPort("load", 1)
         self.estimate_count_input = self.DeclareVectorInputPort("estimate_count", 1)
         self.route_plan_input = self.DeclareAbstractInputPort(
@@ -161,9 +164,14 @@ class RouteReplanner(LeafSystem):
                             float(load), float(t))
 
     def _Update(self, context: Context, state: State):
-        if (self.estimate_count_input.HasValue(context)
-                and self.estimate_count_input.Eval(context)[0] < 1):
-            return EventStatus.DidNothing()  # no estimate yet: the prior is no news
+        if self.estimate_count_input.HasValue(context):
+            count = float(self.estimate_count_input.Eval(context)[0])
+            count0 = context.get_discrete_state(self._count0).GetAtIndex(0)
+            if math.isnan(count0):  # the first update: what counts as no news
+                state.get_mutable_discrete_state(self._count0).SetAtIndex(0, count)
+                return EventStatus.Succeeded()
+            if count <= count0:
+                return EventStatus.DidNothing()  # no new estimate: the prior is no news
         load = float(self.load_input.Eval(context)[0])
         current = self.command(context)
         if (math.isnan(load) or current.infeasible

@@ -27,7 +27,7 @@ LOAD_TIME = 7.4  # [s]
 CARPET = (1.6, 3.2, -0.3, 0.3)  # the map's carpet: x_min, x_max, y_min, y_max [m]
 
 
-def _run(load_after: float, t_end: float = 16.0, count: float = 1.0):
+def _run(load_after: float, t_end: float = 16.0, counting: bool = True):
     scenario = resolve_planned_route(load_scenario("route_planned"))
     geometry = planning_geometry(scenario)
     request = scenario.route.plan
@@ -41,7 +41,12 @@ def _run(load_after: float, t_end: float = 16.0, count: float = 1.0):
                                              np.array([[2.0, load_after, load_after]]))
     source = builder.AddSystem(TrajectorySource(load))
     builder.Connect(source.get_output_port(), replanner.load_input)
-    counter = builder.AddSystem(ConstantVectorSource([count]))
+    if counting:  # a baseline at 0 s, the 2 kg at 2.4 s, the new load with it
+        count = PiecewisePolynomial.ZeroOrderHold([0.0, 2.4, LOAD_TIME, 200.0],
+                                                  np.array([[1.0, 2.0, 3.0, 3.0]]))
+        counter = builder.AddSystem(TrajectorySource(count))
+    else:
+        counter = builder.AddSystem(ConstantVectorSource([1.0]))
     builder.Connect(counter.get_output_port(), replanner.estimate_count_input)
     builder.Connect(planner.route_plan_output, replanner.route_plan_input)
     builder.Connect(replanner.route_command_output, planner.route_command_input)
@@ -128,9 +133,10 @@ def test_a_load_no_gait_carries_stops_the_walk_at_the_branch():
 
 
 def test_no_replan_before_the_first_estimate():
-    """With ``estimate_count`` 0 the load signal is the scheduler's prior:
-    nothing is replanned."""
-    _, _, command, _ = _run(6.5, t_end=9.0, count=0.0)
+    """With ``estimate_count`` held at its first value (1: a baseline
+    published at the start) the load signal is the scheduler's prior, not an
+    estimate: nothing is replanned, though it jumps by 4.5 kg."""
+    _, _, command, _ = _run(6.5, t_end=9.0, counting=False)
     assert command.revision == 0
 
 
