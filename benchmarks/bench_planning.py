@@ -15,6 +15,11 @@ smallest distance to the map's walls at the true poses and whether it touched
 one; the walls are not bodies of the plant).
 
     python benchmarks/bench_planning.py [--repeats N] [--no-physics] [--seeds S ...] [--out FILE]
+    python benchmarks/bench_planning.py --replan [--seeds S ...] [--out FILE]
+
+``--replan`` walks the bundled scenarios whose robot plans its own route and
+plans again when its load estimate changes (:data:`PLANNED`) instead, and
+reports each replan's time, load and the gait walked at the end.
 """
 
 import argparse
@@ -98,6 +103,51 @@ def walk(name: str, seed: int | None = None) -> dict:
     }}
 
 
+#: The bundled scenarios with a route the robot plans itself and plans again
+#: (``route.plan``), walked with ``--replan``.
+PLANNED = ("route_planned", "route_planned_lighter")
+
+
+def walk_planned(name: str, seed: int | None = None) -> dict:
+    """A bundled ``route.plan`` scenario in full physics: the route metrics,
+    and each replan's time, load and gait from the logged series."""
+    import dataclasses as dc
+
+    import numpy as np
+
+    from cartpush_drake.evaluation.metrics import walk_summary
+    from cartpush_drake.scenario import load_scenario
+    from cartpush_drake.simulation import simulate
+
+    sc = load_scenario(name)
+    if seed is not None:
+        sc = dc.replace(sc, random_seed=seed)
+    r = simulate(sc)
+    m, s = r.metrics, r.series
+    t = np.asarray(s["t"])
+    count, load = np.ravel(s["replans"]), np.ravel(s["planned_load"])
+    changes = np.nonzero(np.diff(count))[0] + 1
+    rp = r.route_plan
+    cart_y = np.ravel(np.asarray(s["cart_pose"])[1])
+    return {name: {
+        "fell": m["fell"], "fall_time_s": m.get("fall_time_s"),
+        "route_completed": m.get("route_completed"), "route_time_s": m.get("route_time_s"),
+        "cart_goal_position_error_m": m.get("cart_goal_position_error_m"),
+        "cart_goal_heading_error_deg": m.get("cart_goal_heading_error_deg"),
+        "torso_tilt_max_deg": walk_summary(r)["torso_tilt_max_deg"],
+        "mass_estimate_kg": m.get("mass_estimate_kg"),
+        "false_triggers": m.get("false_triggers"),
+        "false_trigger_times_s": m.get("false_trigger_times_s"),
+        "replans": int(count[-1]),
+        "replan_times_s": [float(t[i]) for i in changes],
+        "replan_loads_kg": [float(load[i]) for i in changes],
+        "route_infeasible": bool(np.ravel(s["route_infeasible"])[-1]),
+        "final_step_length_m": rp.walk.step_length,
+        "cart_y_abs_max_m": float(np.max(np.abs(cart_y))),
+        "random_seed": sc.random_seed,
+    }}
+
+
 def main(argv=None) -> dict:
     from concurrent.futures import ProcessPoolExecutor
 
@@ -106,9 +156,21 @@ def main(argv=None) -> dict:
     p.add_argument("--no-physics", action="store_true")
     p.add_argument("--seeds", type=int, nargs="*", default=None,
                    help="walk each route once per seed (default: the scenario's own)")
-    p.add_argument("names", nargs="*", default=list(CASES))
+    p.add_argument("--replan", action="store_true",
+                   help="walk the bundled route.plan scenarios (PLANNED) instead")
+    p.add_argument("names", nargs="*", default=None)
     p.add_argument("--out", type=Path, default=None)
     a = p.parse_args(argv)
+    if a.replan:
+        out = {"replan": {}}
+        names = a.names or list(PLANNED)
+        with ProcessPoolExecutor(max_workers=2) as pool:
+            jobs = [(n, s) for n in names for s in (a.seeds or [None])]
+            results = pool.map(walk_planned, [n for n, _ in jobs], [s for _, s in jobs])
+            for (n, s), r in zip(jobs, results, strict=True):
+                out["replan"].update(r if s is None else {f"{n}_seed{s}": r[n]})
+        return emit(out, a.out, indent=1, default=float)
+    a.names = a.names or list(CASES)
     out = {"planning": {n: plan_times(n, a.repeats) for n in a.names}}
     if not a.no_physics:
         out["physics"] = {}

@@ -384,7 +384,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
                               preview=controller_preview(scenario, hand_height),
                               planner=planner, table=table, observer=observer,
                               floor=floor_belief(scenario, route_cart_offset(scenario)))
-    stack.replanner = add_route_replanner(builder, scenario, planner, stack.scheduler,
+    stack.replanner = add_route_replanner(builder, scenario, planner,
+                                          stack.estimator.mass_estimate_output,
                                           stack.estimator.estimate_count_output, T)
     c0 = stack.initial_com  # the reference at t = 0 plus the offset (on a slope: leaning)
     wik = builder.AddNamedSystem("walking_ik", WalkingIK(

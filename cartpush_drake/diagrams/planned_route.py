@@ -25,7 +25,6 @@ from cartpush_drake.robots import nao as nao_model
 from cartpush_drake.robots.floor import FloorConfig
 from cartpush_drake.scenario import Scenario, ScenarioError
 from cartpush_drake.systems.footstep_planner import FootstepPlanner
-from cartpush_drake.systems.gain_scheduler import GainScheduler
 from cartpush_drake.systems.route_replanner import RouteReplanner
 
 
@@ -89,13 +88,13 @@ def resolve_planned_route(scenario: Scenario) -> Scenario:
 
 
 def add_route_replanner(builder: DiagramBuilder, scenario: Scenario, planner: FootstepPlanner,
-                        scheduler: GainScheduler, estimate_count: OutputPort,
+                        mass_estimate: OutputPort, estimate_count: OutputPort,
                         period: float) -> RouteReplanner | None:
     """Adds the :class:`~cartpush_drake.systems.route_replanner.RouteReplanner`
     (named ``route_replanner``) of a planned route with ``route.plan.replan``
-    (None otherwise): the scheduler's target mass (the load the controller
-    acts on), the estimator's ``estimate_count`` and the planner's route plan
-    into it, its route command into the planner."""
+    (None otherwise): the estimator's published ``mass_estimate`` and its
+    ``estimate_count`` (published together) and the planner's route plan into
+    it, its route command into the planner."""
     route = scenario.route
     if route is None or route.plan is None or not route.plan.replan:
         return None
@@ -106,7 +105,7 @@ def add_route_replanner(builder: DiagramBuilder, scenario: Scenario, planner: Fo
         raise ScenarioError(f"route.plan: {e}") from None
     replanner = builder.AddNamedSystem("route_replanner", RouteReplanner(
         request, world, planning_geometry(scenario), request.load_kg, period))
-    builder.Connect(scheduler.target_mass_output, replanner.load_input)
+    builder.Connect(mass_estimate, replanner.load_input)
     builder.Connect(estimate_count, replanner.estimate_count_input)
     builder.Connect(planner.route_plan_output, replanner.route_plan_input)
     builder.Connect(replanner.route_command_output, planner.route_command_input)

@@ -4,10 +4,10 @@ A route the robot plans itself (``route.plan``,
 :class:`~cartpush_drake.routes.RoutePlanRequest`) is planned before the walk
 for the load the robot is told (:func:`~cartpush_drake.path_planning.plan_route`
 on the floor map, with the feasibility map's limits). During the walk the
-load the controller acts on (the gain scheduler's ``target_mass``: the
-published estimate) may differ: a load put on or taken off. Every control
-period this system compares it with the load the route in force was planned
-for; when they differ by ``replan_threshold_kg`` or more it plans again:
+mass estimator's published estimate may differ: a load put on or taken off.
+Every control period this system compares the estimate with the load the
+route in force was planned for; when they differ by ``replan_threshold_kg``
+or more it plans again:
 
 * **where from**: the footsteps that lift within ``lead_steps`` step periods
   are kept (a swing under way, and the next steps, are never moved); the new
@@ -33,11 +33,11 @@ The planning itself takes 0.03–0.5 s of wall time on a 2-core machine
 (``benchmarks/bench_planning.py``); in the simulation it is instantaneous,
 which the ``lead_steps`` of kept footsteps (1.5 s by default) covers on a robot.
 
-Ports: ``load`` in, the load the controller acts on [kg] (NaN: no change);
+Ports: ``load`` in, the published load estimate [kg] (the estimator's
+``mass_estimate``; NaN: no change);
 ``estimate_count`` in, the estimates published so far (optional: when
 connected, nothing is replanned before the count moves from its value at the
-first update: the scheduler's prior, and a baseline published at the start,
-are no news);
+first update: the estimate before it, a prior, is no news);
 ``route_plan`` in, the footstep planner's
 :class:`~cartpush_drake.routes.RoutePlan` (an AbstractValue); ``route_command``
 out (an AbstractValue); ``planned_load`` out, the load the route in force was
