@@ -105,7 +105,7 @@ def walk(name: str, seed: int | None = None) -> dict:
 
 #: The bundled scenarios with a route the robot plans itself and plans again
 #: (``route.plan``), walked with ``--replan``.
-PLANNED = ("route_planned", "route_planned_lighter")
+PLANNED = ("route_planned", "route_planned_lighter", "route_planned_heavy")
 
 
 def walk_planned(name: str, seed: int | None = None) -> dict:

@@ -395,6 +395,7 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     builder.Connect(plan_port, wik.plan_input)
     builder.Connect(foot_port, wik.foot_forces_input)
     builder.Connect(stack.reference.drag_lean_output, wik.hand_lead_input)
+    builder.Connect(kcom.handle_yaw_output, wik.handle_yaw_input)  # steering (routes)
     desired = wik.desired_state_output
     if mb.backlash_compensation_rad > 0.0:  # the controller's dead-band inverse
         comp = builder.AddNamedSystem("backlash_compensation", BacklashCompensation(
@@ -431,7 +432,8 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
     signals = {
         "zmp_measured": zmp_port, "foot_forces": foot_port,
         "com_measured": kcom.com_measured_output, "hand_height": kcom.hand_height_output,
-        "feet_target": wik.feet_target_output, **stack_signals(stack),
+        "feet_target": wik.feet_target_output, "steer": wik.steer_output,
+        "handle_yaw": kcom.handle_yaw_output, **stack_signals(stack),
         "torso": monitor.torso_output, "feet": monitor.feet_output,
         "com_true": monitor.com_true_output, "cart_x": monitor.cart_x_output,
     }

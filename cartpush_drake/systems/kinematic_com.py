@@ -21,6 +21,10 @@ kinematic context of the plant (a scratch context, not state):
 * ``hand_position``: the two hand points' midpoint (x, y), placed like the
   CoM: ``zmp_measured + (h − p)_xy`` [m] (where the robot holds the handle,
   so where its cart is, from its own sensors);
+* ``handle_yaw``: the heading of the handle the hands hold (the line from
+  the right hand point to the left, turned by −90°) less the mean heading of
+  the two soles [rad]: the cart's yaw relative to the feet, from the encoders
+  alone (the IMU's yaw cancels; 0 with the handle square to the feet);
 * ``com_acc_measured``: the torso acceleration in world from the accelerometer,
   ``a = R_WT f + g_W`` [m/s²] (f the specific force in T, g_W the gravity the
   robot knows: ``(0, 0, −g)``, or on a planned uniform slope θ, where the world
@@ -32,6 +36,8 @@ If the FSR sum is below ``min_load`` (no foot loaded) the outputs are held.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from pydrake.common.eigen_geometry import Quaternion
@@ -63,6 +69,7 @@ class KinematicCom(LeafSystem):
         - hand_height
         - com_acc_measured
         - hand_position
+        - handle_yaw
 
     Ports:
         joint_positions: the 26 encoder angles in ``nao.JOINT_NAMES`` order [rad].
@@ -78,6 +85,8 @@ class KinematicCom(LeafSystem):
         hand_height: mean hand-point height above the loaded soles [m].
         hand_position: (x, y) [m] of the hand points' midpoint,
             zmp_measured + (h − p) (the world of the robot's belief).
+        handle_yaw: the handle's heading less the soles' mean heading [rad]
+            (counter-clockwise; see above).
         com_acc_measured: torso acceleration in world (x, y, z) [m/s²].
 
     Args:
@@ -122,6 +131,7 @@ class KinematicCom(LeafSystem):
         self._hand_index = self.DeclareDiscreteState(1)
         self._acc_index = self.DeclareDiscreteState(3)
         self._hand_xy_index = self.DeclareDiscreteState(2)
+        self._handle_yaw_index = self.DeclareDiscreteState(1)
         self.com_measured_output = self.DeclareStateOutputPort(
             "com_measured", self._com_index)
         self.com_minus_zmp_output = self.DeclareStateOutputPort(
@@ -132,6 +142,8 @@ class KinematicCom(LeafSystem):
             "com_acc_measured", self._acc_index)
         self.hand_position_output = self.DeclareStateOutputPort(
             "hand_position", self._hand_xy_index)
+        self.handle_yaw_output = self.DeclareStateOutputPort(
+            "handle_yaw", self._handle_yaw_index)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=period, offset_sec=0.0, update=self._Update)
 
@@ -186,7 +198,9 @@ class KinematicCom(LeafSystem):
         f_l = float(f[:4].sum())
         w = min(max(f_l / total, 0.0), 1.0)
         z_s = w * X_L.translation()[2] + (1.0 - w) * X_R.translation()[2]
-        h = 0.5 * sum(f.CalcPoseInWorld(ctx).translation() for f in self._hands)
+        h_l, h_r = (f.CalcPoseInWorld(ctx).translation() for f in self._hands)
+        h = 0.5 * (h_l + h_r)
+        self._handle_yaw = _handle_yaw(h_l, h_r, X_L, X_R)
         return c, px / total, py / total, z_s, float(h[2]) - z_s, h
 
     def _Update(self, context, discrete_state):
@@ -210,6 +224,21 @@ class KinematicCom(LeafSystem):
         discrete_state.set_value(self._hand_index, [z_h])
         discrete_state.set_value(self._hand_xy_index,
                                  [zmp[0] + h[0] - px, zmp[1] + h[1] - py])
+        discrete_state.set_value(self._handle_yaw_index, [self._handle_yaw])
+
+
+def _handle_yaw(h_l, h_r, X_L, X_R) -> float:
+    """The heading of the line from hand point ``h_r`` to ``h_l``, turned by
+    −90°, less the mean heading of the soles ``X_L``, ``X_R`` (one frame) [rad]."""
+    handle = math.atan2(-(h_l[0] - h_r[0]), h_l[1] - h_r[1])
+    yaw_l, yaw_r = (math.atan2(R[1, 0], R[0, 0])
+                    for R in (X_L.rotation().matrix(), X_R.rotation().matrix()))
+    feet = yaw_l + 0.5 * _wrap(yaw_r - yaw_l)
+    return _wrap(handle - feet)
+
+
+def _wrap(a: float) -> float:
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
 def _level_rotation(quaternion_wxyz) -> RotationMatrix:

@@ -34,6 +34,22 @@ input, by which the planned CoM leans back in a turn for the cart's falling
 drag (``ZmpReference.drag_lean``), so that the cart keeps to its path. With every yaw exactly 0
 the legs come from ``leg_ik`` as before (bit for bit).
 
+**Steering the cart on a route.** The hands' ball constraints pass no
+lateral force, so the cart turns only by the yaw couple of the two hands'
+pushes; under a heavy load the arms (position-controlled servos) give way to
+it and the cart's heading lags the feet's, the more the heavier the load
+(``benchmarks/RESULTS.md``). With the optional ``handle_yaw`` input (the
+measured yaw of the handle relative to the feet,
+:class:`~cartpush_drake.systems.kinematic_com.KinematicCom`'s, from the
+encoders) the hands move apart along torso x on a route's plan:
+``u = k_p e + ∫ k_i e dt`` (the integral and u clamped to ``steer_limit``),
+``e = −handle_yaw`` (the plan turns the cart and the feet as one rigid pair:
+the handle square to the feet), the left hand by ``−(w/2) tan u``, the right
+by ``+(w/2) tan u`` (w the hand points' distance at the handle-holding pose),
+which yaws the handle by u relative to the torso. The integral takes out
+the servos' steady give. Off on a straight walk's plan (bit for bit) and
+with the input unconnected.
+
 The ``desired_state`` output is a first-order hold between the targets of
 ``t_k`` and ``t_{k+1}``: ``q_d(t) = q_k + (t − t_k)/T·(q_{k+1} − q_k)``,
 ``v_d = (q_{k+1} − q_k)/T``. The plant samples it at every plant step; it is a
@@ -55,6 +71,7 @@ feet from slipping (≤ 0.1 mm per stance in 30 s walks, bench_walk.py).
 from __future__ import annotations
 
 import dataclasses as dc
+import math
 
 import numpy as np
 from pydrake.common.value import AbstractValue
@@ -90,6 +107,16 @@ class WalkingIKConfig:
         fdc_gain: FDC gain K [m/(N·s)]; 0 disables the FDC.
         fdc_leak: FDC leak time constant τ [s].
         fdc_limit: FDC height-offset limit [m].
+        steer_gain_p: on a route, with the ``handle_yaw`` input: the
+            proportional gain of the cart's steering correction [-] (see
+            :class:`WalkingIK`); 0.5 answers half a lag at once.
+        steer_gain_i: its integral gain [1/s]; 2/s builds a correction of the
+            lag within half a second (two thirds of a step period), slower
+            than the 10 ms tick and the servos. Both set by hand, first try,
+            not tuned on a benchmark.
+        steer_limit: the largest correction [rad]; 0.25 rad spreads the
+            hands by ±(w/2)·tan 0.25 ≈ ±13 mm, inside the ±30 mm of the arm
+            table with the hands' CoM-following move.
     """
 
     torso_height: float = 0.3128  # [m]
@@ -102,6 +129,9 @@ class WalkingIKConfig:
     fdc_gain: float = 2e-4  # [m/(N·s)]
     fdc_leak: float = 0.1  # [s]
     fdc_limit: float = 0.005  # [m]
+    steer_gain_p: float = 0.5  # [-]
+    steer_gain_i: float = 2.0  # [1/s]
+    steer_limit: float = 0.25  # [rad]
 
 
 class WalkingIK(LeafSystem):
@@ -115,12 +145,14 @@ class WalkingIK(LeafSystem):
         - foot_forces
         - plan
         - hand_lead
+        - handle_yaw
         output_ports:
         - desired_state
         - torso_target
         - feet_target
         - fdc_offset
         - torso_yaw
+        - steer
 
     Ports:
         com_plan: the preview plan ``[x, ẋ, ẍ, y, ẏ, ÿ]`` (m, m/s, m/s²), world.
@@ -133,6 +165,9 @@ class WalkingIK(LeafSystem):
             ``t_{k+1}`` [m] (``ZmpReference.drag_lean``: in a turn the planned
             CoM leans back for the falling drag while the cart keeps to its
             path); unconnected: 0.
+        handle_yaw: optional: the measured yaw of the handle relative to the
+            feet [rad] (``KinematicCom.handle_yaw``), for the steering
+            correction on a route; unconnected: none.
         desired_state: ``[q_d; v_d]`` in the NAO's JointActuatorIndex order
             (rad, rad/s), first-order hold inside the tick, for
             ``plant.get_desired_state_input_port(nao)``.
@@ -142,6 +177,7 @@ class WalkingIK(LeafSystem):
         fdc_offset: the FDC height offset Δz [m].
         torso_yaw: the torso's yaw about world z at ``t_{k+1}`` [rad]: the
             coupled legs' (0 on the straight walk).
+        steer: the steering correction u at ``t_{k+1}`` [rad] (0 without it).
 
     Args:
         plant: the finalized plant holding the NAO (only a private context of
@@ -207,8 +243,13 @@ class WalkingIK(LeafSystem):
         self._delta0 = c0 - p_t[:2]  # CoM − torso at t = 0 (the turning hands' origin)
         self._q0_instance = q0
         qa0 = q0[self._act_qi]
+        # the hand points' half distance at the handle-holding pose (steering)
+        plant.SetPositions(self._kin, nao, q_nom)
+        h_l, h_r = (plant.GetFrameByName(n_, nao).CalcPoseInWorld(self._kin).translation()
+                    for n_ in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND))
+        self._half_w = 0.5 * float(np.hypot(*(h_l - h_r)[:2]))
         # state: [q_prev (nu), q_next (nu), t_k, delta (2), dz, torso (3), feet (6),
-        #         torso yaw]
+        #         torso yaw, steering integral, steering correction]
         self._i_prev = slice(0, self._nu)
         self._i_next = slice(self._nu, 2 * self._nu)
         self._i_t = 2 * self._nu
@@ -217,13 +258,16 @@ class WalkingIK(LeafSystem):
         self._i_torso = slice(2 * self._nu + 4, 2 * self._nu + 7)
         self._i_feet = slice(2 * self._nu + 7, 2 * self._nu + 13)
         self._i_yaw = 2 * self._nu + 13
+        self._i_steer_i = 2 * self._nu + 14
+        self._i_steer = 2 * self._nu + 15
         x0 = np.concatenate([qa0, qa0, [0.0], delta, [0.0], p_t,
-                             feet0["L"], feet0["R"], [0.0]])
+                             feet0["L"], feet0["R"], [0.0, 0.0, 0.0]])
         self._state_index = self.DeclareDiscreteState(x0)
         self.com_plan_input = self.DeclareVectorInputPort("com_plan", 6)
         self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
         self.plan_input = declare_plan_input(self)
         self.hand_lead_input = self.DeclareVectorInputPort("hand_lead", 1)
+        self.handle_yaw_input = self.DeclareVectorInputPort("handle_yaw", 1)
         ticket = {self.discrete_state_ticket(self._state_index)}
         # [q_prev, q_next − q_prev, (q_next − q_prev)/T, t_k]: once per tick,
         # for the desired state the plant reads at every step
@@ -244,6 +288,9 @@ class WalkingIK(LeafSystem):
             "fdc_offset", 1, self._CalcDz, ticket)
         self.torso_yaw_output = self.DeclareVectorOutputPort(
             "torso_yaw", 1, self._CalcYaw, ticket)
+        self.steer_output = self.DeclareVectorOutputPort(
+            "steer", 1,
+            lambda ctx, out: out.SetFromVector([self._state(ctx)[self._i_steer]]), ticket)
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=self._T, offset_sec=0.0, update=self._Update)
 
@@ -357,8 +404,9 @@ class WalkingIK(LeafSystem):
         p_tx = com_xy[0] - delta[0]
         return (com_xy[0] - self._c0x) - (p_tx - self._p_torso0_x)
 
-    def _solve(self, com_xy, feet, delta, dz, hand_dx):
-        """One fixed-point step: returns (q_instance, new delta, p_torso)."""
+    def _solve(self, com_xy, feet, delta, dz, hand_dx, spread: float = 0.0):
+        """One fixed-point step: returns (q_instance, new delta, p_torso);
+        ``spread``: the left hand ``spread`` [m] back, the right forward."""
         p_t = np.array([com_xy[0] - delta[0], com_xy[1] - delta[1],
                         self._config.torso_height])
         q = self._q_nom.copy()
@@ -368,25 +416,32 @@ class WalkingIK(LeafSystem):
             x, y, z = (float(v) for v in feet[s][:3])
             # the sole (its z moved by ±dz/2) in the torso frame, as floats
             q[self._leg_qi[s]] = leg_ik((x - tx, y - ty, (z + half) - tz), s)
-        if hand_dx != 0.0:
-            q[self._arm_qi] = self._arm_angles(hand_dx)
+        if hand_dx != 0.0 or spread != 0.0:
+            q[self._arm_qi] = self._arm_angles(hand_dx, spread)
         self._plant.SetPositions(self._kin, self._nao, q)
         com = self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
         return q, com[:2] - p_t[:2], p_t
 
-    def _arm_angles(self, hand_dx: float) -> np.ndarray:
+    def _arm_angles(self, hand_dx: float, spread: float = 0.0) -> np.ndarray:
         """The tracking arm angles that move both hands by ``hand_dx`` [m] along
-        torso x: the tabulated family, interpolated linearly (clamped to its range)."""
+        torso x: the tabulated family, interpolated linearly (clamped to its
+        range); with ``spread`` [m] the left hand by ``hand_dx − spread``, the
+        right by ``hand_dx + spread``."""
+        if spread != 0.0:
+            left = self._arm_angles(hand_dx - spread)
+            right = self._arm_angles(hand_dx + spread)
+            return np.concatenate([left[:4], right[4:]])
         g, tab = self._arm_grid, self._arm_table
         x = min(max(hand_dx, g[0]), g[-1])
         i = min(int((x - g[0]) / (g[1] - g[0])), len(g) - 2)
         f = (x - g[i]) / (g[1] - g[0])
         return tab[i] + f * (tab[i + 1] - tab[i])
 
-    def _solve_yaw(self, com_xy, feet, yaws, delta, dz, lead: float = 0.0):
+    def _solve_yaw(self, com_xy, feet, yaws, delta, dz, lead: float = 0.0,
+                   spread: float = 0.0):
         """One fixed-point step with yawed soles (the coupled legs), the hands
-        ``lead`` [m] further along torso x: returns (q_instance, new delta,
-        p_torso, torso yaw)."""
+        ``lead`` [m] further along torso x (and ``spread`` as in :meth:`_solve`):
+        returns (q_instance, new delta, p_torso, torso yaw)."""
         p_t = np.array([com_xy[0] - delta[0], com_xy[1] - delta[1],
                         self._config.torso_height])
         q = self._q_nom.copy()
@@ -406,7 +461,7 @@ class WalkingIK(LeafSystem):
             # δ turns with the robot, δ_0 does not
             hand_dx = float(delta[0] * np.cos(psi) + delta[1] * np.sin(psi)
                             - self._delta0[0]) + lead
-            q[self._arm_qi] = self._arm_angles(hand_dx)
+            q[self._arm_qi] = self._arm_angles(hand_dx, spread)
         self._plant.SetPositions(self._kin, self._nao, q)
         com = self._plant.CalcCenterOfMassPositionInWorld(self._kin, [self._nao])
         return q, com[:2] - p_t[:2], p_t, psi
@@ -468,15 +523,21 @@ class WalkingIK(LeafSystem):
         delta = s[self._i_delta].copy()
         lead = float(self.hand_lead_input.Eval(context)[0]) \
             if self.hand_lead_input.HasValue(context) else 0.0
+        steer_i, steer = s[self._i_steer_i], 0.0
+        if plan.is_route and self.handle_yaw_input.HasValue(context):
+            steer_i, steer = self.steering(steer_i,
+                                           float(self.handle_yaw_input.Eval(context)[0]))
+        spread = self._half_w * math.tan(steer) if steer != 0.0 else 0.0
         q, p_t, psi = None, None, 0.0
         for _ in range(max(1, c.com_iterations)):
             if yaws is None:
                 hand_dx = self._hand_dx(com, delta)
                 if lead != 0.0 and self._config.hands_follow_com:
                     hand_dx += lead
-                q, delta_new, p_t = self._solve(com, feet, delta, dz, hand_dx)
+                q, delta_new, p_t = self._solve(com, feet, delta, dz, hand_dx, spread)
             else:
-                q, delta_new, p_t, psi = self._solve_yaw(com, feet, yaws, delta, dz, lead)
+                q, delta_new, p_t, psi = self._solve_yaw(com, feet, yaws, delta, dz, lead,
+                                                         spread)
             if c.com_iterations > 0:
                 delta = delta_new
         s[self._i_prev] = s[self._i_next]
@@ -488,4 +549,16 @@ class WalkingIK(LeafSystem):
         s[self._i_feet] = np.concatenate([feet["L"] + [0.0, 0.0, 0.5 * dz],
                                           feet["R"] - [0.0, 0.0, 0.5 * dz]])
         s[self._i_yaw] = psi
+        s[self._i_steer_i] = steer_i
+        s[self._i_steer] = steer
         discrete_state.set_value(self._state_index, s)
+
+    def steering(self, integral: float, handle_yaw: float) -> tuple[float, float]:
+        """One tick of the steering correction (see the class doc): the new
+        integral and the correction u [rad], from the last integral [rad] and
+        the measured ``handle_yaw`` [rad]."""
+        c = self._config
+        e = -handle_yaw
+        lim = c.steer_limit
+        integral = min(max(integral + self._T * c.steer_gain_i * e, -lim), lim)
+        return integral, min(max(c.steer_gain_p * e + integral, -lim), lim)

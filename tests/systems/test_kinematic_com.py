@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from pydrake.common.eigen_geometry import Quaternion
 from pydrake.math import RigidTransform, RotationMatrix
 
@@ -83,3 +84,46 @@ def test_hand_position_is_placed_like_the_com(nao_plant):
                                atol=1e-12)
     np.testing.assert_allclose(kcom.com_measured_output.Eval(ctx)[:2], zmp + c[:2] - p,
                                atol=1e-12)
+
+
+def _handle_yaw(kcom, angles, yaw_imu):
+    ctx = kcom.CreateDefaultContext()
+    kcom.joint_positions_input.FixValue(ctx, angles)
+    kcom.imu_orientation_input.FixValue(ctx, [np.cos(yaw_imu / 2), 0.0, 0.0,
+                                              np.sin(yaw_imu / 2)])
+    kcom.imu_linear_acceleration_input.FixValue(ctx, [0.0, 0.0, 9.81])
+    kcom.fsr_forces_input.FixValue(ctx, np.full(8, 6.0))
+    kcom.zmp_measured_input.FixValue(ctx, [0.0, 0.0])
+    ctx.SetDiscreteState(kcom.EvalUniquePeriodicDiscreteUpdate(ctx))
+    return float(kcom.handle_yaw_output.Eval(ctx)[0])
+
+
+def test_handle_yaw_from_the_encoders(nao_plant):
+    """``handle_yaw`` at the handle-holding pose is 0 (the arms mirrored, to
+    1e-12 rad) whatever the IMU's yaw; with the arms of WalkingIK's table
+    moving the left hand 10 mm back and the right 10 mm forward along torso x
+    it is atan(20 mm / w) (w the hands' distance, within 1e-4 rad), the same
+    at IMU yaws 0 and 1.2 rad (1e-12): the IMU's yaw cancels against the soles'."""
+    from cartpush_drake.systems.walking_ik import WalkingIK, WalkingIKConfig
+
+    plant, nao = nao_plant
+    kcom = KinematicCom(plant, nao)
+    cfg = WalkingIKConfig()
+    feet = {"L": (0.0, 0.05, 0.0), "R": (0.0, -0.05, 0.0)}
+    wik = WalkingIK(plant, nao, cfg, initial_com=(0.015, 0.0), initial_feet=feet)
+    q = wik.initial_positions()
+    names = list(nao_model.JOINT_NAMES)
+    qi = {n: plant.GetJointByName(n, nao).position_start() - 7 for n in names}
+    nominal = np.array([q[7 + qi[n]] for n in names])
+    assert abs(_handle_yaw(kcom, nominal, 0.0)) < 1e-12
+    assert abs(_handle_yaw(kcom, nominal, 1.2)) < 1e-12
+    q[wik._arm_qi] = wik._arm_angles(0.0, 0.01)
+    spread = np.array([q[7 + qi[n]] for n in names])
+    kin = plant.CreateDefaultContext()
+    plant.SetPositions(kin, nao, wik.initial_positions())
+    h_l, h_r = (plant.GetFrameByName(n, nao).CalcPoseInWorld(kin).translation()
+                for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND))
+    w = float(np.hypot(*(h_l - h_r)[:2]))
+    got = _handle_yaw(kcom, spread, 0.0)
+    assert got == pytest.approx(np.arctan(0.02 / w), abs=1e-4)
+    assert _handle_yaw(kcom, spread, 1.2) == pytest.approx(got, abs=1e-12)

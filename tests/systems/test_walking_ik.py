@@ -266,3 +266,67 @@ def test_hand_lead_moves_the_hands_along_the_torso_heading(nao_plant):
     d = hands(0.003) - hands(0.0)
     assert d[1] == pytest.approx(0.003, abs=5e-5)
     assert abs(d[0]) < 5e-5
+
+
+def test_steering_one_tick_against_hand_computed_values(nao_plant):
+    """One tick of the steering correction: handle yaw +0.1 rad (the cart
+    turned left of the feet), integral 0.02 rad, T = 0.01 s, k_i = 2/s,
+    k_p = 0.5: e = −0.1, integral 0.02 − 0.01·2·0.1 = 0.018, u = −0.05 + 0.018
+    = −0.032 rad; both clamped to ±0.25 rad (a large error saturates at the
+    limit)."""
+    plant, nao = nao_plant
+    dut, _ = _walking_ik(plant, nao)
+    integral, u = dut.steering(0.02, 0.1)
+    assert integral == pytest.approx(0.018, abs=1e-15)
+    assert u == pytest.approx(-0.032, abs=1e-15)
+    assert dut.steering(0.24, -3.0) == (0.25, 0.25)
+
+
+def test_steering_spreads_the_hands_and_yaws_the_handle(nao_plant):
+    """On a route's plan with ``handle_yaw`` connected and −0.1 rad read (the
+    cart turned right of the feet), ten ticks steer left: u > 0 grows by the
+    integral, and the commanded arms put the left hand behind the right by
+    w·tan(u) in the torso frame (w the hands' distance at the holding pose,
+    within 0.1 mm: the arm table is interpolated), so the handle's yaw from
+    the commanded angles is +u; unconnected, the arms are the untouched ones."""
+    plant, nao = nao_plant
+    walk = WalkConfig(step_length=0.03, zmp_forward_offset=0.015, initial_stand=0.2)
+    rp = footsteps_along(cart_path((0.3, 0.0, 0.0),
+                                   RouteConfig(waypoints=[Waypoint(forward=0.3)]),
+                                   axle_x=0.0), walk, 0.3)
+    plan = FootstepPlan.from_footsteps(walk, rp.footsteps, rp.stands, rp.initial_feet,
+                                       rp.t_end_walk)
+    states = []
+    for yaw in (None, -0.1):
+        dut = WalkingIK(plant, nao, WalkingIKConfig(), initial_com=(0.015, 0.0),
+                        initial_feet=plan.feet_positions(0.0))
+        ctx = dut.CreateDefaultContext()
+        dut.plan_input.FixValue(ctx, plan)
+        dut.com_plan_input.FixValue(ctx, [0.015, 0.0, 0.0, 0.0, 0.0, 0.0])
+        dut.foot_forces_input.FixValue(ctx, [25.0, 25.0])
+        if yaw is not None:
+            dut.handle_yaw_input.FixValue(ctx, [yaw])
+        for k in range(10):
+            ctx.SetTime(0.01 * k)
+            ctx.SetDiscreteState(dut.EvalUniquePeriodicDiscreteUpdate(ctx))
+        states.append((dut, ctx))
+    (d0, c0), (d1, c1) = states
+    assert d0.steer_output.Eval(c0)[0] == 0.0
+    u = d1.steer_output.Eval(c1)[0]
+    assert u == pytest.approx(0.05 + 0.1 * 2.0 * 0.01 * 10, abs=1e-12)
+    kin = plant.CreateDefaultContext()
+    hands = []
+    for dut, ctx in states:
+        q = dut.initial_positions()
+        q_act = ctx.get_discrete_state(0).get_value()[dut._i_next]
+        q[dut._act_qi] = q_act
+        q[0:7] = [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.3]
+        plant.SetPositions(kin, nao, q)
+        torso = plant.GetBodyByName(nao_model.TORSO_BODY, nao).body_frame()
+        hands.append([plant.GetFrameByName(n, nao).CalcPose(kin, torso).translation()
+                      for n in (nao_model.LEFT_HAND, nao_model.RIGHT_HAND)])
+    (l0, r0), (l1, r1) = hands
+    w = float(np.hypot(*(l0 - r0)[:2]))
+    assert (l1[0] - r1[0]) == pytest.approx(-w * np.tan(u), abs=1e-4)
+    assert np.arctan2(-(l1[0] - r1[0]), l1[1] - r1[1]) == pytest.approx(u, abs=2e-3)
+    assert (l0[0] - r0[0]) == pytest.approx(0.0, abs=1e-12)

@@ -117,6 +117,9 @@ multibody:
   fdc_gain: 0.0002
   fdc_leak: 0.1
   fdc_limit: 0.005
+  steer_gain_p: 0.5
+  steer_gain_i: 2.0
+  steer_limit: 0.25
   plant:
     time_step: 0.002
     use_sampled_output_ports: true
