@@ -257,10 +257,15 @@ class RoutePlanRequest:
         load_kg: the load the first plan is made for [kg]: what the robot is
             told before it walks (default 0: an empty cart, the estimator finds
             the rest).
-        replan: plan again from a point of the walk ahead when the load the
-            controller acts on moves by ``replan_threshold_kg`` from the one
-            the route was planned for.
-        replan_threshold_kg: the change of the load that plans again [kg].
+        replan: plan again from a point of the walk ahead when the load
+            estimate moves by ``replan_threshold_kg`` from the load the route
+            was planned for, in ``replan_confirm`` published estimates in a row.
+        replan_threshold_kg: the change of the load that plans again [kg]
+            (1 kg: twice the scatter of the change detector's estimates on
+            the straights between a route's turns under a heavy load).
+        replan_confirm: the published estimates in a row, each off by the
+            threshold on the same side, that plan again (2: a single estimate
+            read across a turn does not) [-].
         lead_steps: the footsteps that lift within this many step periods of
             a replan are kept; the new route starts where the last of them
             lands [-].
@@ -272,7 +277,8 @@ class RoutePlanRequest:
     goal_heading_deg: float = 0.0  # [deg]
     load_kg: float = 0.0  # [kg]
     replan: bool = True
-    replan_threshold_kg: float = 0.5  # [kg]
+    replan_threshold_kg: float = 1.0  # [kg]
+    replan_confirm: int = 2
     lead_steps: int = 2
 
     @property
@@ -293,6 +299,8 @@ class RoutePlanRequest:
         if not self.replan_threshold_kg > 0:
             raise ValueError("route.plan.replan_threshold_kg must be > 0 kg, got "
                              f"{self.replan_threshold_kg}")
+        if self.replan_confirm < 1:
+            raise ValueError(f"route.plan.replan_confirm must be >= 1, got {self.replan_confirm}")
         if self.lead_steps < 1:
             raise ValueError(f"route.plan.lead_steps must be >= 1, got {self.lead_steps}")
 

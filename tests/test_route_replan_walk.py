@@ -1,11 +1,11 @@
-"""A route the robot plans itself, replanned in full physics: the first 4 s of
+"""A route the robot plans itself, replanned in full physics: the first 6 s of
 ``route_planned_lighter`` (the robot told 6.5 kg, so it plans the way round
 the carpet; the cart carries 2 kg). The change estimator publishes its first
-estimate during the first steps; the replanner, reading only the estimator's
-outputs (realistic sensors, the default robot side), plans again once, for
-that estimate, and the route in force is the short way: one straight to the
-goal with 4 cm steps. The footsteps walked before the replan are the first
-plan's."""
+estimates during the first steps; the replanner, reading only the estimator's
+outputs (realistic sensors, the default robot side), plans again once, at the
+second estimate off the told load by the threshold, for it, and the route in
+force is the short way: one straight to the goal with 4 cm steps. The
+footsteps walked before the replan are the first plan's."""
 
 import dataclasses as dc
 
@@ -21,13 +21,14 @@ from cartpush_drake.simulation import simulate
 @pytest.fixture(scope="module")
 def early():
     sc = load_scenario("route_planned_lighter")
-    return sc, simulate(dc.replace(sc, duration=4.0))
+    return sc, simulate(dc.replace(sc, duration=6.0))
 
 
-def test_one_replan_at_the_first_estimate_for_that_estimate(early):
-    """One replan, at the tick of the first published estimate (between 1.65
-    and 4 s, after the first step), for the estimate then published (within
-    0.3 kg of the 2 kg on the cart); no route was infeasible."""
+def test_one_replan_at_the_second_estimate_for_it(early):
+    """One replan, at the tick of the second published estimate (both more
+    than the 1 kg threshold below the told 6.5 kg; between 1.65 and 6 s), for
+    the estimate then published (within 0.3 kg of the 2 kg on the cart); no
+    route was infeasible."""
     _, r = early
     s = r.series
     t = np.asarray(s["t"])
@@ -35,10 +36,10 @@ def test_one_replan_at_the_first_estimate_for_that_estimate(early):
     count = np.ravel(s["estimate_count"])
     assert replans[-1] == 1
     i = int(np.argmax(replans > 0))
-    first = int(np.argmax(count > count[0]))
-    assert 1.65 < t[i] < 4.0 and i - first in (0, 1)
+    second = int(np.argmax(count > count[0] + 1))
+    assert 1.65 < t[i] < 6.0 and i - second in (0, 1)
     assert np.ravel(s["planned_load"])[-1] == pytest.approx(
-        np.ravel(s["mass_estimate"])[first], abs=1e-12)
+        np.ravel(s["mass_estimate"])[second], abs=1e-12)
     assert abs(np.ravel(s["planned_load"])[-1] - 2.0) < 0.3
     assert np.ravel(s["route_infeasible"])[-1] == 0.0
 

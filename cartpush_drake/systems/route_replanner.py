@@ -5,9 +5,10 @@ A route the robot plans itself (``route.plan``,
 for the load the robot is told (:func:`~cartpush_drake.path_planning.plan_route`
 on the floor map, with the feasibility map's limits). During the walk the
 mass estimator's published estimate may differ: a load put on or taken off.
-Every control period this system compares the estimate with the load the
-route in force was planned for; when they differ by ``replan_threshold_kg``
-or more it plans again:
+At each newly published estimate this system compares it with the load the
+route in force was planned for; when ``replan_confirm`` estimates in a row
+differ from it by ``replan_threshold_kg`` or more, on the same side, it plans
+again for the latest (a single estimate read across a turn does not):
 
 * **where from**: the footsteps that lift within ``lead_steps`` step periods
   are kept (a swing under way, and the next steps, are never moved); the new
@@ -36,8 +37,10 @@ which the ``lead_steps`` of kept footsteps (1.5 s by default) covers on a robot.
 Ports: ``load`` in, the published load estimate [kg] (the estimator's
 ``mass_estimate``; NaN: no change);
 ``estimate_count`` in, the estimates published so far (optional: when
-connected, nothing is replanned before the count moves from its value at the
-first update: the estimate before it, a prior, is no news);
+connected, the estimates are judged as they are published, and nothing is
+replanned before the count moves from its value at the first update: the
+estimate before it, a prior, is no news; unconnected, every tick is judged and
+one estimate off by the threshold plans again);
 ``route_plan`` in, the footstep planner's
 :class:`~cartpush_drake.routes.RoutePlan` (an AbstractValue); ``route_command``
 out (an AbstractValue); ``planned_load`` out, the load the route in force was
@@ -101,8 +104,9 @@ class RouteReplanner(LeafSystem):
         self._table = table if table is not None else load_table(world.feasibility_file or None)
         self._initial = RouteCommand(load_kg=float(initial_load))
         self._state = self.DeclareAbstractState(AbstractValue.Make(self._initial))
-        #: the estimate count at the first update (NaN before it)
-        self._count0 = self.DeclareDiscreteState([math.nan])
+        #: [the estimate count at the first update (NaN before it), the count
+        #: last judged, the estimates in a row off the planned load, their side]
+        self._count0 = self.DeclareDiscreteState([math.nan, math.nan, 0.0, 0.0])
         self.load_input = self.DeclareVectorInputPort("load", 1)
         self.estimate_count_input = self.DeclareVectorInputPort("estimate_count", 1)
         self.route_plan_input = self.DeclareAbstractInputPort(
@@ -164,24 +168,38 @@ class RouteReplanner(LeafSystem):
                             float(load), float(t))
 
     def _Update(self, context: Context, state: State):
-        if self.estimate_count_input.HasValue(context):
-            count = float(self.estimate_count_input.Eval(context)[0])
-            count0 = context.get_discrete_state(self._count0).GetAtIndex(0)
-            if math.isnan(count0):  # the first update: what counts as no news
-                state.get_mutable_discrete_state(self._count0).SetAtIndex(0, count)
-                return EventStatus.Succeeded()
-            if count <= count0:
-                return EventStatus.DidNothing()  # no new estimate: the prior is no news
         load = float(self.load_input.Eval(context)[0])
         current = self.command(context)
-        if (math.isnan(load) or current.infeasible
-                or abs(load - current.load_kg) < self._request.replan_threshold_kg):
-            return EventStatus.DidNothing()
+        off = load - current.load_kg
+        far = abs(off) >= self._request.replan_threshold_kg
+        counts = context.get_discrete_state(self._count0).get_value()
+        count0, judged, streak, side = (float(v) for v in counts)
+        changed = False
+        if self.estimate_count_input.HasValue(context):
+            count = float(self.estimate_count_input.Eval(context)[0])
+            if math.isnan(count0):  # the first update: what counts as no news
+                count0 = judged = count
+                changed = True
+            elif count > judged:  # a newly published estimate: judge it
+                sign = math.copysign(1.0, off)
+                streak = (streak + 1.0 if sign == side else 1.0) if far else 0.0
+                side, judged, changed = sign, count, True
+        else:  # no count: every tick is judged
+            streak = 1.0 if far else 0.0
+        status = EventStatus.Succeeded() if changed else EventStatus.DidNothing()
+        if changed:
+            state.get_mutable_discrete_state(self._count0).set_value(
+                [count0, judged, streak, side])
+        need = self._request.replan_confirm if self.estimate_count_input.HasValue(context) \
+            else 1
+        if math.isnan(load) or current.infeasible or not far or streak < need:
+            return status
         plan = self.route_plan_input.Eval(context)
         if plan is None:
-            return EventStatus.DidNothing()
+            return status
         command = self.replan(plan, context.get_time(), load, current.revision)
         if command is None:
-            return EventStatus.DidNothing()
+            return status  # no branch yet: tried again at the next tick
         state.get_mutable_abstract_state(self._state).set_value(command)
+        state.get_mutable_discrete_state(self._count0).set_value([count0, judged, 0.0, 0.0])
         return EventStatus.Succeeded()

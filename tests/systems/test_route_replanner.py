@@ -24,6 +24,7 @@ from cartpush_drake.systems.footstep_planner import FootstepPlanner
 from cartpush_drake.systems.route_replanner import RouteReplanner
 
 LOAD_TIME = 7.4  # [s]
+CONFIRM_TIME = 8.15  # the second estimate off by the threshold [s]
 CARPET = (1.6, 3.2, -0.3, 0.3)  # the map's carpet: x_min, x_max, y_min, y_max [m]
 
 
@@ -41,9 +42,9 @@ def _run(load_after: float, t_end: float = 16.0, counting: bool = True):
                                              np.array([[2.0, load_after, load_after]]))
     source = builder.AddSystem(TrajectorySource(load))
     builder.Connect(source.get_output_port(), replanner.load_input)
-    if counting:  # a baseline at 0 s, the 2 kg at 2.4 s, the new load with it
-        count = PiecewisePolynomial.ZeroOrderHold([0.0, 2.4, LOAD_TIME, 200.0],
-                                                  np.array([[1.0, 2.0, 3.0, 3.0]]))
+    if counting:  # a baseline at 0 s, the 2 kg at 2.4 s, the new load at 7.4 s and 8.15 s
+        count = PiecewisePolynomial.ZeroOrderHold([0.0, 2.4, LOAD_TIME, CONFIRM_TIME, 200.0],
+                                                  np.array([[1.0, 2.0, 3.0, 4.0, 4.0]]))
         counter = builder.AddSystem(TrajectorySource(count))
     else:
         counter = builder.AddSystem(ConstantVectorSource([1.0]))
@@ -78,14 +79,14 @@ def test_the_first_plan_crosses_the_carpet_with_4cm_steps():
     assert scenario.floor.patches[0].rolling_coefficient == 0.15
 
 
-def test_one_replan_after_the_load_two_steps_ahead(heavier):
-    """One replan, at the first tick after 7.4 s (7.40 or 7.41 s, the hold's
-    edge), for 6.5 kg, keeping every footstep that lifts before 7.4 + 2 ×
-    0.75 s: the first kept-out footstep is the first to lift after 8.9 s."""
+def test_one_replan_at_the_second_estimate_two_steps_ahead(heavier):
+    """One replan, at the second published estimate off the planned 2 kg by
+    the 1 kg threshold (8.15 s, or the tick after: the hold's edge), for
+    6.5 kg, keeping every footstep that lifts before it + 2 × 0.75 s."""
     _, rp, command, _ = heavier
     assert command.revision == 1 and not command.infeasible
     assert command.load_kg == 6.5
-    assert LOAD_TIME <= command.time_s <= LOAD_TIME + 0.011
+    assert CONFIRM_TIME <= command.time_s <= CONFIRM_TIME + 0.011
     lifts = [fs.t_lift for fs in rp.footsteps]
     assert lifts[command.keep] > command.time_s + 1.5
     assert lifts[command.keep - 1] <= command.time_s + 1.5
@@ -125,7 +126,7 @@ def test_a_load_no_gait_carries_stops_the_walk_at_the_branch():
     margin): the replan finds no route, ``infeasible`` is set, and the walk
     ends with the feet together where footstep ``keep − 1`` landed: one more
     footstep (the closing one, beside it)."""
-    _, rp, command, _ = _run(20.0, t_end=12.0)
+    _, rp, command, _ = _run(20.0, t_end=12.0)  # replanned at 8.15 s
     assert command.infeasible and command.revision == 1
     assert "no gait carries 20 kg" in command.message
     assert rp.n_steps == command.keep + 1
@@ -138,6 +139,32 @@ def test_no_replan_before_the_first_estimate():
     estimate: nothing is replanned, though it jumps by 4.5 kg."""
     _, _, command, _ = _run(6.5, t_end=9.0, counting=False)
     assert command.revision == 0
+
+
+def test_one_estimate_off_does_not_replan():
+    """Only one published estimate (at 7.4 s) off by the threshold, the next
+    (8.15 s) back within it: no replan (``replan_confirm`` 2)."""
+    scenario = resolve_planned_route(load_scenario("route_planned"))
+    geometry = planning_geometry(scenario)
+    request = scenario.route.plan
+    builder = DiagramBuilder()
+    planner = builder.AddSystem(FootstepPlanner(
+        scenario.walk, scenario.duration, route=scenario.route,
+        cart_offset=geometry.cart_offset, axle_x=geometry.axle_x))
+    replanner = builder.AddSystem(RouteReplanner(
+        request, load_planning_map(request.map), geometry, request.load_kg, 0.01))
+    knots = [0.0, 2.4, LOAD_TIME, CONFIRM_TIME, 200.0]
+    load = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+        knots, np.array([[2.0, 2.0, 6.5, 2.3, 2.3]]))))
+    count = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+        knots, np.array([[1.0, 2.0, 3.0, 4.0, 4.0]]))))
+    builder.Connect(load.get_output_port(), replanner.load_input)
+    builder.Connect(count.get_output_port(), replanner.estimate_count_input)
+    builder.Connect(planner.route_plan_output, replanner.route_plan_input)
+    builder.Connect(replanner.route_command_output, planner.route_command_input)
+    sim = Simulator(builder.Build())
+    sim.AdvanceTo(12.0)
+    assert replanner.command(replanner.GetMyContextFromRoot(sim.get_context())).revision == 0
 
 
 def test_splice_rejects_a_tail_away_from_the_branch(heavier):

@@ -286,6 +286,7 @@ route:
     goal_heading_deg: 0.0
     load_kg: 2.0
     replan: true
-    replan_threshold_kg: 0.5
+    replan_threshold_kg: 1.0
+    replan_confirm: 2
     lead_steps: 2
   end_at_last_goal: true
