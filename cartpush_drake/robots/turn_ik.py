@@ -112,8 +112,10 @@ def _sigma(side: str) -> float:
     raise ValueError(f"side must be 'L' or 'R', got {side!r}")
 
 
-def _solve(px: float, py: float, pz: float, yaw: float, sigma: float):
-    """The six angles (no limit check); ValueError when the ankle is out of reach."""
+def _solve(px: float, py: float, pz: float, yaw: float, sigma: float,
+           straighten: bool = False):
+    """The six angles (no limit check); ValueError when the ankle is out of
+    reach (``straighten``: met with the knee straight instead, as ``leg_ik``)."""
     # hip centre minus ankle, in T, then in the (yawed, flat) sole frame
     dx = -px
     dy = sigma * HIP_OFFSET_Y - py
@@ -125,7 +127,7 @@ def _solve(px: float, py: float, pz: float, yaw: float, sigma: float):
     vyz = math.hypot(vy, dz)
     c = (vx * vx + vyz * vyz - _L1L2_SQ) / _L1L2_2
     if c > 1.0:
-        if c > 1.0 + _REACH_TOL:
+        if c > 1.0 + _REACH_TOL and not straighten:
             raise ValueError(
                 f"sole target out of reach: hip-ankle distance "
                 f"{math.hypot(vx, vyz):.6f} m > straight leg {_L1 + _L2:.6f} m")
@@ -251,6 +253,7 @@ def _wrap(a: float) -> float:
 
 def legs_ik_coupled(p_WL, yaw_L: float, p_WR, yaw_R: float, p_WT, *,
                     check_limits: bool = True, tol: float = 1e-13,
+                    straighten: bool = False,
                     max_iter: int = 20) -> CoupledLegsIK:
     """Both legs for soles given in world, with one shared HipYawPitch angle.
 
@@ -267,6 +270,10 @@ def legs_ik_coupled(p_WL, yaw_L: float, p_WR, yaw_R: float, p_WT, *,
         check_limits: raise when the solution needs an angle beyond its joint
             limit.
         tol: the accepted HipYawPitch mismatch ``|θ_L − θ_R|`` [rad].
+        straighten: a sole beyond the straight leg's reach is met with the knee
+            straight (as :func:`~cartpush_drake.robots.leg_ik.leg_ik` does),
+            instead of raising: a walking controller's command, where the
+            plant's servos and limits bind.
         max_iter: the most secant iterations.
 
     Returns:
@@ -284,8 +291,10 @@ def legs_ik_coupled(p_WL, yaw_L: float, p_WR, yaw_R: float, p_WT, *,
 
     def legs(psi):
         c, s = math.cos(psi), math.sin(psi)
-        left = _solve(c * lx + s * ly, c * ly - s * lx, lz, _wrap(yaw_L - psi), 1.0)
-        right = _solve(c * rx + s * ry, c * ry - s * rx, rz, _wrap(yaw_R - psi), -1.0)
+        left = _solve(c * lx + s * ly, c * ly - s * lx, lz, _wrap(yaw_L - psi), 1.0,
+                      straighten)
+        right = _solve(c * rx + s * ry, c * ry - s * rx, rz, _wrap(yaw_R - psi), -1.0,
+                       straighten)
         return left, right
 
     psi = yaw_L + 0.5 * _wrap(yaw_R - yaw_L)

@@ -451,7 +451,8 @@ class WalkingIK(LeafSystem):
         p_l[2] += 0.5 * dz
         p_r[2] -= 0.5 * dz
         sol = legs_ik_coupled(p_l, float(yaws["L"]), p_r, float(yaws["R"]), p_t,
-                              check_limits=False)  # as leg_ik: the plant's limits bind
+                              check_limits=False, straighten=True)  # as leg_ik: the
+        # plant's limits bind, a sole beyond reach is met with the knee straight
         psi = sol.torso_yaw
         q[0:4] = (np.cos(0.5 * psi), 0.0, 0.0, np.sin(0.5 * psi))
         q[self._leg6_qi["L"]] = sol.left

@@ -261,3 +261,26 @@ def test_out_of_reach_and_beyond_limits_raise():
     p_WT = np.array([0.0, 0.0, 0.31])
     with pytest.raises(ValueError, match="HipYawPitch"):
         legs_ik_coupled(*_world_soles(p_WT, 0.0, 1.1, -1.1, 0.0), p_WT)
+
+
+def test_straighten_meets_a_sole_beyond_reach_with_a_straight_knee():
+    """``straighten=True`` (the walking IK's): a sole 1 cm beyond the straight
+    leg gives a straight knee (0 rad within 1e-12) instead of the ValueError,
+    and the same torso yaw and legs as without it where the soles are in
+    reach (bit for bit)."""
+    import numpy as np
+
+    from cartpush_drake.robots.turn_ik import legs_ik_coupled
+
+    p_t = np.array([0.0, 0.0, 0.3128])
+    near = legs_ik_coupled(np.array([0.01, 0.05, 0.0]), 0.1, np.array([-0.01, -0.05, 0.0]),
+                           0.1, p_t, check_limits=False)
+    same = legs_ik_coupled(np.array([0.01, 0.05, 0.0]), 0.1, np.array([-0.01, -0.05, 0.0]),
+                           0.1, p_t, check_limits=False, straighten=True)
+    assert near.torso_yaw == same.torso_yaw and tuple(near.left) == tuple(same.left)
+    far = np.array([0.0, 0.05, 0.3128 - 0.2029 - 0.0455 - 0.085 - 0.01 - 0.2])
+    with pytest.raises(ValueError, match="out of reach"):
+        legs_ik_coupled(far, 0.1, np.array([0.0, -0.05, 0.0]), 0.1, p_t, check_limits=False)
+    sol = legs_ik_coupled(far, 0.1, np.array([0.0, -0.05, 0.0]), 0.1, p_t,
+                          check_limits=False, straighten=True)
+    assert abs(sol.left[3]) < 1e-12
