@@ -28,7 +28,14 @@ CONFIRM_TIME = 8.15  # the second estimate off by the threshold [s]
 CARPET = (1.6, 3.2, -0.3, 0.3)  # the map's carpet: x_min, x_max, y_min, y_max [m]
 
 
-def _run(load_after: float, t_end: float = 16.0, counting: bool = True):
+#: the estimate count: a baseline at 0 s, the 2 kg at 2.4 s, the new load at 7.4 s and 8.15 s
+COUNTS = ([0.0, 2.4, LOAD_TIME, CONFIRM_TIME, 200.0], [1.0, 2.0, 3.0, 4.0, 4.0])
+
+
+def _run(load_after: float, t_end: float = 16.0, counting: bool = True, load=None):
+    """The planner and the replanner of ``route_planned`` fed a load estimate
+    (default: 2 kg, then ``load_after`` from 7.4 s; or ``load`` = (times,
+    values)) and the count :data:`COUNTS` (``counting``; else held at 1)."""
     scenario = resolve_planned_route(load_scenario("route_planned"))
     geometry = planning_geometry(scenario)
     request = scenario.route.plan
@@ -38,14 +45,13 @@ def _run(load_after: float, t_end: float = 16.0, counting: bool = True):
         cart_offset=geometry.cart_offset, axle_x=geometry.axle_x))
     replanner = builder.AddSystem(RouteReplanner(
         request, load_planning_map(request.map), geometry, request.load_kg, 0.01))
-    load = PiecewisePolynomial.ZeroOrderHold([0.0, LOAD_TIME, 200.0],
-                                             np.array([[2.0, load_after, load_after]]))
-    source = builder.AddSystem(TrajectorySource(load))
+    knots, values = load or ([0.0, LOAD_TIME, 200.0], [2.0, load_after, load_after])
+    source = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+        knots, np.array([values]))))
     builder.Connect(source.get_output_port(), replanner.load_input)
-    if counting:  # a baseline at 0 s, the 2 kg at 2.4 s, the new load at 7.4 s and 8.15 s
-        count = PiecewisePolynomial.ZeroOrderHold([0.0, 2.4, LOAD_TIME, CONFIRM_TIME, 200.0],
-                                                  np.array([[1.0, 2.0, 3.0, 4.0, 4.0]]))
-        counter = builder.AddSystem(TrajectorySource(count))
+    if counting:
+        counter = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
+            COUNTS[0], np.array([COUNTS[1]]))))
     else:
         counter = builder.AddSystem(ConstantVectorSource([1.0]))
     builder.Connect(counter.get_output_port(), replanner.estimate_count_input)
@@ -144,27 +150,8 @@ def test_no_replan_before_the_first_estimate():
 def test_one_estimate_off_does_not_replan():
     """Only one published estimate (at 7.4 s) off by the threshold, the next
     (8.15 s) back within it: no replan (``replan_confirm`` 2)."""
-    scenario = resolve_planned_route(load_scenario("route_planned"))
-    geometry = planning_geometry(scenario)
-    request = scenario.route.plan
-    builder = DiagramBuilder()
-    planner = builder.AddSystem(FootstepPlanner(
-        scenario.walk, scenario.duration, route=scenario.route,
-        cart_offset=geometry.cart_offset, axle_x=geometry.axle_x))
-    replanner = builder.AddSystem(RouteReplanner(
-        request, load_planning_map(request.map), geometry, request.load_kg, 0.01))
-    knots = [0.0, 2.4, LOAD_TIME, CONFIRM_TIME, 200.0]
-    load = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
-        knots, np.array([[2.0, 2.0, 6.5, 2.3, 2.3]]))))
-    count = builder.AddSystem(TrajectorySource(PiecewisePolynomial.ZeroOrderHold(
-        knots, np.array([[1.0, 2.0, 3.0, 4.0, 4.0]]))))
-    builder.Connect(load.get_output_port(), replanner.load_input)
-    builder.Connect(count.get_output_port(), replanner.estimate_count_input)
-    builder.Connect(planner.route_plan_output, replanner.route_plan_input)
-    builder.Connect(replanner.route_command_output, planner.route_command_input)
-    sim = Simulator(builder.Build())
-    sim.AdvanceTo(12.0)
-    assert replanner.command(replanner.GetMyContextFromRoot(sim.get_context())).revision == 0
+    _, _, command, _ = _run(0.0, t_end=12.0, load=(COUNTS[0], [2.0, 2.0, 6.5, 2.3, 2.3]))
+    assert command.revision == 0
 
 
 def test_splice_rejects_a_tail_away_from_the_branch(heavier):
