@@ -10,7 +10,8 @@ known-load runs on tuning seeds), two runs at a time. Prints the study's JSON
 percentiles with failures as "inf", every run; per floor the true C_rr and
 the mu identified).
 
-    python benchmarks/bench_robustness.py [--seeds N] [--identify-uncompensated] [--out FILE]
+    python benchmarks/bench_robustness.py [--seeds N] [--loads KG ...]
+        [--identify-uncompensated] [--out FILE]
 """
 
 import sys
@@ -20,10 +21,13 @@ from _common import emit, held_out_parser
 
 def main(argv=None) -> dict:
     p = held_out_parser(__doc__.splitlines()[0], "seeds", 40, "reporting seeds per load")
+    p.add_argument("--loads", type=float, nargs="+", default=None,
+                   help="the loads [kg] (default: the study's 2, 5 and 8 kg)")
     a = p.parse_args(argv)
     from cartpush_drake.studies import robustness
 
-    out, _ = robustness.run(seeds=a.seeds, identify_compensated=a.identify_compensated)
+    out, _ = robustness.run(seeds=a.seeds, loads=a.loads,
+                            identify_compensated=a.identify_compensated)
     return emit(out, a.out, indent=1, default=float)
 
 

@@ -15,7 +15,8 @@ import datetime
 DEFAULT_CONFIGURATION = ("the default robot-side configuration (`profile: default`: the "
                          "change detector with the rolling gate, per-side scatter, a "
                          "provisional first step, fault detection, the measured vertical "
-                         "load; the scheduler re-targeted on every change)")
+                         "load; the scheduler re-targeted on every change; the measured-ZMP "
+                         "trim per support foot)")
 REALISTIC_SENSORS = ("realistic (the `nao` preset: FSR noise 0.3 N, one FSR +1 N, 0.025 N "
                      "quantisation, in-air tare; IMU noise and tilt bias; 12-bit encoders)")
 
@@ -582,3 +583,62 @@ def add_speed_rows(section: dict, speed: dict) -> None:
     for rows, after in ((replay, _REPLAY_AFTER), (python, _PYTHON_AFTER)):
         at = next((i + 1 for i, r in enumerate(table) if after in r["keys"]), len(table))
         table[at:at] = rows
+
+
+def _mm(x) -> str:
+    """A length [m] in millimetres, one decimal ("–" for none)."""
+    return _num(None if x is None else 1e3 * x, "{:.1f}")
+
+
+def trim_section(out: dict, drake: str) -> dict:
+    """``zmp_trim`` from ``bench_trim.py``'s output (the trim on and off, tuning seeds)."""
+    runs = {(r["seed"], r["trim"]): r for r in out["runs"]}
+    rows = []
+    for seed in dict.fromkeys(r["seed"] for r in out["runs"]):
+        on, off = runs[(seed, True)], runs[(seed, False)]
+        trims = on.get("trim_final_m") or [None, None]
+        rows.append([f"{on['load_kg']:g} kg", str(seed), str(on["floor"]),
+                     _num(on["load_phase"]),
+                     _inf("inf" if off["return_time_s"] is None else off["return_time_s"]),
+                     _inf("inf" if on["return_time_s"] is None else on["return_time_s"]),
+                     _mm(off["last_six_steps_error_max_m"]),
+                     _mm(on["last_six_steps_error_max_m"]),
+                     " / ".join(_mm(v) for v in trims),
+                     f"{_num(off['mass_estimate_kg'])} / {_num(on['mass_estimate_kg'])}",
+                     f"{off['false_triggers']} / {on['false_triggers']}",
+                     f"{'yes' if off['fell'] else 'no'} / {'yes' if on['fell'] else 'no'}"])
+    return {
+        "title": "The measured-ZMP trim, on and off (`benchmarks/bench_trim.py`)",
+        "order": 41, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_trim.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS + ", FSR/IMU one tick late, FSR "
+                                  "non-linearity and hysteresis",
+                       "mass_source": "estimated (the change detector triggers the "
+                                      "compensation); the load at the seed's phase of the "
+                                      "gait cycle from 7.65 s",
+                       "plant": "the robustness study's realistic plant on its unknown floors "
+                                "(floor k: `plant.floor_seed` 7000 + k), the robot's mu from "
+                                "that floor's identification",
+                       "configuration": DEFAULT_CONFIGURATION + ", on (`trim.enabled`, the "
+                                        "default) and off; 2 cm steps, as the robustness study",
+                       "seeds": "tuning seeds 1002, 1102, 1103, 1106, 1108, 1202 (the old "
+                                "robustness range): the trim's settings (gain 0.5, one "
+                                "settling step, 10 mm clamp) were chosen on these runs, so "
+                                "they are not held-out figures"},
+        "blocks": [{"table": {"columns": ["load", "seed", "floor", "load phase",
+                                          "return [s] off", "on",
+                                          "6 steps before the stop, largest error [mm] off", "on",
+                                          "trim at the end L / R [mm]",
+                                          "estimate [kg] off / on",
+                                          "false triggers off / on", "fell off / on"],
+                              "rows": rows}},
+                   {"text": "The return is the time from the load until the true CoP's local "
+                            "deviation, in whole-step means, stays within 3 mm of its "
+                            "no-load value to the end (∞: never); the error column is the "
+                            "largest of the six whole steps' means before the stop against "
+                            "that value. "
+                            "Without the trim the runs that never return keep one support "
+                            "foot's steps 4–7 mm off: the true push differs from one foot's "
+                            "steps to the other's (by about 1 N with 5 kg on floor 2), which "
+                            "the robot's rolling law, one mass and one mu, cannot hold."}],
+    }

@@ -83,6 +83,7 @@ def gather(out: Path) -> dict:
     for name, key, make in (("events", "load_events", sections.events_section),
                             ("faults", "faults", sections.faults_section),
                             ("robustness", "robustness", sections.robustness_section),
+                            ("trim", "zmp_trim", sections.trim_section),
                             ("events_study", "events_study", sections.events_study_section),
                             ("mu_sensitivity", "mu_sensitivity",
                              sections.mu_sensitivity_section),

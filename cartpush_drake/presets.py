@@ -39,6 +39,7 @@ from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.gait_adapter import GaitAdapterConfig
 from cartpush_drake.systems.imu import ImuConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
+from cartpush_drake.systems.zmp_trim import ZmpTrimConfig
 
 PRESET_KEY = "preset"
 
@@ -89,7 +90,8 @@ def default_profile() -> dict[str, object]:
     rolling gate, a provisional first step); interpolated gains
     re-targeted on each confirmed change and blended in over 2 s per 4 kg;
     the controller's lever arm at the hands; FSR fault detection; the step
-    length adapted to the estimated load by the feasibility map."""
+    length adapted to the estimated load by the feasibility map; the ZMP
+    reference trimmed per support foot from the measured ZMP under a load."""
     return {
         "preview": PreviewConfig(lever_arm=LeverArmConfig(source="hand_height")),
         "observer": ForceObserverConfig(lever_arm=LeverArmConfig(source="hand_height"),
@@ -103,6 +105,7 @@ def default_profile() -> dict[str, object]:
                                      ramp_reference_kg=4.0),
         "sensors": dc.replace(nao_sensors(), fault_detection=True),
         "adapt": GaitAdapterConfig(enabled=True),
+        "trim": ZmpTrimConfig(enabled=True),
     }
 
 
@@ -110,7 +113,7 @@ def paper_profile() -> dict[str, object]:
     """The robot-side defaults of the paper's reproduction (Fig. 4–8): the
     systems' own defaults (low-pass observer, the windowed estimator, the
     com-height lever arm) with the nearest gains and the manual (time)
-    trigger; no fault detection; a fixed gait."""
+    trigger; no fault detection; a fixed gait; no trim."""
     return {
         "preview": PreviewConfig(),
         "observer": ForceObserverConfig(),
@@ -118,6 +121,7 @@ def paper_profile() -> dict[str, object]:
         "scheduler": SchedulerConfig(mode="nearest", trigger="time"),
         "sensors": nao_sensors(),
         "adapt": GaitAdapterConfig(),
+        "trim": ZmpTrimConfig(),
     }
 
 

@@ -50,6 +50,7 @@ from cartpush_drake.systems.force_observer import ForceObserverConfig
 from cartpush_drake.systems.gain_scheduler import SchedulerConfig
 from cartpush_drake.systems.gait_adapter import GaitAdapterConfig
 from cartpush_drake.systems.mass_estimator import MassEstimatorConfig
+from cartpush_drake.systems.zmp_trim import ZmpTrimConfig
 from cartpush_drake.yaml_schema import (
     ScenarioError,
     read_text_file,
@@ -124,6 +125,9 @@ class Scenario:
         adapt: the gait that adapts to the estimated load (the step length
             from the feasibility map; multibody straight walks, see
             :class:`cartpush_drake.systems.gait_adapter.GaitAdapter`).
+        trim: the ZMP reference trimmed per support foot from the measured
+            ZMP under a load (multibody;
+            :class:`cartpush_drake.systems.zmp_trim.ZmpTrim`).
         route: the cart's route, goal poses or velocity commands
             (:class:`cartpush_drake.routes.RouteConfig`; multibody only); the
             footsteps follow it. None: the straight walk of ``walk``.
@@ -149,6 +153,7 @@ class Scenario:
     floor: FloorConfig = dc.field(default_factory=FloorConfig)
     sensors: SensorsConfig = _profile_field("sensors")
     adapt: GaitAdapterConfig = _profile_field("adapt")
+    trim: ZmpTrimConfig = _profile_field("trim")
     plant: PlantConfig = dc.field(default_factory=PlantConfig)
     route: RouteConfig | None = None
 
@@ -204,6 +209,8 @@ class Scenario:
                    "sensors.faults and sensors.fault_detection need model: multibody")
             _check(multibody or self.plant == PlantConfig(),
                    "plant: the realism terms need model: multibody")
+            _check(multibody or not self.trim.enabled,
+                   "trim.enabled needs model: multibody (the FSR ZMP)")
             _check(multibody or self.route is None,
                    "route: a route needs model: multibody (the reduced plant walks straight)")
             for name, value in _floats(self):
@@ -215,7 +222,7 @@ class Scenario:
         """Each section's own checks (its ``validate``)."""
         for section in (self.robot, self.load, self.walk, self.preview, self.reduced,
                         self.floor, self.cart, self.multibody, self.scheduler, self.observer,
-                        self.estimator, self.sensors, self.plant, self.adapt):
+                        self.estimator, self.sensors, self.plant, self.adapt, self.trim):
             section.validate()
         if self.route is not None:
             self.route.validate()

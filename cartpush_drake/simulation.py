@@ -35,7 +35,9 @@ models where both have the signal):
   ``com_measured``, ``com_true`` (3, K) [m]; ``hand_height``
   (K,) [m]; ``foot_forces`` (2, K), ``fsr_total`` (K,) [N]; ``feet``,
   ``feet_target`` (6, K) [m]; ``torso`` (4, K) [x, y, z, tilt°];
-  ``torso_tilt_deg`` (K,); ``cart_x`` (K,) [m]; and any probe's signals.
+  ``torso_tilt_deg`` (K,); ``cart_x`` (K,) [m]; with the measured-ZMP trim
+  (``trim.enabled``) ``zmp_trim`` (2, K), the trim while the left and while
+  the right foot supports [m]; and any probe's signals.
 """
 
 from __future__ import annotations

@@ -63,13 +63,14 @@ from cartpush_drake.systems.mass_estimator import MassEstimator
 from cartpush_drake.systems.preview_controller import PreviewController
 from cartpush_drake.systems.rolling_gate import RollingGate
 from cartpush_drake.systems.zmp_reference import ZmpReference
+from cartpush_drake.systems.zmp_trim import ZmpTrim
 
 #: The names of the systems :func:`add_control_stack` adds (all on the robot
 #: side, :class:`~cartpush_drake.diagrams.built.SystemSides`); a replacement
 #: observer is named ``force_observer`` unless it has a name of its own.
 STACK_SYSTEMS = frozenset({"footstep_planner", "zmp_reference", "gain_scheduler", "gait_adapter",
                            "route_replanner",
-                           "preview_controller",
+                           "preview_controller", "zmp_trim",
                            "force_observer", "mass_estimator", "rolling_gate",
                            "sample_weight_mux", "sample_weight_product"})
 
@@ -134,6 +135,8 @@ class ControlStack:
     weight_factors: dict[str, OutputPort] = dc.field(default_factory=dict)
     #: the gait adapter (None: off, a route, or the reduced model)
     adapter: GaitAdapter | None = None
+    #: the measured-ZMP trim (None: off, or the reduced model)
+    trim: ZmpTrim | None = None
     #: a planned route's replanner (None: no ``route.plan`` with replanning;
     #: :func:`~cartpush_drake.diagrams.planned_route.add_route_replanner`)
     replanner: LeafSystem | None = None
@@ -215,8 +218,32 @@ def add_control_stack(builder: DiagramBuilder, scenario: Scenario, measured: Mea
     builder.Connect(reference.offset_output, controller.zmp_offset_input)
     builder.Connect(scheduler.gains_output, controller.gains_input)
     adapter = add_gait_adapter(builder, scenario, planner, scheduler, T)
+    trim = add_zmp_trim(builder, scenario, measured, planner, reference, controller, scheduler, T)
     return ControlStack(planner, table, reference, controller, scheduler, obs, estimator, c0,
-                        factors, adapter)
+                        factors, adapter, trim)
+
+
+def add_zmp_trim(builder: DiagramBuilder, scenario: Scenario, measured: Measured,
+                 planner: FootstepPlanner, reference: ZmpReference,
+                 controller: PreviewController, scheduler: GainScheduler,
+                 period: float) -> ZmpTrim | None:
+    """Adds the :class:`~cartpush_drake.systems.zmp_trim.ZmpTrim` (named
+    ``zmp_trim``) when ``trim.enabled`` on the multibody model: the measured
+    ZMP, the controller's planned physical ZMP, the scheduled mass and the
+    plan into it (the estimator's turn pauses), its trim into the
+    reference. None otherwise."""
+    if not (scenario.trim.enabled and scenario.model == "multibody"):
+        return None
+    e = scenario.estimator
+    trim = builder.AddNamedSystem("zmp_trim", ZmpTrim(
+        scenario.trim, period, max_step_turn=e.max_step_turn,
+        turn_settle_steps=e.turn_settle_steps))
+    builder.Connect(measured.zmp, trim.zmp_measured_input)
+    builder.Connect(controller.zmp_plan_output, trim.zmp_plan_input)
+    builder.Connect(scheduler.scheduled_mass_output, trim.scheduled_mass_input)
+    builder.Connect(planner.plan_output, trim.plan_input)
+    builder.Connect(trim.side_trim_output, reference.side_trim_input)
+    return trim
 
 
 def add_gait_adapter(builder: DiagramBuilder, scenario: Scenario, planner: FootstepPlanner,
@@ -367,6 +394,8 @@ def stack_signals(stack: ControlStack) -> dict[str, OutputPort]:
     if stack.adapter is not None:
         signals["gait_step_length"] = stack.adapter.step_length_output
         signals["overloaded"] = stack.adapter.overloaded_output
+    if stack.trim is not None:
+        signals["zmp_trim"] = stack.trim.side_trim_output
     if stack.replanner is not None:
         signals["planned_load"] = stack.replanner.planned_load_output
         signals["replans"] = stack.replanner.replans_output

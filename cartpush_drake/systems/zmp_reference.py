@@ -45,6 +45,7 @@ class ZmpReference(LeafSystem):
         input_ports:
         - zmp_offset
         - plan
+        - side_trim
         output_ports:
         - zmp_ref_window
         - zmp_ref
@@ -56,13 +57,22 @@ class ZmpReference(LeafSystem):
         zmp_offset: offset added to the reference (x, y) [m], world frame
             (a route's plan: along and across the plan's heading).
         plan: the footstep plan (``FootstepPlanner.plan``).
+        side_trim: optional: a trim along the walk's heading while the left
+            and while the right foot supports ``(t_L, t_R)`` [m]
+            (``ZmpTrim.side_trim``). The window's sample k adds
+            ``w_L,k t_L + (1 − w_L,k) t_R`` along the heading, ``w_L,k`` the
+            plan's left-foot weight there
+            (:meth:`~cartpush_drake.gait.FootstepPlan.support_phase`), times
+            the drag ratio κ_k where there is one; ``offset`` holds it too.
+            Unconnected: no trim.
         zmp_ref_window: ``[x_k … x_{k+N}, y_k … y_{k+N}]`` [m], size 2(N+1),
             offset included.
         zmp_ref: the plan's reference at ``t`` without offset (x, y) [m].
         heading: the plan's heading at the next tick ``k+1`` [rad], by which
             the window's sample there rotates the offset (0 on a straight walk).
         offset: the offset the window's sample at ``k+1`` holds (x, y) [m],
-            world frame (the ``zmp_offset`` input as it is on a straight walk).
+            world frame (the ``zmp_offset`` input as it is on a straight walk),
+            the trim included.
         drag_lean: how far the planned CoM leans back along the heading at
             ``k+1`` for the turning drag, ``κ̄_f (1 − κ̄_t)(o_x + o_cart)`` [m]
             with κ̄_t the turning drag ratio and κ̄_f the floor map's
@@ -92,6 +102,14 @@ class ZmpReference(LeafSystem):
         self._t_end = duration + (n_preview + 2) * period
         self.zmp_offset_input = self.DeclareVectorInputPort("zmp_offset", 2)
         self.plan_input = declare_plan_input(self)
+        self.side_trim_input = self.DeclareVectorInputPort("side_trim", 2)
+        self._wl = self.DeclareCacheEntry(
+            description="the plan's left-foot weight at every tick (K,)",
+            value_producer=ValueProducer(
+                allocate=lambda: AbstractValue.Make(np.zeros(0)),
+                calc=lambda ctx, value: value.set_value(
+                    self.sampled_left_weight(self.plan_input.Eval(ctx)))),
+            prerequisites_of_calc={self.plan_input.ticket()})
         self._ref = self.DeclareCacheEntry(
             description="the plan's ZMP reference at every tick (K, 2)",
             value_producer=ValueProducer(
@@ -139,7 +157,8 @@ class ZmpReference(LeafSystem):
         self.offset_output = self.DeclareVectorOutputPort(
             "offset", 2, self._CalcOffset,
             prerequisites_of_calc={self.time_ticket(), self.plan_input.ticket(),
-                                   self.zmp_offset_input.ticket()}
+                                   self.zmp_offset_input.ticket(),
+                                   self.side_trim_input.ticket()}
         )
 
     def sampled_drag_ratio(self, plan: FootstepPlan) -> np.ndarray | None:
@@ -202,6 +221,39 @@ class ZmpReference(LeafSystem):
 
         return plan.memo(("zmp_reference", self._period, self._t_end), compute)
 
+    def sampled_left_weight(self, plan: FootstepPlan) -> np.ndarray:
+        """The ``plan``'s left-foot weight ``w_L`` at the ticks of :meth:`sampled`
+        (K,) [-] (:meth:`~cartpush_drake.gait.FootstepPlan.support_phase`)."""
+        def compute():
+            wl = self._ticks_of(lambda t: [plan.support_phase(float(ti))[1] for ti in t], plan)
+            wl.flags.writeable = False
+            return wl
+
+        return plan.memo(("left_weight", self._period, self._t_end), compute)
+
+    def trims_at(self, idx: np.ndarray, trim, wl: np.ndarray,
+                 heading: np.ndarray | None = None,
+                 kappa: np.ndarray | None = None) -> np.ndarray:
+        """The trim (len(idx), 2) [m] the window adds at the ticks ``idx``:
+        ``w_L t_L + (1 − w_L) t_R`` of ``trim`` ``(t_L, t_R)`` [m] by the
+        sampled left-foot weight ``wl`` (:meth:`sampled_left_weight`), times
+        the drag ratio ``kappa`` unless None, along the sampled ``heading``
+        unless None (else world x)."""
+        w = wl[np.minimum(idx, len(wl) - 1)]
+        tx = w * float(trim[0]) + (1.0 - w) * float(trim[1])
+        if kappa is not None:
+            tx = tx * kappa[np.minimum(idx, len(kappa) - 1)]
+        if heading is None:
+            return np.stack([tx, np.zeros(len(idx))], axis=-1)
+        return np.stack([np.cos(heading[idx]) * tx, np.sin(heading[idx]) * tx], axis=-1)
+
+    def _trim(self, context):
+        """The ``side_trim`` input, or None (unconnected or zero: no trim)."""
+        if not self.side_trim_input.HasValue(context):
+            return None
+        trim = self.side_trim_input.Eval(context)
+        return None if not np.any(trim) else trim
+
     def sampled_heading(self, plan: FootstepPlan) -> np.ndarray | None:
         """The ``plan``'s heading at the ticks of :meth:`sampled` (K,) [rad];
         None for the straight walk (heading 0 throughout)."""
@@ -248,20 +300,29 @@ class ZmpReference(LeafSystem):
         return ref[idx] + self.offsets_at(idx, offset, heading, kappa)
 
     def _CalcWindow(self, context, output: BasicVector):
-        w = self.window_at(self._ref.Eval(context), context.get_time(),
-                           self.zmp_offset_input.Eval(context), self._psi.Eval(context),
-                           self._kappa.Eval(context))
+        ref, t = self._ref.Eval(context), context.get_time()
+        psi, kappa = self._psi.Eval(context), self._kappa.Eval(context)
+        w = self.window_at(ref, t, self.zmp_offset_input.Eval(context), psi, kappa)
+        trim = self._trim(context)
+        if trim is not None:
+            k = int(round(t / self._period))
+            idx = np.minimum(np.arange(k, k + self._n + 1), len(ref) - 1)
+            w = w + self.trims_at(idx, trim, self._wl.Eval(context), psi, kappa)
         output.SetFromVector(np.concatenate([w[:, 0], w[:, 1]]))
 
     def _CalcOffset(self, context, output: BasicVector):
         offset = self.zmp_offset_input.Eval(context)
         psi, kappa = self._psi.Eval(context), self._kappa.Eval(context)
-        if psi is None and kappa is None:
+        trim = self._trim(context)
+        if psi is None and kappa is None and trim is None:
             output.SetFromVector(offset)
             return
-        n = len(psi) if psi is not None else len(kappa)
-        k = min(int(round(context.get_time() / self._period)) + 1, n - 1)
-        output.SetFromVector(self.offsets_at(np.array([k]), offset, psi, kappa)[0])
+        n = len(self._ref.Eval(context))
+        k = np.array([min(int(round(context.get_time() / self._period)) + 1, n - 1)])
+        out = self.offsets_at(k, offset, psi, kappa)[0]
+        if trim is not None:
+            out = out + self.trims_at(k, trim, self._wl.Eval(context), psi, kappa)[0]
+        output.SetFromVector(out)
 
     def smoothed_drag_ratio(self, kappa: np.ndarray | None) -> np.ndarray | None:
         """The sampled drag ratio averaged over ±``LEAN_HALF_WINDOW_S`` about

@@ -85,7 +85,7 @@ def test_measured_com_matches_truth(short_walk):
 
 # Systems whose inputs must carry measured signals only.
 _CONTROL = ("walking_ik", "preview_controller", "gain_scheduler", "zmp_reference",
-            "kinematic_com", "fsr_zmp", "force_observer", "mass_estimator")
+            "kinematic_com", "fsr_zmp", "force_observer", "mass_estimator", "zmp_trim")
 # What the NAO measures (sensor systems) and the controllers' own outputs
 # (the footstep planner's plan included).
 _ALLOWED_SOURCES = set(_CONTROL) | {"fsr_sensors", "imu", "joint_encoders", "footstep_planner"}

@@ -31,6 +31,7 @@ from cartpush_drake.systems.load_change_estimator import LoadChangeEstimator
 from cartpush_drake.systems.mass_estimator import MassEstimator, MassEstimatorConfig
 from cartpush_drake.systems.walking_ik import WalkingIK, WalkingIKConfig
 from cartpush_drake.systems.zmp_reference import ZmpReference
+from cartpush_drake.systems.zmp_trim import ZmpTrim, ZmpTrimConfig
 
 T = 0.01
 DURATION = 10.0
@@ -291,13 +292,13 @@ def test_a_closed_loop_reduced_walk_through_a_change():
 
 def test_no_consumer_takes_a_plan(nao_plant):
     """None of the systems that follow the walk (ZmpReference, WalkingIK,
-    FsrTare, FsrZmp, FsrFaultDetector, MassEstimator, LoadChangeEstimator)
+    FsrTare, FsrZmp, FsrFaultDetector, MassEstimator, LoadChangeEstimator, ZmpTrim)
     nor WholeStepMeans has a constructor parameter for a plan or its step
     times; each has an abstract input port named ``plan``. In both built
     diagrams every ``plan`` input is fed by the footstep_planner's ``plan``
     output, and the planner is on the robot side."""
     classes = (ZmpReference, WalkingIK, FsrTare, FsrZmp, FsrFaultDetector, MassEstimator,
-               LoadChangeEstimator, WholeStepMeans)
+               LoadChangeEstimator, WholeStepMeans, ZmpTrim)
     for cls in classes:
         params = inspect.signature(cls.__init__).parameters.values()
         for p in params:
@@ -309,6 +310,7 @@ def test_no_consumer_takes_a_plan(nao_plant):
     systems = [ZmpReference(T, 10, 1.0), FsrTare(), FsrZmp(plant, nao),
                FsrFaultDetector(), MassEstimator(MassEstimatorConfig()),
                LoadChangeEstimator(MassEstimatorConfig(mode="changes")),
+               ZmpTrim(ZmpTrimConfig(enabled=True), T),
                WalkingIK(plant, nao, WalkingIKConfig(),
                          initial_feet={"L": (0.0, half, 0.0), "R": (0.0, -half, 0.0)})]
     for system in systems:
@@ -316,7 +318,7 @@ def test_no_consumer_takes_a_plan(nao_plant):
         assert port.get_data_type() == PortDataType.kAbstractValued
     from cartpush_drake.diagrams import multibody, reduced
 
-    for name, sides, n_plan in (("study_robustness", multibody.SIDES, 6),
+    for name, sides, n_plan in (("study_robustness", multibody.SIDES, 7),
                                 ("reduced_observer_auto", reduced.SIDES, 2)):
         diagram = make_diagram(load_scenario(name)).diagram
         fed = [(dst.get_name(), src.get_name(), src.get_output_port(j).get_name())

@@ -15,7 +15,7 @@ def test_zmp_reference_window_and_offset():
     plan = FootstepPlan(WalkConfig(), 5.0)
     dut = ZmpReference(0.01, 150, 5.0)
     ins, outs = ports(dut)
-    assert ins == {"zmp_offset": 2, "plan": 0}  # plan: abstract
+    assert ins == {"zmp_offset": 2, "plan": 0, "side_trim": 2}  # plan: abstract
     assert outs == {"zmp_ref_window": 302, "zmp_ref": 2, "heading": 1, "offset": 2,
                     "drag_lean": 1}
     ctx = dut.CreateDefaultContext()
@@ -116,3 +116,31 @@ def test_the_offset_follows_the_turning_drag_on_a_route():
     assert dut.drag_lean_output.Eval(ctx)[0] > 0.004
     ctx.SetTime(1.0)
     assert dut.drag_lean_output.Eval(ctx)[0] == 0.0
+
+
+def test_the_side_trim_follows_the_left_foot_weight():
+    """A trim (t_L, t_R) = (+2, −1) mm adds w_L t_L + (1 − w_L) t_R to each
+    window sample's x, w_L the plan's left-foot weight there, and the same at
+    the next tick to the offset output; y is untouched. Unconnected or zero:
+    the window is the untrimmed one, bit for bit."""
+    plan = FootstepPlan(WalkConfig(), 6.0)
+    dut = ZmpReference(0.01, 150, 6.0)
+    ctx = dut.CreateDefaultContext()
+    dut.plan_input.FixValue(ctx, plan)
+    dut.zmp_offset_input.FixValue(ctx, [0.01, 0.0])
+    ctx.SetTime(2.0)
+    plain = dut.zmp_ref_window_output.Eval(ctx).copy()
+    plain_offset = dut.offset_output.Eval(ctx).copy()
+    dut.side_trim_input.FixValue(ctx, [0.0, 0.0])
+    np.testing.assert_array_equal(dut.zmp_ref_window_output.Eval(ctx), plain)
+    dut.side_trim_input.FixValue(ctx, [0.002, -0.001])
+    w = dut.zmp_ref_window_output.Eval(ctx)
+    t = np.arange(200, 351) * 0.01
+    wl = np.array([plan.support_phase(float(ti))[1] for ti in t])
+    assert wl.min() == 0.0 and wl.max() == 1.0  # both feet in the window
+    np.testing.assert_allclose(w[:151] - plain[:151], 0.002 * wl - 0.001 * (1 - wl),
+                               atol=1e-15)
+    np.testing.assert_array_equal(w[151:], plain[151:])
+    wl1 = plan.support_phase(2.01)[1]
+    np.testing.assert_allclose(dut.offset_output.Eval(ctx) - plain_offset,
+                               [0.002 * wl1 - 0.001 * (1 - wl1), 0.0], atol=1e-15)

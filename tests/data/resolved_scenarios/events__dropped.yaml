@@ -219,6 +219,15 @@ adapt:
   enabled: true
   margin_kg: 0.25
   map_file: ''
+trim:
+  enabled: true
+  gain: 0.5
+  min_mass_kg: 1.0
+  max_trim_m: 0.01
+  baseline_steps: 8
+  delay_steps: 2
+  settle_steps: 1
+  time_constant_s: 0.25
 plant:
   masses:
     mass_rel: 0.0

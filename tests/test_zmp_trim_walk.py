@@ -1,0 +1,77 @@
+"""The measured-ZMP trim in full physics: the robustness study's run of a
+5 kg load on the realistic plant (unknown floor 6, the robot's mu from that
+floor's identification, realistic sensors, the estimated mass, tuning seed
+1106) with the trim on (the default) and off. Without it the true CoP stays
+off its no-load value by more than 3 mm on one foot's steps, to the end (the
+push differs from one support foot to the other and the robot's rolling law
+misses it); with it the true CoP comes back and stays within 3 mm."""
+
+from concurrent.futures import ProcessPoolExecutor
+
+import numpy as np
+import pytest
+
+#: the run: load [kg], seed, floor, the floor's identified mu (RESULTS, robustness)
+RUN = (5.0, 1106, 6, 0.0910)
+
+
+def _run(trim: bool) -> dict:
+    from cartpush_drake.simulation import simulate
+    from cartpush_drake.studies import robustness as R
+
+    load, seed, floor, mu = RUN
+    start, cycle = R.gait_cycle(R.load_scenario(R.SCENARIO))
+    t, _ = R.draw_load_time(seed, start, cycle)
+    s = R.study_scenario(R.RobustnessRun(load, seed, floor_seed=R.FLOOR_SEED_BASE + floor,
+                                         mu=mu, load_time=t, floor=floor))
+    s.trim.enabled = trim
+    res = simulate(s)
+    m = res.metrics
+    ts, d = res.series["t"], res.series["deviation"][0]
+    b = res.plan.step_boundaries()
+    means = [float(np.mean(d[(ts >= a) & (ts < c)])) for a, c in zip(b[:-1], b[1:], strict=True)
+             if c <= ts[-1]]
+    out = {"metrics": m, "step_means": np.array(means), "load_time": s.load.time,
+           "steps": b}
+    if "zmp_trim" in res.series:
+        out["trim_final"] = res.series["zmp_trim"][:, -1]
+    return out
+
+
+@pytest.fixture(scope="module")
+def runs():
+    """The run with the trim and without, two at a time."""
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        on, off = pool.map(_run, (True, False))
+    return {"on": on, "off": off}
+
+
+def _last_steps_error(r: dict, n: int = 6) -> np.ndarray:
+    """The mean true-CoP deviation against the no-load value of the ``n`` whole
+    steps before the last (the stop, feet together) [m]."""
+    no_load = r["metrics"]["no_load_zmp_offset_x_m"]
+    return r["step_means"][-n - 1:-1] - no_load
+
+
+def test_without_the_trim_the_cop_never_returns(runs):
+    """The model alone leaves one foot's steps more than 3 mm off (the
+    return time is None) although nothing falls."""
+    m = runs["off"]["metrics"]
+    ev = m["events"][0]
+    assert not m["fell"] and ev["return_time_s"] is None
+    assert np.abs(_last_steps_error(runs["off"])).max() > 0.003
+
+
+def test_with_the_trim_the_cop_returns_and_stays(runs):
+    """With the trim the true CoP is back within 3 mm and stays (the return
+    time exists), the six whole steps before the stop within 2 mm of the no-load value;
+    the trim learnt is a few millimetres, under its 10 mm clamp; no fall, no
+    false trigger, the estimate as good as without (within 5 %)."""
+    on, off = runs["on"], runs["off"]
+    m = on["metrics"]
+    ev = m["events"][0]
+    assert not m["fell"] and m["success"] is True and not m.get("false_triggers")
+    assert ev["return_time_s"] is not None and ev["return_time_s"] < 14.0
+    assert np.abs(_last_steps_error(on)).max() < 0.002
+    assert 0.002 < np.abs(on["trim_final"]).max() < 0.010
+    assert m["mass_estimate_kg"] == pytest.approx(off["metrics"]["mass_estimate_kg"], rel=0.05)
