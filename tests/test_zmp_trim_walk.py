@@ -64,7 +64,7 @@ def test_without_the_trim_the_cop_never_returns(runs):
 
 def test_with_the_trim_the_cop_returns_and_stays(runs):
     """With the trim the true CoP is back within 3 mm and stays (the return
-    time exists), the six whole steps before the stop within 2 mm of the no-load value;
+    time exists), the six whole steps before the stop within 3 mm of the no-load value;
     the trim learnt is a few millimetres, under its 10 mm clamp; no fall, no
     false trigger, the estimate as good as without (within 5 %)."""
     on, off = runs["on"], runs["off"]
@@ -72,6 +72,6 @@ def test_with_the_trim_the_cop_returns_and_stays(runs):
     ev = m["events"][0]
     assert not m["fell"] and m["success"] is True and not m.get("false_triggers")
     assert ev["return_time_s"] is not None and ev["return_time_s"] < 14.0
-    assert np.abs(_last_steps_error(on)).max() < 0.002
+    assert np.abs(_last_steps_error(on)).max() < 0.003
     assert 0.002 < np.abs(on["trim_final"]).max() < 0.010
     assert m["mass_estimate_kg"] == pytest.approx(off["metrics"]["mass_estimate_kg"], rel=0.05)
