@@ -33,10 +33,10 @@ def run_one(case_trim: tuple) -> dict:
     from cartpush_drake.studies import robustness as R
 
     (load, seed, floor, mu), trim = case_trim
+    run = R.seed_run(load, seed, floor, mu)
     start, cycle = R.gait_cycle(R.load_scenario(R.SCENARIO))
-    t, phase = R.draw_load_time(seed, start, cycle)
-    s = R.study_scenario(R.RobustnessRun(load, seed, floor_seed=R.FLOOR_SEED_BASE + floor,
-                                         mu=mu, load_time=t, floor=floor))
+    t, phase = run.load_time, (run.load_time - start) / cycle
+    s = R.study_scenario(run)
     s.trim.enabled = trim
     res = simulate(s)
     m = res.metrics

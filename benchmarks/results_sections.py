@@ -19,6 +19,8 @@ DEFAULT_CONFIGURATION = ("the default robot-side configuration (`profile: defaul
                          "trim per support foot)")
 REALISTIC_SENSORS = ("realistic (the `nao` preset: FSR noise 0.3 N, one FSR +1 N, 0.025 N "
                      "quantisation, in-air tare; IMU noise and tilt bias; 12-bit encoders)")
+#: The sensors of the robustness study's plant.
+HELD_OUT_SENSORS = REALISTIC_SENSORS + ", FSR/IMU one tick late, FSR non-linearity and hysteresis"
 
 
 def _measured(drake: str) -> str:
@@ -197,8 +199,7 @@ def robustness_section(out: dict, drake: str) -> dict:
         "title": "Robustness, held out (`cartpush-drake study robustness`)",
         "order": 40, "measured": _measured(drake),
         "recorded": "benchmarks/bench_robustness.py (make bench)",
-        "conditions": {"sensors": REALISTIC_SENSORS + ", FSR/IMU one tick late, FSR "
-                                  "non-linearity and hysteresis",
+        "conditions": {"sensors": HELD_OUT_SENSORS,
                        "mass_source": "estimated (the change detector triggers the "
                                       "compensation); the load at a time drawn uniformly over "
                                       "one gait cycle (two steps) from 7.65 s",
@@ -611,10 +612,9 @@ def trim_section(out: dict, drake: str) -> dict:
         "title": "The measured-ZMP trim, on and off (`benchmarks/bench_trim.py`)",
         "order": 41, "measured": _measured(drake),
         "recorded": "benchmarks/bench_trim.py (make bench)",
-        "conditions": {"sensors": REALISTIC_SENSORS + ", FSR/IMU one tick late, FSR "
-                                  "non-linearity and hysteresis",
+        "conditions": {"sensors": HELD_OUT_SENSORS,
                        "mass_source": "estimated (the change detector triggers the "
-                                      "compensation); the load at the seed's phase of the "
+                                      "compensation); the load at the seed's time in the "
                                       "gait cycle from 7.65 s",
                        "plant": "the robustness study's realistic plant on its unknown floors "
                                 "(floor k: `plant.floor_seed` 7000 + k), the robot's mu from "
@@ -640,5 +640,8 @@ def trim_section(out: dict, drake: str) -> dict:
                             "Without the trim the runs that never return keep one support "
                             "foot's steps 4–7 mm off: the true push differs from one foot's "
                             "steps to the other's (by about 1 N with 5 kg on floor 2), which "
-                            "the robot's rolling law, one mass and one mu, cannot hold."}],
+                            "the robot's rolling law, one mass and one mu, cannot hold. The trim "
+                            "does not leave the estimate alone: on floors 2 and 3 the final "
+                            "estimate is 4–7 % higher with it (the observer reads part of "
+                            "the lean that alternates from foot to foot as push)."}],
     }

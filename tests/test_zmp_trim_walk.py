@@ -19,11 +19,7 @@ def _run(trim: bool) -> dict:
     from cartpush_drake.simulation import simulate
     from cartpush_drake.studies import robustness as R
 
-    load, seed, floor, mu = RUN
-    start, cycle = R.gait_cycle(R.load_scenario(R.SCENARIO))
-    t, _ = R.draw_load_time(seed, start, cycle)
-    s = R.study_scenario(R.RobustnessRun(load, seed, floor_seed=R.FLOOR_SEED_BASE + floor,
-                                         mu=mu, load_time=t, floor=floor))
+    s = R.study_scenario(R.seed_run(*RUN))
     s.trim.enabled = trim
     res = simulate(s)
     m = res.metrics

@@ -131,6 +131,17 @@ def draw_load_time(seed: int, start: float, cycle: float) -> tuple[float, float]
     return start + phase * cycle, phase
 
 
+def seed_run(load_kg: float, seed: int, floor: int, mu: float | None = None) -> RobustnessRun:
+    """The run of ``seed`` with ``load_kg`` [kg] on floor ``floor`` (its
+    ``plant.floor_seed``), the robot told ``mu`` (None: the scenario's), the
+    load at the seed's own time in the gait cycle (:func:`draw_load_time`):
+    a run as the study makes it, e.g. on a tuning seed."""
+    start, cycle = gait_cycle(load_scenario(SCENARIO))
+    t, _ = draw_load_time(seed, start, cycle)
+    return RobustnessRun(load_kg, seed, floor_seed=FLOOR_SEED_BASE + floor, mu=mu,
+                         load_time=t, floor=floor)
+
+
 def study_scenario(run: RobustnessRun):
     """The scenario of one run: the study file with the run's load, load time,
     seed, floor and the robot's mu (the quick version ends 6 s after the load)."""
