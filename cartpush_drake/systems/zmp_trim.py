@@ -35,8 +35,8 @@ class ZmpTrimConfig:
             corrected at the end of that step [-] (the CoP follows a trim of
             the reference one to one in statics, so 1 would correct the whole
             error in one step; in a walk the CoM cannot lean a different way
-            on each step in full, and about 0.7 of a trim that alternates
-            from foot to foot reaches the CoP).
+            on each step in full, so less than the whole of a trim that
+            alternates from foot to foot reaches the CoP).
         min_mass_kg: the trim learns only while the scheduled load is at
             least this [kg] (its error per kilogram is ill-conditioned below).
         max_trim_m: the largest trim per foot [m].

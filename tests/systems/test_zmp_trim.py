@@ -138,3 +138,16 @@ def test_a_second_load_found_late_is_not_learnt():
     _, ctx, out = _run(deviation, lambda t: 6.0 if t >= 13.6 else 3.0 if t >= 8.0 else 0.0,
                        13.9)
     assert np.abs(out).max() < 1e-15
+
+
+def test_scenario_errors_are_one_line():
+    """A scenario with the trim on the reduced model, or a bad gain, is a
+    one-line ScenarioError; the paper profile has the trim off, the default on."""
+    from cartpush_drake.scenario import Scenario, ScenarioError, parse_scenario
+
+    with pytest.raises(ScenarioError, match="trim.enabled needs model: multibody"):
+        parse_scenario("profile: paper\nmodel: reduced\ntrim: {enabled: true}")
+    with pytest.raises(ScenarioError, match=r"trim.gain must be in \(0, 1\]"):
+        parse_scenario("trim: {gain: 2.0}")
+    assert Scenario.for_profile("default").trim.enabled
+    assert not Scenario.for_profile("paper").trim.enabled
