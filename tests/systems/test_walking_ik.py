@@ -189,17 +189,23 @@ def test_walking_ik_on_a_turning_plan_puts_the_soles_on_the_planned_poses(nao_pl
     assert checked >= 10 and turn.yaw < -0.05 and hyp != 0.0
 
 
+def _straight_route():
+    """A 0.3 m straight route's footsteps (3 cm steps, ZMP 15 mm ahead, 0.2 s
+    initial stand) and its plan: every yaw exactly 0."""
+    walk = WalkConfig(step_length=0.03, zmp_forward_offset=0.015, initial_stand=0.2)
+    rp = footsteps_along(cart_path((0.3, 0.0, 0.0),
+                                   RouteConfig(waypoints=[Waypoint(forward=0.3)]),
+                                   axle_x=0.0), walk, 0.3)
+    return rp, FootstepPlan.from_footsteps(walk, rp.footsteps, rp.stands, rp.initial_feet,
+                                           rp.t_end_walk)
+
+
 def test_walking_ik_on_a_straight_route_is_the_straight_ik_bit_for_bit(nao_plant):
     """A straight route (every yaw exactly 0): ten ticks of the system give the
     same desired state, bit for bit, as on the straight FootstepPlan of the
     same footsteps (the old leg_ik path), torso yaw 0."""
     plant, nao = nao_plant
-    walk = WalkConfig(step_length=0.03, zmp_forward_offset=0.015, initial_stand=0.2)
-    rp = footsteps_along(cart_path((0.3, 0.0, 0.0),
-                                   RouteConfig(waypoints=[Waypoint(forward=0.3)]),
-                                   axle_x=0.0), walk, 0.3)
-    route = FootstepPlan.from_footsteps(walk, rp.footsteps, rp.stands, rp.initial_feet,
-                                        rp.t_end_walk)
+    rp, route = _straight_route()
     straight = FootstepPlan(WalkConfig(step_length=0.03, zmp_forward_offset=0.015,
                                        initial_stand=0.2, n_steps=rp.n_steps), 10.0)
     out = []
@@ -290,12 +296,7 @@ def test_steering_spreads_the_hands_and_yaws_the_handle(nao_plant):
     within 0.1 mm: the arm table is interpolated), so the handle's yaw from
     the commanded angles is +u; unconnected, the arms are the untouched ones."""
     plant, nao = nao_plant
-    walk = WalkConfig(step_length=0.03, zmp_forward_offset=0.015, initial_stand=0.2)
-    rp = footsteps_along(cart_path((0.3, 0.0, 0.0),
-                                   RouteConfig(waypoints=[Waypoint(forward=0.3)]),
-                                   axle_x=0.0), walk, 0.3)
-    plan = FootstepPlan.from_footsteps(walk, rp.footsteps, rp.stands, rp.initial_feet,
-                                       rp.t_end_walk)
+    _, plan = _straight_route()
     states = []
     for yaw in (None, -0.1):
         dut = WalkingIK(plant, nao, WalkingIKConfig(), initial_com=(0.015, 0.0),
