@@ -127,7 +127,10 @@ def _held_out_plant(out: dict) -> str:
             "floor k mod 10 (`plant.floor_seed` 7000 + k mod 10, the cart's rolling "
             "coefficient drawn ±30 % from it); the robot's `robot.mu` is that floor's own "
             "identification (least squares on the observer's force rise with known loads, "
-            f"{how}, tuning seeds)")
+            f"{how}, tuning seeds" + (
+                "; refined: scaled by the least-squares ratio of the robot's own estimates "
+                "to the same known loads put on unannounced, tuning seeds)"
+                if out.get("identify_refined") else ")"))
 
 
 def _inf(x, fmt="{:.2f}", scale=1.0) -> str:
@@ -163,6 +166,7 @@ def _seed_ranges(used: list) -> str:
 
 def robustness_section(out: dict, drake: str) -> dict:
     """``robustness`` from ``bench_robustness.py``'s output (the held-out study's JSON)."""
+    refined = bool(out.get("identify_refined"))
     rows, details = [], []
     for e in out["loads"]:
         causes = "; ".join(f"{c.replace('_', ' ')} {v['n']} ({_seeds(v['seeds'])})"
@@ -188,6 +192,8 @@ def robustness_section(out: dict, drake: str) -> dict:
                        f" ± {f['mu_standard_error']:.4f}" if f.get("mu_standard_error")
                        else "")),
                    _pct(f["mu_error_rel"]), _num(f["mu_from_true_push"], "{:.4f}")]
+                  + ([_num(f.get("mu_force_rise"), "{:.4f}"), _num(f.get("refine_ratio"), "{:.3f}")]
+                     if refined else [])
                   for f in out["floors"]]
     t = out["targets"]
     met = ", ".join(f"{k.replace('_', ' ')}: {'met' if v else 'NOT met'}" for k, v in t.items())
@@ -232,11 +238,16 @@ def robustness_section(out: dict, drake: str) -> dict:
                             "longest stretch: " + "; ".join(
                                 f"{e['mass_kg']:g} kg {_num(e.get('cop_edge_longest_s_max'))} s"
                                 for e in out["loads"]) + "."},
-                   {"text": "The floors and the robot's identification of each (mu from the "
-                            "observer's force rise; the last column the same fit on the true "
-                            "push):"},
+                   {"text": "The floors and the robot's identification of each (" + (
+                       "mu the observer's force-rise fit scaled by the refinement's ratio "
+                       "of the robot's own estimates to the known loads; the force-rise "
+                       "fit on the true push, the force-rise fit itself and the ratio in "
+                       "the last columns):" if refined else
+                       "mu from the observer's force rise; the last column the same fit on "
+                       "the true push):")},
                    {"table": {"columns": ["floor", "floor_seed", "plant C_rr (true)",
-                                          "mu identified", "error", "fit on the true push"],
+                                          "mu identified", "error", "fit on the true push"]
+                              + (["force-rise fit", "refinement ratio"] if refined else []),
                               "rows": floor_rows}}],
     }
 

@@ -59,9 +59,9 @@ from cartpush_drake.studies.common import (
 from cartpush_drake.studies.floors import (
     FLOOR_SEED_BASE,
     N_FLOORS,
+    REFINE_SEED_OFFSET,
     IdentifyRun,
-    identify_all,
-    identify_case,
+    identify_refined,
     place_on_floor,
 )
 
@@ -386,8 +386,7 @@ def run(quick: bool = False, seeds: int | None = None, realistic: bool = True,
         r.realistic = realistic
     ident = plan_identification(runs, quick, identify_compensated)
     with shared_engine():
-        id_recs = pool_map(identify_case, ident, desc="events: floors' mu")
-        floors = identify_all(ident, id_recs)
+        floors = identify_refined(ident, pool_map, "events")
         for r in runs:
             if r.realistic:
                 r.mu = floors[(r.surface, r.floor)]["mu_identified"]
@@ -396,8 +395,11 @@ def run(quick: bool = False, seeds: int | None = None, realistic: bool = True,
     tg = targets(summary)
     out = {"study": "events", "quick": quick, "n_runs": len(runs),
            "realistic_plant": realistic, "identify_compensated": identify_compensated,
+           "identify_refined": True,
            "seed_split": seed_split([r.calibration_seed for r in runs if r.calibration_seed >= 0]
-                                    + [r.seed for r in ident], [r.seed for r in runs]),
+                                    + [r.seed for r in ident]
+                                    + [r.seed + REFINE_SEED_OFFSET for r in ident],
+                                    [r.seed for r in runs]),
            "floors": list(floors.values()),
            "kinds": {k: KIND_FILES[k] for k in dict.fromkeys(r.kind for r in runs)},
            "ranges": {"t0_s": T0_QUICK if quick else T0, "mass_kg": list(MASS_RANGE),

@@ -13,14 +13,26 @@ mu to the observer's force rise:
 ``ΔF̂_i = m_i mu g`` over whole-step windows (:func:`~cartpush_drake.studies.common.windows_for`:
 4 steps before the load, 4 steps from 1.5 s after it; quick: 2 and 2, from
 ``common._shorten``), by :func:`~cartpush_drake.studies.identify_mu.fit_mu`.
-The runs use tuning seeds; the studies then give each reported run its
-floor's fit as ``robot.mu``.
+That fit is then **refined through the robot's own estimator**
+(:func:`refine_runs`, :func:`refined_floor`): the floor is walked again with
+the same known loads, now put on unannounced, the robot told the fit as its
+mu and its default side estimating and compensating the load as in any run;
+mu is scaled by the least-squares ratio of the estimates to the known loads,
+``mu ← mu · Σ m̂_i m_i / Σ m_i²``. The estimate is ``ΔF̂ / (mu g)``, so the
+scaled mu makes the estimator read the known loads as themselves (in the
+least-squares sense) with everything between the push and the estimate that
+a force-rise fit leaves out: the observer's filtering and whole-step means,
+the compensation's own lean under the estimated load, the ZMP trim. The runs
+use tuning seeds; the studies then give each reported run its floor's
+refined fit as ``robot.mu``.
 """
 
 from __future__ import annotations
 
 import dataclasses as dc
 import math
+
+import numpy as np
 
 from cartpush_drake.studies.common import _shorten, windows_for
 from cartpush_drake.studies.identify_mu import fit_mu
@@ -41,6 +53,12 @@ def place_on_floor(s, floor_seed: int) -> None:
     s.plant.floor_seed = int(floor_seed)
     s.plant.robot_seed = (-1 if floor_seed < 0
                           else ROBOT_SEED_BASE + int(floor_seed) - FLOOR_SEED_BASE)
+
+#: A refinement run's seed is its force-rise run's plus this (tuning seeds).
+REFINE_SEED_OFFSET = 5
+#: How long a refinement run walks after its load [s] (quick: 4 s): the
+#: estimator's later re-estimates settle within it.
+REFINE_AFTER_S = 10.0
 
 #: When an identification run's known load is put on: the first step boundary
 #: at or after this [s] (the robustness study's 7.65 s).
@@ -63,6 +81,11 @@ class IdentifyRun:
         compensate: the controller told the known load when it is put on
             (``scheduler.trigger: time``, ``mass_source: given``) instead of
             no compensation (``trigger: none``, the default).
+        estimate: a refinement run: the scenario's own robot side (its
+            estimator and scheduler) finds and compensates the load, which
+            the robot is not told; ``compensate`` is then ignored.
+        mu: the robot's mu (``robot.mu``) in a refinement run (None: the
+            scenario's).
     """
 
     floor: int
@@ -73,6 +96,8 @@ class IdentifyRun:
     realistic: bool = False
     surface: str = "flat"
     compensate: bool = False
+    estimate: bool = False
+    mu: float | None = None
 
 
 def identify_scenario(run: IdentifyRun):
@@ -89,7 +114,8 @@ def identify_scenario(run: IdentifyRun):
         s.plant = PlantConfig.realistic()
     s.random_seed = run.seed
     place_on_floor(s, FLOOR_SEED_BASE + run.floor)
-    s.scheduler.trigger = "none"
+    if not run.estimate:
+        s.scheduler.trigger = "none"
     s.estimator.calibration_file = ""
     s.load.events = []
     if run.quick:
@@ -98,12 +124,17 @@ def identify_scenario(run: IdentifyRun):
         b = FootstepPlan(s.walk, IDENTIFY_LOAD_TIME + 10.0).step_boundaries()
         s.load.time = float(b[b >= IDENTIFY_LOAD_TIME - 1e-9][0])
     s.load.mass_kg = run.load_kg
-    if run.compensate:
+    if run.estimate:
+        if run.mu is not None:
+            s.robot.mu = float(run.mu)
+        s.duration = s.load.time + (4.0 if run.quick else REFINE_AFTER_S)
+    elif run.compensate:
         s.scheduler.trigger, s.scheduler.trigger_time = "time", s.load.time
         s.scheduler.mass_source, s.scheduler.given_mass_kg = "given", run.load_kg
-    if not run.quick:
+    if not run.quick and not run.estimate:
         s.duration = windows_for(s, FootstepPlan(s.walk, s.duration + 10.0))["after"][1] + 0.05
-    s.name = f"identify_{run.surface}_floor{run.floor}_{run.load_kg:g}kg"
+    kind = "refine" if run.estimate else "identify"
+    s.name = f"{kind}_{run.surface}_floor{run.floor}_{run.load_kg:g}kg"
     s.validate()
     return s
 
@@ -111,7 +142,10 @@ def identify_scenario(run: IdentifyRun):
 def identify_case(run: IdentifyRun) -> dict:
     """Simulates one identification run: the window means of the observer's
     per-tick push (``force_raw`` x) and of the true push before and after the
-    load [N], their rises, and the plant's true ``plant_c_rr``."""
+    load [N], their rises, and the plant's true ``plant_c_rr``; a refinement
+    run (``run.estimate``): the estimator's last estimate
+    (``mass_estimate_kg`` [kg]), valid when the run walked to its end without
+    a fall and published one."""
     from cartpush_drake.evaluation.metrics import window_mean
     from cartpush_drake.simulation import simulate
 
@@ -120,14 +154,20 @@ def identify_case(run: IdentifyRun) -> dict:
     def probes(builder, measured, stack):
         return {"force_raw": stack.observer.GetOutputPort("force_raw")}
 
-    r = simulate(s, probes=probes)
+    r = simulate(s, probes=None if run.estimate else probes)
     m, t = r.metrics, r.series["t"]
-    w = windows_for(s, r.plan)
     rec = {"surface": run.surface, "floor": run.floor, "floor_seed": FLOOR_SEED_BASE + run.floor,
            "load_kg": run.load_kg, "seed": run.seed, "scenario": run.scenario,
-           "compensated": run.compensate,
-           "fell": bool(m["fell"]), "plant_c_rr": m.get("plant_c_rr"),
-           "windows_s": {k: list(v) for k, v in w.items()}}
+           "compensated": run.compensate and not run.estimate,
+           "fell": bool(m["fell"]), "plant_c_rr": m.get("plant_c_rr")}
+    if run.estimate:
+        est = m.get("mass_estimate_kg")
+        rec.update(mu_robot=run.mu, load_time_s=s.load.time, mass_estimate_kg=est,
+                   valid=bool(not m["fell"] and t[-1] >= s.duration - 1e-6
+                              and est is not None and est > 0.0))
+        return rec
+    w = windows_for(s, r.plan)
+    rec["windows_s"] = {k: list(v) for k, v in w.items()}
     rec["valid"] = bool(not m["fell"] and t[-1] >= w["after"][1] - 1e-6)
     if rec["valid"]:
         f = [window_mean(t, r.series["force_raw"][0], w[k]) for k in ("before", "after")]
@@ -168,3 +208,49 @@ def identify_all(ident: list[IdentifyRun], recs: list[dict]) -> dict:
     return {k: identify_floor(k[1], [rec for run, rec in zip(ident, recs, strict=True)
                                      if (run.surface, run.floor) == k], k[0])
             for k in keys}
+
+
+def refine_runs(ident: list[IdentifyRun], floors: dict) -> list[IdentifyRun]:
+    """The refinement runs of the force-rise runs ``ident``: each walked again
+    with its known load unannounced (``estimate``), the robot told its
+    floor's fit (``floors``, :func:`identify_all`'s; None: the scenario's mu),
+    on the seed :data:`REFINE_SEED_OFFSET` on."""
+    return [dc.replace(r, seed=r.seed + REFINE_SEED_OFFSET, estimate=True, compensate=False,
+                       mu=floors[(r.surface, r.floor)]["mu_identified"]) for r in ident]
+
+
+def refined_floor(entry: dict, recs: list[dict]) -> dict:
+    """``entry`` (a floor's force-rise fit, :func:`identify_floor`) with its mu
+    scaled by the least-squares ratio of the refinement runs' estimates to
+    their known loads, ``Σ m̂_i m_i / Σ m_i²`` over the valid runs ``recs``
+    (the ratio of the fit that makes ``m̂_i ≈ m_i``; none valid: unchanged).
+    Keeps the force-rise fit as ``mu_force_rise`` and the ratio as
+    ``refine_ratio``; ``mu_error_rel`` is the refined mu's."""
+    out = dict(entry, mu_force_rise=entry["mu_identified"], refine_ratio=None, refine_runs=recs)
+    valid = [r for r in recs if r["valid"]]
+    if not valid or entry["mu_identified"] is None:
+        return out
+    m = np.array([r["load_kg"] for r in valid])
+    est = np.array([r["mass_estimate_kg"] for r in valid])
+    ratio = float(m @ est / (m @ m))
+    mu = float(entry["mu_identified"]) * ratio
+    out.update(mu_identified=mu, refine_ratio=ratio)
+    if entry["mu_standard_error"] is not None:
+        out["mu_standard_error"] = entry["mu_standard_error"] * ratio
+    if entry["plant_c_rr"]:
+        out["mu_error_rel"] = mu / entry["plant_c_rr"] - 1.0
+    return out
+
+
+def identify_refined(ident: list[IdentifyRun], run_all, desc: str) -> dict:
+    """The floors of the runs ``ident``, identified and refined:
+    ``{(surface, floor): entry}``, the force-rise fit (:func:`identify_all`)
+    scaled by its refinement runs (:func:`refine_runs`,
+    :func:`refined_floor`). ``run_all(fn, items, desc)`` maps the runs (the
+    studies' ``pool_map``)."""
+    floors = identify_all(ident, run_all(identify_case, ident, f"{desc}: floors' mu"))
+    refine = refine_runs(ident, floors)
+    recs = run_all(identify_case, refine, f"{desc}: floors' mu refined")
+    return {k: refined_floor(v, [rec for run, rec in zip(refine, recs, strict=True)
+                                 if (run.surface, run.floor) == k])
+            for k, v in floors.items()}

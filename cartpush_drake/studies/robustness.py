@@ -19,8 +19,12 @@ was chosen on the tuning seeds are written into ``robustness.json``).
   (:mod:`~cartpush_drake.studies.floors`), the
   least-squares fit (:func:`~cartpush_drake.studies.identify_mu.fit_mu`, as
   Hawley & Suleiman's Fig. 3 with least squares) of the observer's force rise
-  on two runs with known loads (2 and 4 kg at a step boundary, no
-  compensation, tuning seeds, a walk that ends with the after-window).
+  on two runs with known loads (2 and 4 kg at a step boundary, the known
+  load compensated, tuning seeds, a walk that ends with the after-window),
+  refined through the robot's own estimator: scaled by the least-squares
+  ratio of its estimates to the same known loads put on unannounced
+  (:func:`~cartpush_drake.studies.floors.refined_floor`, two more runs on
+  tuning seeds).
 * **Failures**: a run fails if it fell, if it is not ``success`` (fell, or the
   true centre of pressure outside the hull of the touching contact points for
   more than 0.05 s), if the local ZMP never returns (``return_time_s`` None)
@@ -57,9 +61,9 @@ from cartpush_drake.studies.common import (
 from cartpush_drake.studies.floors import (
     FLOOR_SEED_BASE,
     N_FLOORS,
+    REFINE_SEED_OFFSET,
     IdentifyRun,
-    identify_all,
-    identify_case,
+    identify_refined,
     place_on_floor,
 )
 
@@ -366,8 +370,7 @@ def run(quick: bool = False, seeds: int | None = None, loads=None,
     loads = tuple(loads or ((5.0,) if quick else LOADS))
     ident, runs = plan_runs(quick, seeds, loads, identify_compensated)
     with shared_engine():
-        id_recs = pool_map(identify_case, ident, desc="robustness: floors' mu")
-        floors = {k[1]: v for k, v in identify_all(ident, id_recs).items()}
+        floors = {k[1]: v for k, v in identify_refined(ident, pool_map, "robustness").items()}
         for r in runs:
             r.mu = floors[r.floor]["mu_identified"]  # None (no valid run): the scenario's
         recs = pool_map(run_case, runs, desc="robustness")
@@ -376,9 +379,10 @@ def run(quick: bool = False, seeds: int | None = None, loads=None,
     base = load_scenario(SCENARIO)
     start, cycle = gait_cycle(base)
     n = len(runs) // len(loads)
+    tuning = [r.seed for r in ident] + [r.seed + REFINE_SEED_OFFSET for r in ident]
     out = {"study": "robustness", "quick": quick, "scenario": SCENARIO, "seeds": n,
-           "identify_compensated": identify_compensated,
-           "seed_split": seed_split([r.seed for r in ident], [r.seed for r in runs]),
+           "identify_compensated": identify_compensated, "identify_refined": True,
+           "seed_split": seed_split(tuning, [r.seed for r in runs]),
            "floors": list(floors.values()),
            "load_time_window_s": [start, start + cycle],
            "definitions": {
@@ -399,7 +403,10 @@ def run(quick: bool = False, seeds: int | None = None, loads=None,
                          f"with known loads {', '.join(f'{m:g}' for m in IDENTIFY_LOADS)} kg "
                          + ("(the known load compensated from its time on"
                             if identify_compensated else "(scheduler.trigger none")
-                         + ", tuning seeds)",
+                         + ", tuning seeds), refined: scaled by sum(m_est m)/sum(m^2) of "
+                         "the robot's own estimates on runs with the same loads put on "
+                         "unannounced (the default robot side told the fit; tuning seeds "
+                         f"{REFINE_SEED_OFFSET} on)",
                "p90": "90th percentile (linear interpolation; inf when it falls on or next "
                       "to an infinite entry)",
                "inf": "+inf is written as the string \"inf\" (JSON has no infinity)"},

@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from cartpush_drake import studies
-from cartpush_drake.studies import common, events, robustness
+from cartpush_drake.studies import common, events, floors, robustness
 
 
 def _in(seed, rng) -> bool:
@@ -26,7 +26,7 @@ def test_seed_ranges_are_disjoint_and_every_run_uses_its_own():
     every identification run a tuning seed; in the full events plan every run
     has a reporting seed, every floor identification and every loaded start's
     calibration a tuning seed (the identification seeds of the two studies
-    all distinct)."""
+    all distinct, and distinct from their refinement runs' tuning seeds)."""
     tun, rep = common.TUNING_SEEDS, common.REPORTING_SEEDS
     assert tun[1] < rep[0]
     assert _in(1000, tun) and _in(1219, tun)
@@ -41,10 +41,35 @@ def test_seed_ranges_are_disjoint_and_every_run_uses_its_own():
     assert len(ev_ident) == 2 * 10 + 2 * 5  # flat floors 0-9, carpet floors of 5 runs
     assert all(_in(r.seed, tun) for r in ev_ident)
     assert len({r.seed for r in ev_ident} | {r.seed for r in ident}) == 50
+    refine = floors.refine_runs(ident + ev_ident, {
+        (r.surface, r.floor): {"mu_identified": 0.07} for r in ident + ev_ident})
+    assert all(_in(r.seed, tun) and r.estimate and r.mu == 0.07 for r in refine)
+    assert len({r.seed for r in refine} | {r.seed for r in ev_ident + ident}) == 100
     cal = [r for r in ev if r.kind == "loaded_start"]
     assert len(cal) == 5
     assert all(_in(r.calibration_seed, tun) and r.calibration_seed != r.seed for r in cal)
     assert not {r.seed for r in runs} & {r.seed for r in ev}
+
+
+def test_refined_floor_scales_mu_by_the_estimates_least_squares_ratio():
+    """The refinement of a force-rise fit mu = 0.05: estimates 2.4 and 4.8 kg
+    of known 2 and 4 kg (and a fallen run, ignored) give the ratio
+    (2·2.4 + 4·4.8)/(4 + 16) = 1.2 exactly, mu 0.06, its standard error and
+    error scaled alike, the force-rise fit kept; with no valid run the entry
+    keeps its mu and has no ratio."""
+    entry = {"mu_identified": 0.05, "mu_standard_error": 0.002, "plant_c_rr": 0.06,
+             "mu_error_rel": 0.05 / 0.06 - 1.0}
+    recs = [{"load_kg": 2.0, "mass_estimate_kg": 2.4, "valid": True},
+            {"load_kg": 4.0, "mass_estimate_kg": 4.8, "valid": True},
+            {"load_kg": 4.0, "mass_estimate_kg": 9.0, "valid": False}]
+    out = floors.refined_floor(entry, recs)
+    assert out["refine_ratio"] == pytest.approx(1.2, rel=1e-12)
+    assert out["mu_identified"] == pytest.approx(0.06, rel=1e-12)
+    assert out["mu_standard_error"] == pytest.approx(0.0024, rel=1e-12)
+    assert out["mu_error_rel"] == pytest.approx(0.0, abs=1e-12)
+    assert out["mu_force_rise"] == 0.05 and out["refine_runs"] == recs
+    none = floors.refined_floor(entry, recs[2:])
+    assert none["mu_identified"] == 0.05 and none["refine_ratio"] is None
 
 
 def test_seed_split_is_recorded_and_refuses_a_leak():
@@ -224,11 +249,14 @@ def test_event_summary_counts_never_returns_and_missing_estimates():
 @pytest.mark.slow
 def test_robustness_quick(tmp_path):
     """The quick held-out robustness study (2 reporting seeds at 5 kg on floors
-    0 and 1, each floor's mu identified from 2 and 4 kg runs with no
-    compensation, 6 s after the load): robustness.json records the seed split
-    (reporting 5000, 5001; tuning 3000-3011), each run's load phase in [0, 1)
-    with its time, the floors' mu equal to the least-squares Σ m ΔF̂ / (g Σ m²)
-    of their recorded runs and plausible (0.02-0.15), each run's robot mu its
+    0 and 1, each floor's mu identified from 2 and 4 kg runs with the load
+    compensated and refined by two runs with the loads unannounced, 6 s after
+    the load): robustness.json records the seed split (reporting 5000, 5001;
+    tuning 3000-3016), each run's load phase in [0, 1) with its time, the
+    floors' force-rise fit equal to the least-squares Σ m ΔF̂ / (g Σ m²) of
+    their recorded runs, the refinement runs told it on their seeds 5 on, the
+    refined mu that fit times Σ m m̂ / Σ m² of the refinement's estimates and
+    plausible (0.02-0.15), each run's robot mu its
     floor's fit and its plant C_rr the floor's, its mass error from its
     estimate, the median of two runs their mean, the failures counted from the
     causes, the statistics and the targets; nobody falls, the plot is written
@@ -238,14 +266,21 @@ def test_robustness_quick(tmp_path):
     assert studies.run_study("robustness", tmp_path, quick=True) == 0
     out = json.loads((tmp_path / "robustness.json").read_text())
     assert out["seed_split"]["reporting_used"] == [5000, 5001]
-    assert out["seed_split"]["tuning_used"] == [3000, 3001, 3010, 3011]
+    assert out["seed_split"]["tuning_used"] == [3000, 3001, 3005, 3006, 3010, 3011, 3015, 3016]
+    assert out["identify_refined"] is True
     floors = {f["floor"]: f for f in out["floors"]}
     assert sorted(floors) == [0, 1]
     for f in floors.values():
         assert len(f["runs"]) == 2 and all(r["valid"] for r in f["runs"])
         m = np.array([r["load_kg"] for r in f["runs"]])
         df = np.array([r["delta_force_N"] for r in f["runs"]])
-        assert f["mu_identified"] == pytest.approx(m @ df / (9.81 * m @ m), rel=1e-3)
+        assert f["mu_force_rise"] == pytest.approx(m @ df / (9.81 * m @ m), rel=1e-3)
+        refine = f["refine_runs"]
+        assert [r["seed"] for r in refine] == [r["seed"] + 5 for r in f["runs"]]
+        assert all(r["valid"] and r["mu_robot"] == f["mu_force_rise"] for r in refine)
+        est = np.array([r["mass_estimate_kg"] for r in refine])
+        assert f["refine_ratio"] == pytest.approx(m @ est / (m @ m), rel=1e-9)
+        assert f["mu_identified"] == pytest.approx(f["mu_force_rise"] * f["refine_ratio"])
         assert 0.02 < f["mu_identified"] < 0.15
     (entry,) = out["loads"]
     assert (entry["mass_kg"], entry["n"], entry["falls"]) == (5.0, 2, 0)
@@ -282,7 +317,8 @@ def test_events_quick(tmp_path):
     seeds 3200 and 3210): events.json holds one event per run with its
     phases, return time and first estimate, the seed split, the floors, the
     summary and the targets; each run's robot mu is its floor's fit, which is
-    ΔF̂/(m g) of the floor's run, and the loaded start's calibration carries
+    ΔF̂/(m g) of the floor's run scaled by m̂/m of the floor's refinement run
+    (told that force-rise fit, seed 5 on), and the loaded start's calibration carries
     that mu; no run falls; the RESULTS section renders a row per kind and the
     overall row. (The quick identification and calibration are too
     short for accurate estimates: the full study reports those.)"""
@@ -290,13 +326,16 @@ def test_events_quick(tmp_path):
     out = json.loads((tmp_path / "events.json").read_text())
     assert [r["kind"] for r in out["runs"]] == ["put_on", "loaded_start"]
     assert out["seed_split"]["reporting_used"] == [6000, 6001]
-    assert out["seed_split"]["tuning_used"] == [3200, 3210, 4001]
+    assert out["seed_split"]["tuning_used"] == [3200, 3205, 3210, 3215, 4001]
     floors = {f["floor"]: f for f in out["floors"]}
     assert sorted(floors) == [0, 1]
     for f in floors.values():
-        (run,) = f["runs"]
-        assert f["mu_identified"] == pytest.approx(run["delta_force_N"] / (4.0 * 9.81),
+        (run,), (refine,) = f["runs"], f["refine_runs"]
+        assert f["mu_force_rise"] == pytest.approx(run["delta_force_N"] / (4.0 * 9.81),
                                                    rel=1e-3)
+        assert refine["valid"] and refine["mu_robot"] == f["mu_force_rise"]
+        assert f["mu_identified"] == pytest.approx(
+            f["mu_force_rise"] * refine["mass_estimate_kg"] / 4.0, rel=1e-9)
     for r in out["runs"]:
         assert r["realistic_plant"] and r["floor_seed"] == 7000 + r["floor"]
         assert r["mu_robot"] == pytest.approx(floors[r["floor"]]["mu_identified"])
