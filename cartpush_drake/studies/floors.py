@@ -144,8 +144,8 @@ def identify_case(run: IdentifyRun) -> dict:
     per-tick push (``force_raw`` x) and of the true push before and after the
     load [N], their rises, and the plant's true ``plant_c_rr``; a refinement
     run (``run.estimate``): the estimator's last estimate
-    (``mass_estimate_kg`` [kg]), valid when the run walked to its end without
-    a fall and published one."""
+    (``mass_estimate_kg`` [kg]), valid when the run walked to its end (its
+    log within 50 ms of it) without a fall and published one."""
     from cartpush_drake.evaluation.metrics import window_mean
     from cartpush_drake.simulation import simulate
 
@@ -163,7 +163,7 @@ def identify_case(run: IdentifyRun) -> dict:
     if run.estimate:
         est = m.get("mass_estimate_kg")
         rec.update(mu_robot=run.mu, load_time_s=s.load.time, mass_estimate_kg=est,
-                   valid=bool(not m["fell"] and t[-1] >= s.duration - 1e-6
+                   valid=bool(not m["fell"] and t[-1] >= s.duration - 0.05
                               and est is not None and est > 0.0))
         return rec
     w = windows_for(s, r.plan)

@@ -101,6 +101,12 @@ class LoadChangeEstimator(LeafSystem):
     After every change, continuation and the first ``window_steps`` steps of a
     segment the estimate (the segment's mean x, clamped to the table) is
     published (the count increments; the gain scheduler acts on new counts).
+    With ``publish_confirmed`` the step of a change is not published itself:
+    the next step publishes, a continuation (its own value: the change came
+    during the step before, so this one held it whole, unless the load is
+    still ramping in) or a step that joins the change's segment (the mean
+    of both), so that what the scheduler acts on is a whole step's load and
+    not the part of a step the load was on for.
     With a calibration (``baseline``) ``B`` is known from the start and the
     first segment gives the absolute load (a cart that starts loaded); a first
     step more than ``h`` from 0 kg counts as a change.
@@ -403,8 +409,9 @@ class LoadChangeEstimator(LeafSystem):
         seg[_AGE] += 1
         if disturbed and not (continuation and seg[_AGE] == 1):
             return
+        confirm = self._c.publish_confirmed
         if seg[_N] == 0:
-            publish = known
+            publish = known and not confirm
             changed = known and abs(x) > h  # calibrated, and the cart is loaded
             self._start(seg, x, float(changed), math.copysign(1.0, x) if changed else 0.0, odd)
             if self._c.first_step_provisional and step == self._c.skip_steps:
@@ -442,7 +449,7 @@ class LoadChangeEstimator(LeafSystem):
                 ref[_SIDE_KNOWN] = 0.0  # the new level's side offset is learnt anew
                 out[_CHANGES] += 1
                 out[_CHANGE_TIME] = t
-                publish = True
+                publish = not confirm
             else:
                 seg[_N] += 1
                 seg[_SUM_X] += x

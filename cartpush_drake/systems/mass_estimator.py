@@ -57,6 +57,14 @@ class MassEstimatorConfig:
             its own side that was tested against the level joins it (the
             start-up pushes unlike the walk; a load put on before that step
             has company still finds the empty cart's level there).
+        publish_confirmed: ``changes``: a change is published by the step
+            after it (a continuation, or a step that joins its level), not by
+            the step that held it: that step may have held the change only
+            in part (a load put on mid-step carries its push for part of the
+            step's mean), so its value is not the load's. The scheduler then
+            acts one step later, on a whole step; a change the next step
+            undoes (an outlier step) is never published. With a calibration
+            the first level is published from its second step.
         min_step_weight: a step whose total sample weight is below this
             fraction of its samples is skipped (too little of it rolled) [-];
             with every weight 1 no step is skipped.
@@ -87,6 +95,7 @@ class MassEstimatorConfig:
     rolling_speed_high_mps: float = 0.008  # [m/s]
     min_step_weight: float = 0.25  # [-]
     first_step_provisional: bool = False
+    publish_confirmed: bool = False
     max_step_turn_deg: float = 6.0  # [deg]
     turn_settle_steps: int = 1
 

@@ -74,6 +74,32 @@ def test_a_partial_first_step_is_a_continuation():
     assert out[0] == pytest.approx(5.0)
 
 
+def test_a_confirmed_change_is_published_by_the_step_after_it():
+    """``publish_confirmed``, counted by ``estimate_count`` (out[1]): a load
+    put on in the last 20 % of a step is a change there (the level reads
+    1 kg) but unpublished; the next step, its continuation, publishes the
+    full 5 kg, so the first published value is the load's; a change whose
+    step was whole (5 kg from a step start) is published by the next step
+    with the mean of both (5.01 kg); a one-step outlier (+2 kg, then back)
+    publishes nothing at its own step. Without the flag the partial step
+    publishes 1 kg at once."""
+    f5 = 1.0 + 5 * MU_G
+    partial = [1.0, 1.0, 1.0 + 0.2 * 5 * MU_G, f5, f5]
+    on = LoadChangeEstimator(MassEstimatorConfig(mode="changes", publish_confirmed=True))
+    _, _, _, hist = _classify(on, partial)
+    assert [h[2] for h in hist] == [0, 0, 1, 1, 1]  # change_count
+    assert [h[1] for h in hist] == [0, 0, 0, 1, 2]  # estimate_count
+    assert hist[3][0] == pytest.approx(5.0)
+    _, _, _, off = _classify(LoadChangeEstimator(MassEstimatorConfig(mode="changes")), partial)
+    assert [h[1] for h in off] == [0, 0, 1, 2, 3] and off[2][0] == pytest.approx(1.0)
+    _, _, _, whole = _classify(on, [1.0, 1.0, f5, f5 + 0.02 * MU_G])
+    assert [h[1] for h in whole] == [0, 0, 0, 1]
+    assert whole[3][0] == pytest.approx(5.01)
+    _, _, _, outlier = _classify(on, [1.0, 1.0, 1.0, 1.0 + 2 * MU_G, 1.0])
+    assert [h[2] for h in outlier] == [0, 0, 0, 1, 2]
+    assert [h[1] for h in outlier] == [0, 0, 0, 0, 0]
+
+
 def test_removal_and_small_deviations():
     """Deviations below the threshold (0.4 kg × mu g) are the same level; a
     removal (back to the empty level) is a change with estimate 0."""
