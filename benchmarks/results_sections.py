@@ -656,3 +656,58 @@ def trim_section(out: dict, drake: str) -> dict:
                             "estimate is 4–7 % higher with it (the observer reads part of "
                             "the lean that alternates from foot to foot as push)."}],
     }
+
+
+def publish_confirmed_section(out: dict, drake: str) -> dict:
+    """``publish_confirmed`` from ``bench_publish_confirmed.py``'s output (the
+    events set with ``estimator.publish_confirmed`` off and on)."""
+    runs = {(r["name"], r["publish_confirmed"]): r for r in out["runs"]}
+    rows = []
+    for name in dict.fromkeys(r["name"] for r in out["runs"]):
+        off, on = runs[(name, False)], runs[(name, True)]
+        for i, (a, b) in enumerate(zip(off["events"], on["events"], strict=True)):
+            def first(e):
+                err = e.get("first_estimate_error_rel")
+                return (f"{_num(e['first_estimate_kg'])} ({_pct(err)})" if err is not None
+                        else _num(e["first_estimate_kg"]))
+            rows.append([f"`{name}`" if i == 0 else "", f"{a['time_s']:g} s", f"{a['mass_kg']:g}",
+                         first(a), first(b), _num(a["first_estimate_time_s"]),
+                         _num(b["first_estimate_time_s"]),
+                         _inf("inf" if a["return_time_s"] is None else a["return_time_s"]),
+                         _inf("inf" if b["return_time_s"] is None else b["return_time_s"]),
+                         (f"{'yes' if off['fell'] else 'no'} / {'yes' if on['fell'] else 'no'}"
+                          if i == 0 else "")])
+    s = out["summary"]
+
+    def line(k, label):
+        x = s[k]
+        return (f"{label}: the first estimate within 20 % of the change in "
+                f"{x['first_estimate_within_20pct']} of {x['load_changes']} load changes, "
+                f"the return median {_inf(x['return_time_s_median'])} s over "
+                f"{x['events']} events ({x['never_back']} never back), falls: "
+                f"{', '.join(x['falls']) or 'none'}, false triggers {x['false_triggers']}")
+    return {
+        "title": "A change published by the step after it (`estimator.publish_confirmed`, "
+                 "`benchmarks/bench_publish_confirmed.py`)",
+        "order": 31, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_publish_confirmed.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS,
+                       "mass_source": "estimated (the change detector)",
+                       "plant": "the controller's own model (no `plant:` realism)",
+                       "configuration": DEFAULT_CONFIGURATION + "; `estimator."
+                                        "publish_confirmed` off (the default) and on",
+                       "seeds": "each scenario's own random_seed (the events set)"},
+        "blocks": [{"table": {"columns": ["scenario", "event", "load [kg]",
+                                          "first estimate [kg] off", "on",
+                                          "published at [s] off", "on", "return [s] off",
+                                          "on", "fell off / on"], "rows": rows}},
+                   {"text": line("off", "Off (the default)") + "; " + line("on", "on") + "."},
+                   {"text": "The step that holds a change holds it only for the part of the "
+                            "step the load was on (a load put on mid-step), so the estimate "
+                            "it publishes is that part of the load; published by the next "
+                            "step, the first estimate is a whole step's. But the scheduler "
+                            "then starts the compensation one step (0.75 s) later, and "
+                            "every return is that much later. It stays off by default: the "
+                            "earlier, partial compensation is what keeps the carpet's 4 kg "
+                            "from a fall."}],
+    }

@@ -84,6 +84,8 @@ def gather(out: Path) -> dict:
                             ("faults", "faults", sections.faults_section),
                             ("robustness", "robustness", sections.robustness_section),
                             ("trim", "zmp_trim", sections.trim_section),
+                            ("publish_confirmed", "publish_confirmed",
+                             sections.publish_confirmed_section),
                             ("events_study", "events_study", sections.events_study_section),
                             ("mu_sensitivity", "mu_sensitivity",
                              sections.mu_sensitivity_section),

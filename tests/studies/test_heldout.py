@@ -458,3 +458,47 @@ def test_section_tables_have_no_stray_pipes():
             if "table" in b:
                 cells = b["table"]["columns"] + [c for r in b["table"]["rows"] for c in r]
                 assert not [c for c in cells if "|" in str(c)]
+
+
+def test_publish_confirmed_summary_and_section():
+    """The publish_confirmed benchmark's summary and RESULTS section on one
+    synthetic scenario run off and on: a 5 kg put-on whose first estimate is
+    2.5 kg off (−50 %, not within 20 %) and 5.1 kg on (within), then its
+    removal, judged against the 5 kg removed (0.9 kg left off: within; on,
+    the run fell and published none); the counts (1 of 2 load changes each),
+    the return medians (2.5 s off, of 3.0 and 2.0 s; ∞ on, both never back),
+    one row per event with the fall on the scenario's first row."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    try:
+        bench = _bench_module("bench_publish_confirmed")
+    finally:
+        sys.path.pop(0)
+    sections = _bench_module("results_sections")
+
+    def ev(t, m, first, ret, t_first):
+        e = {"time_s": t, "mass_kg": m, "return_time_s": ret, "first_estimate_kg": first,
+             "first_estimate_time_s": t_first, "estimate_kg": first}
+        if first is not None and m > 0:
+            e["first_estimate_error_rel"] = first / m - 1.0
+        return e
+
+    runs = [{"name": "a", "publish_confirmed": False, "fell": False, "fall_time_s": None,
+             "false_triggers": 0, "events": [ev(8.0, 5.0, 2.5, 3.0, 8.4),
+                                              ev(16.0, 0.0, 0.9, 2.0, 16.4)]},
+            {"name": "a", "publish_confirmed": True, "fell": True, "fall_time_s": 12.0,
+             "false_triggers": 1, "events": [ev(8.0, 5.0, 5.1, None, 9.1),
+                                             ev(16.0, 0.0, None, None, None)]}]
+    s = bench.summary(runs)
+    assert s["off"]["first_estimate_within_20pct"] == 1  # 2.5 of 5 kg: −50 %
+    assert s["off"]["load_changes"] == 2 and s["on"]["first_estimate_within_20pct"] == 1
+    assert s["off"]["return_time_s_median"] == 2.5 and s["on"]["return_time_s_median"] == "inf"
+    assert s["on"]["falls"] == ["a"] and s["on"]["never_back"] == 2
+    sec = sections.publish_confirmed_section({"runs": runs, "summary": s}, "1.51.1")
+    rows = sec["blocks"][0]["table"]["rows"]
+    assert rows[0] == ["`a`", "8 s", "5", "2.50 (−50.0 %)", "5.10 (+2.0 %)", "8.40", "9.10",
+                       "3.00", "∞", "no / yes"]
+    assert rows[1][0] == "" and rows[1][-1] == ""
+    assert "1 of 2 load changes" in sec["blocks"][1]["text"]
