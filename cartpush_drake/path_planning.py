@@ -292,9 +292,9 @@ class _Rasters:
         xs = a.x_min + RASTER_M * np.arange(nx)
         ys = a.y_min + RASTER_M * np.arange(ny)
         self.c_rr = np.full((nx, ny), world.floor.c_rr())
+        gx, gy = np.meshgrid(xs, ys, indexing="ij")
         for p in world.floor.patches:  # the last listed wins
-            self.c_rr[np.ix_((xs >= p.x_min) & (xs <= p.x_max),
-                             (ys >= p.y_min) & (ys <= p.y_max))] = p.rolling_coefficient
+            self.c_rr[p.contains_points(gx, gy)] = p.rolling_coefficient
         self.c_rr = _dilate_max(self.c_rr, int(math.ceil(clearance / RASTER_M - 1e-9)))
         self.blocked = np.zeros((nx, ny), dtype=np.int16)  # 0 free, −1 outside, k+1 obstacle k
         inside_x = (xs >= a.x_min + clearance) & (xs <= a.x_max - clearance)
@@ -807,7 +807,7 @@ def plot_plan(route: PlannedRoute, world: PlanningMap, path, *,
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    from matplotlib.patches import Rectangle
+    from matplotlib.patches import Polygon, Rectangle
 
     geometry = geometry or Geometry()
     a = world.area
@@ -815,9 +815,13 @@ def plot_plan(route: PlannedRoute, world: PlanningMap, path, *,
     ax.add_patch(Rectangle((a.x_min, a.y_min), a.x_max - a.x_min, a.y_max - a.y_min,
                            fill=False, lw=2, color="k"))
     for p in world.floor.patches:
-        x0, x1 = max(p.x_min, a.x_min), min(p.x_max, a.x_max)
-        y0, y1 = max(p.y_min, a.y_min), min(p.y_max, a.y_max)
-        ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="tab:brown", alpha=0.3))
+        b = p.bounds()
+        x0, x1 = max(b[0], a.x_min), min(b[1], a.x_max)
+        y0, y1 = max(b[2], a.y_min), min(b[3], a.y_max)
+        if p.polygon:
+            ax.add_patch(Polygon(p.polygon, closed=True, color="tab:brown", alpha=0.3))
+        else:
+            ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="tab:brown", alpha=0.3))
         ax.text(0.5 * (x0 + x1), 0.5 * (y0 + y1),
                 f"{p.name or 'patch'}\nC_rr {p.rolling_coefficient:g}",
                 ha="center", va="center", fontsize=8)

@@ -110,6 +110,44 @@ def test_the_waypoints_reproduce_the_planned_path(carpet_room, geometry, table):
             assert not (carpet.x_min <= px <= carpet.x_max and carpet.y_min <= py <= carpet.y_max)
 
 
+def test_a_polygon_patch_is_planned_by_its_shape(carpet_room, geometry, table, tmp_path):
+    """The carpet room's carpet as polygons, 8 kg (which the carpet does not
+    carry at 3-4 cm): a diamond across the straight way is gone round (longer
+    than straight, no wheel on it, sampled every centimetre); a C-shaped
+    carpet whose bounding box holds the whole straight way and the goal but
+    whose slot (y −0.3 to 0.3 m, open towards the robot) holds the way lets
+    the cart go straight through with 4 cm steps, which the box would not;
+    the top view draws it."""
+    import copy
+
+    diamond = FloorPatch(polygon=[[1.2, 0.0], [1.6, -0.7], [2.0, 0.0], [1.6, 0.7]],
+                         rolling_coefficient=0.15, name="diamond")
+    world = copy.deepcopy(carpet_room)
+    world.floor.patches = [diamond]
+    r = plan_route(world, 8.0, CARPET_GOAL, geometry=geometry, table=table)
+    assert r.length_m > CARPET_GOAL[0] - r.start[0] + 0.3
+    _, poses = _samples(r, geometry)
+    for x, y, yaw in poses:
+        c, s = math.cos(yaw), math.sin(yaw)
+        for wx, wy in geometry.wheels():
+            assert not diamond.contains(x + c * wx - s * wy, y + s * wx + c * wy)
+    slot = FloorPatch(polygon=[[1.2, 0.3], [3.7, 0.3], [3.7, -0.3], [1.2, -0.3], [1.2, -1.2],
+                               [3.9, -1.2], [3.9, 1.2], [1.2, 1.2]],
+                      rolling_coefficient=0.15, name="C")
+    slot.validate("C")
+    x0, x1, y0, y1 = slot.bounds()
+    assert x0 <= 1.2 and x1 >= CARPET_GOAL[0] + 0.5 and y0 < -0.3 and y1 > 0.3
+    world.floor.patches = [slot]
+    r = plan_route(world, 8.0, CARPET_GOAL, geometry=geometry, table=table)
+    assert r.step_length == pytest.approx(0.04) and len(r.waypoints) == 1
+    assert r.length_m == pytest.approx(CARPET_GOAL[0] - r.start[0], abs=1e-6)
+    assert max(st["c_rr_max"] for st in r.stretches) == pytest.approx(0.07)
+    from cartpush_drake.path_planning import plot_plan
+
+    plot_plan(r, world, tmp_path / "plan.png", geometry=geometry)  # the polygon drawn
+    assert (tmp_path / "plan.png").stat().st_size > 10_000
+
+
 def test_the_doorway_route_keeps_the_footprint_off_the_walls(geometry, table):
     """Through a 0.6 m doorway and a 90° left turn beyond it (3 kg): the
     footprint (the table, the robot's body), sampled every centimetre along

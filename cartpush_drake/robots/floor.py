@@ -15,7 +15,7 @@ import logging
 import math
 
 import numpy as np
-from pydrake.geometry import Box, HalfSpace, ProximityProperties
+from pydrake.geometry import Box, Convex, HalfSpace, ProximityProperties
 from pydrake.math import RigidTransform, RollPitchYaw
 from pydrake.multibody.plant import CoulombFriction, MultibodyPlant
 
@@ -75,31 +75,156 @@ class FloorRect:
 
 @dc.dataclass
 class FloorPatch(FloorRect):
-    """A rectangle of the floor plane with a rolling coefficient of its own (a
-    carpet, a rug, a rough tile) [m, world frame].
+    """A region of the floor plane with a rolling coefficient of its own (a
+    carpet, a rug, a rough tile) [m, world frame]: a rectangle, or a polygon.
 
     Args:
         x_min, x_max, name: as in :class:`FloorRect` [m].
         y_min, y_max: its extent along world y [m] (default: a band across
             the floor).
         rolling_coefficient: C_rr of the cart's wheels on it [-].
+        polygon: the vertices ``[[x, y], ...]`` of a simple polygon (at least
+            3, in order, either sense, no edge crossing another) [m, world
+            frame]; when given, the patch is the polygon (edges included) and
+            ``x_min`` … ``y_max`` must be left out (:meth:`bounds` gives its
+            bounding box).
     """
 
     y_min: float = -10.0  # [m]
     y_max: float = 10.0  # [m]
     rolling_coefficient: float = 0.15  # [-]
+    polygon: list[list[float]] = dc.field(default_factory=list)  # [m]
 
     def validate(self, label: str) -> None:
         """Raise ValueError (one line naming ``label``, e.g.
-        ``floor.patches[0]``) on an empty rectangle or a negative coefficient."""
-        super().validate(label)
+        ``floor.patches[0]``) on an empty rectangle, a polygon that is not
+        simple (fewer than 3 vertices, no area, crossing edges) or given with
+        a rectangle, or a negative coefficient."""
+        if self.polygon:
+            rect = (self.x_min, self.x_max, self.y_min, self.y_max)
+            if rect != (0.0, 0.0, -10.0, 10.0):
+                raise ValueError(f"{label}: give either polygon or x_min/x_max/y_min/y_max, "
+                                 "not both")
+            _validate_polygon(self.polygon, label)
+        else:
+            super().validate(label)
         if not (math.isfinite(self.rolling_coefficient) and self.rolling_coefficient >= 0):
             raise ValueError(f"{label}.rolling_coefficient must be >= 0, "
                              f"got {self.rolling_coefficient}")
 
+    def bounds(self) -> tuple[float, float, float, float]:
+        """``(x_min, x_max, y_min, y_max)`` [m]: the rectangle, or the
+        polygon's bounding box."""
+        if not self.polygon:
+            return self.x_min, self.x_max, self.y_min, self.y_max
+        v = np.asarray(self.polygon, dtype=float)
+        return (float(v[:, 0].min()), float(v[:, 0].max()),
+                float(v[:, 1].min()), float(v[:, 1].max()))
+
     def contains(self, x: float, y: float) -> bool:
         """Whether world (x, y) [m] is on the patch (its edges included)."""
-        return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
+        if not self.polygon:
+            return self.x_min <= x <= self.x_max and self.y_min <= y <= self.y_max
+        return bool(self.contains_points(np.array([x]), np.array([y]))[0])
+
+    def contains_points(self, x, y) -> np.ndarray:
+        """:meth:`contains` of each point of the arrays ``x``, ``y`` (one
+        shape) [m], as a boolean array: even-odd crossings, the edges
+        included (within 1e-12 m)."""
+        x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+        if not self.polygon:
+            return (x >= self.x_min) & (x <= self.x_max) & (y >= self.y_min) & (y <= self.y_max)
+        v = np.asarray(self.polygon, dtype=float)
+        inside = np.zeros(x.shape, dtype=bool)
+        edge = np.zeros(x.shape, dtype=bool)
+        for (x1, y1), (x2, y2) in zip(v, np.roll(v, -1, axis=0), strict=True):
+            dx, dy = x2 - x1, y2 - y1
+            cross = dx * (y - y1) - dy * (x - x1)
+            dot = (x - x1) * dx + (y - y1) * dy
+            edge |= ((np.abs(cross) <= 1e-12 * max(1.0, math.hypot(dx, dy)))
+                     & (dot >= -1e-12) & (dot <= dx * dx + dy * dy + 1e-12))
+            spans = (y1 > y) != (y2 > y)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                x_at = x1 + (y - y1) * dx / dy
+            inside ^= spans & (x < x_at)
+        return inside | edge
+
+    def triangles(self) -> list[np.ndarray]:
+        """The patch as triangles (each 3 × 2 vertices [m]; a rectangle: two),
+        by ear clipping of the polygon (for drawing it)."""
+        if not self.polygon:
+            a = np.array([[self.x_min, self.y_min], [self.x_max, self.y_min],
+                          [self.x_max, self.y_max], [self.x_min, self.y_max]])
+            return [a[[0, 1, 2]], a[[0, 2, 3]]]
+        return _ear_clip(np.asarray(self.polygon, dtype=float))
+
+
+def _area2(v: np.ndarray) -> float:
+    """Twice the signed area of polygon ``v`` (n × 2) [m²] (> 0: counter-clockwise)."""
+    x, y = v[:, 0], v[:, 1]
+    return float(np.dot(x, np.roll(y, -1)) - np.dot(np.roll(x, -1), y))
+
+
+def _segments_cross(p1, p2, q1, q2) -> bool:
+    """Whether the closed segments p1p2 and q1q2 (2-vectors) meet."""
+    def orient(a, b, c):
+        return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+    def on(a, b, c):  # c on segment ab, given collinear
+        return (min(a[0], b[0]) <= c[0] <= max(a[0], b[0])
+                and min(a[1], b[1]) <= c[1] <= max(a[1], b[1]))
+
+    d1, d2 = orient(q1, q2, p1), orient(q1, q2, p2)
+    d3, d4 = orient(p1, p2, q1), orient(p1, p2, q2)
+    if ((d1 > 0) != (d2 > 0)) and ((d3 > 0) != (d4 > 0)) and 0 not in (d1, d2, d3, d4):
+        return True
+    return ((d1 == 0 and on(q1, q2, p1)) or (d2 == 0 and on(q1, q2, p2))
+            or (d3 == 0 and on(p1, p2, q1)) or (d4 == 0 and on(p1, p2, q2)))
+
+
+def _validate_polygon(polygon, label: str) -> None:
+    """Raise ValueError (one line naming ``label``) unless ``polygon`` is a
+    simple polygon of at least 3 finite [x, y] vertices with an area."""
+    if len(polygon) < 3 or any(len(p) != 2 for p in polygon):
+        raise ValueError(f"{label}.polygon: need at least 3 vertices [x, y], got {polygon}")
+    v = np.asarray(polygon, dtype=float)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(f"{label}.polygon: the vertices must be finite, got {polygon}")
+    n = len(v)
+    for i in range(n):
+        for j in range(i + 1, n):
+            if j == i + 1 or (i == 0 and j == n - 1):  # neighbours share a vertex
+                continue
+            if _segments_cross(v[i], v[(i + 1) % n], v[j], v[(j + 1) % n]):
+                raise ValueError(f"{label}.polygon: edges {i} and {j} cross (the polygon "
+                                 "must be simple)")
+    if abs(_area2(v)) < 1e-12:
+        raise ValueError(f"{label}.polygon: it has no area")
+
+
+def _ear_clip(v: np.ndarray) -> list[np.ndarray]:
+    """Triangles (3 × 2 each) of the simple polygon ``v`` (n × 2), by ear clipping."""
+    idx = list(range(len(v))) if _area2(v) > 0 else list(range(len(v)))[::-1]
+    out = []
+    while len(idx) > 3:
+        for k in range(len(idx)):
+            a, b, c = v[idx[k - 1]], v[idx[k]], v[idx[(k + 1) % len(idx)]]
+            if (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0]) <= 1e-15:
+                continue  # a reflex or flat corner: not an ear
+            tri = FloorPatch(polygon=[list(a), list(b), list(c)])
+            others = [v[i] for i in idx if i not in (idx[k - 1], idx[k], idx[(k + 1) % len(idx)])]
+            if others and np.any(tri.contains_points(np.array([p[0] for p in others]),
+                                                     np.array([p[1] for p in others]))):
+                continue
+            out.append(np.array([a, b, c]))
+            del idx[k]
+            break
+        else:  # numerically degenerate: fan the rest
+            out.extend(np.array([v[idx[0]], v[idx[i]], v[idx[i + 1]]])
+                       for i in range(1, len(idx) - 1))
+            return out
+    out.append(v[idx])
+    return out
 
 
 @dc.dataclass
@@ -168,8 +293,8 @@ class FloorConfig:
         slope_start_x: World x where the ramp begins [m]; the default leaves robot
             (at x ≈ 0) and cart (front wheels at x ≈ 0.3) on level ground
             (``slope`` only).
-        patches: rectangles of the floor with a rolling coefficient of their
-            own (:class:`FloorPatch`; the last listed wins where they
+        patches: rectangles or polygons of the floor with a rolling
+            coefficient of their own (:class:`FloorPatch`; the last listed wins where they
             overlap), on ``flat`` and ``carpet`` floors: each wheel feels the
             C_rr of the patch its contact point is on.
         obstacles: keep-out rectangles (:class:`FloorObstacle`: walls,
@@ -291,6 +416,14 @@ def add_floor(plant: MultibodyPlant, floor: FloorConfig | None = None) -> None:
                                      Box(6.0, 6.0, 0.01), f"floor_{fl.kind}_visual",
                                      rgba)
         for k, p in enumerate(fl.patches):  # drawn 1 mm above the floor, no collision
+            if p.polygon:  # its triangles as thin prisms
+                for j, tri in enumerate(p.triangles()):
+                    pts = np.vstack([np.hstack([tri, np.full((3, 1), z)])
+                                     for z in (-0.009, 0.001)]).T
+                    plant.RegisterVisualGeometry(
+                        world, RigidTransform(), Convex(pts, f"floor_patch_{k}_{j}"),
+                        f"floor_patch_{k}_{j}_visual", _FLOOR_RGBA["carpet"])
+                continue
             lx = min(p.x_max, 3.0) - max(p.x_min, -3.0)
             ly = min(p.y_max, 3.0) - max(p.y_min, -3.0)
             if lx > 0 and ly > 0:

@@ -33,6 +33,24 @@ def test_rolling_resistance_ports_and_law():
     assert np.count_nonzero(tau) == 4
 
 
+def test_a_polygon_patch_under_one_wheel():
+    """A triangular rug (C_rr 0.3, corners (0, 0.3), (0.3, 0.3), (0, −0.3)
+    world [m]) whose bounding box holds both front wheels (the axles at x
+    ±0.12 m, the wheels at y ±0.1 m) but whose hypotenuse y = 2x − 0.3
+    passes between them: the front-left wheel (y 0.1 ≥ −0.06) has its C_rr,
+    the front-right (y −0.1 < −0.06) and the rear wheels the floor's 0.07."""
+    from cartpush_drake.robots.floor import FloorConfig, FloorPatch
+
+    rug = FloorPatch(polygon=[[0.0, 0.3], [0.3, 0.3], [0.0, -0.3]], rolling_coefficient=0.3)
+    x0, x1, y0, y1 = rug.bounds()
+    assert x0 <= 0.12 <= x1 and y0 <= -0.1 and 0.1 <= y1  # both front wheels in the box
+    run = CartRun(push=0.0, floor=FloorConfig(patches=[rug]))
+    run.advance(0.05)
+    ctx = run.rr.GetMyContextFromRoot(run.ctx)
+    np.testing.assert_array_equal(run.rr.GetOutputPort("wheel_c_rr").Eval(ctx),
+                                  [0.3, 0.07, 0.07, 0.07])  # FL, FR, RL, RR
+
+
 def test_each_wheel_feels_the_patch_its_contact_point_is_on():
     """A carpet patch (C_rr 0.15) under the front axle only (x ≥ 0, the axles
     at ±0.12 m): the front wheels' C_rr is 0.15, the rear wheels' the floor's
