@@ -818,11 +818,16 @@ def plot_plan(route: PlannedRoute, world: PlanningMap, path, *,
         b = p.bounds()
         x0, x1 = max(b[0], a.x_min), min(b[1], a.x_max)
         y0, y1 = max(b[2], a.y_min), min(b[3], a.y_max)
+        label_at = (0.5 * (x0 + x1), 0.5 * (y0 + y1))
         if p.polygon:
             ax.add_patch(Polygon(p.polygon, closed=True, color="tab:brown", alpha=0.3))
+            tri = max(p.triangles(), key=lambda t: abs(
+                (t[1, 0] - t[0, 0]) * (t[2, 1] - t[0, 1])
+                - (t[2, 0] - t[0, 0]) * (t[1, 1] - t[0, 1])))
+            label_at = tuple(tri.mean(axis=0))  # on the patch (a C's box centre is not)
         else:
             ax.add_patch(Rectangle((x0, y0), x1 - x0, y1 - y0, color="tab:brown", alpha=0.3))
-        ax.text(0.5 * (x0 + x1), 0.5 * (y0 + y1),
+        ax.text(*label_at,
                 f"{p.name or 'patch'}\nC_rr {p.rolling_coefficient:g}",
                 ha="center", va="center", fontsize=8)
     for o in world.obstacles:

@@ -117,7 +117,8 @@ def test_a_polygon_patch_is_planned_by_its_shape(carpet_room, geometry, table, t
     carpet whose bounding box holds the whole straight way and the goal but
     whose slot (y −0.3 to 0.3 m, open towards the robot) holds the way lets
     the cart go straight through with 4 cm steps, which the box would not;
-    the top view draws it."""
+    the top view draws it; the bundled ``rug_slot.yml`` map holds the same C
+    and plans the same."""
     import copy
 
     diamond = FloorPatch(polygon=[[1.2, 0.0], [1.6, -0.7], [2.0, 0.0], [1.6, 0.7]],
@@ -146,6 +147,10 @@ def test_a_polygon_patch_is_planned_by_its_shape(carpet_room, geometry, table, t
 
     plot_plan(r, world, tmp_path / "plan.png", geometry=geometry)  # the polygon drawn
     assert (tmp_path / "plan.png").stat().st_size > 10_000
+    bundled = load_planning_map(MAPS / "rug_slot.yml")  # the same C, and a rug, from YAML
+    assert bundled.floor.patches[0].polygon == slot.polygon
+    r = plan_route(bundled, 8.0, CARPET_GOAL, geometry=geometry, table=table)
+    assert r.step_length == pytest.approx(0.04) and len(r.waypoints) == 1
 
 
 def test_the_doorway_route_keeps_the_footprint_off_the_walls(geometry, table):
