@@ -56,6 +56,11 @@ def place_on_floor(s, floor_seed: int) -> None:
 
 #: A refinement run's seed is its force-rise run's plus this (tuning seeds).
 REFINE_SEED_OFFSET = 5
+#: The refinement is trusted only when its runs agree: the largest of their
+#: ratios m̂_i / m_i at most this fraction above the smallest; otherwise the
+#: force-rise fit stays (a run whose estimator found a wrong level would set
+#: the floor's mu alone).
+REFINE_AGREEMENT = 0.2
 #: How long a refinement run walks after its load [s] (quick: 4 s): the
 #: estimator's later re-estimates settle within it.
 REFINE_AFTER_S = 10.0
@@ -225,13 +230,23 @@ def refined_floor(entry: dict, recs: list[dict]) -> dict:
     their known loads, ``Σ m̂_i m_i / Σ m_i²`` over the valid runs ``recs``
     (the ratio of the fit that makes ``m̂_i ≈ m_i``; none valid: unchanged).
     Keeps the force-rise fit as ``mu_force_rise`` and the ratio as
-    ``refine_ratio``; ``mu_error_rel`` is the refined mu's."""
-    out = dict(entry, mu_force_rise=entry["mu_identified"], refine_ratio=None, refine_runs=recs)
+    ``refine_ratio``; ``mu_error_rel`` is the refined mu's. When the valid
+    runs' own ratios ``m̂_i / m_i`` disagree (the largest more than
+    :data:`REFINE_AGREEMENT` above the smallest) the fit is left unrefined
+    and ``refine_rejected`` says why."""
+    out = dict(entry, mu_force_rise=entry["mu_identified"], refine_ratio=None,
+               refine_rejected=None, refine_runs=recs)
     valid = [r for r in recs if r["valid"]]
     if not valid or entry["mu_identified"] is None:
         return out
     m = np.array([r["load_kg"] for r in valid])
     est = np.array([r["mass_estimate_kg"] for r in valid])
+    each = est / m
+    if each.max() > (1.0 + REFINE_AGREEMENT) * each.min():
+        out["refine_rejected"] = (
+            "the runs' ratios " + ", ".join(f"{x:.3f}" for x in each) + " disagree by more "
+            f"than {100 * REFINE_AGREEMENT:g} %: the force-rise fit is kept")
+        return out
     ratio = float(m @ est / (m @ m))
     mu = float(entry["mu_identified"]) * ratio
     out.update(mu_identified=mu, refine_ratio=ratio)
