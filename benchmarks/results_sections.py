@@ -314,8 +314,32 @@ def events_study_section(out: dict, drake: str) -> dict:
                             "never, counted in the median and p90); the first estimate's "
                             "error is relative to the load after the event (a removal: to "
                             f"the load removed). Targets: {met}. Never back: {never}. "
-                            f"Falls: {falls}."}],
+                            f"Falls: {falls}."}] + _floors_text(out),
     }
+
+
+def _floors_text(out: dict) -> list[dict]:
+    """A text block of a held-out study's floors (each surface and floor: the
+    robot's mu and the refinement's ratio, or why the refinement was
+    rejected), when the study refined its floors' fits; else none."""
+    if not out.get("identify_refined") or not out.get("floors"):
+        return []
+    parts, rejected = [], []
+    for f in out["floors"]:
+        name = f"{f.get('surface', 'flat')} {f['floor']}"
+        mu = _num(f["mu_identified"], "{:.4f}")
+        if f.get("refine_rejected"):
+            parts.append(f"{name}: {mu} (force-rise fit, refinement rejected)")
+            rejected.append(f"{name}: {f['refine_rejected']}")
+        elif f.get("refine_ratio") is not None:
+            parts.append(f"{name}: {mu} (×{f['refine_ratio']:.3f})")
+        else:
+            parts.append(f"{name}: {mu} (force-rise fit, no valid refinement run)")
+    text = ("The floors' mu as the robot used it (the force-rise fit times the refinement's "
+            "ratio): " + "; ".join(parts) + ".")
+    if rejected:
+        text += " Rejected refinements: " + "; ".join(rejected) + "."
+    return [{"text": text}]
 
 
 def _mm(x) -> str:
