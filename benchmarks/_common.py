@@ -47,3 +47,20 @@ def scenario_set_main(argv, description: str, names: list[str], run_one, summary
             results.update(r)
     return emit({"scenarios": results, "summary": summary(results)}, a.out, indent=1,
                 default=float)
+
+
+def runs_main(argv, description: str, jobs: list, run_one, summary=None) -> dict:
+    """The command line of a benchmark of paired runs (a setting on and off):
+    ``[--out FILE]``; ``run_one(job)`` for each of ``jobs``, two at a time,
+    then ``{"runs": [...]}`` (and ``"summary": summary(runs)`` when given)
+    emitted."""
+    import argparse
+    from concurrent.futures import ProcessPoolExecutor
+
+    p = argparse.ArgumentParser(description=description)
+    p.add_argument("--out", type=Path, default=None)
+    a = p.parse_args(argv)
+    with ProcessPoolExecutor(max_workers=2) as pool:
+        runs = list(pool.map(run_one, jobs))
+    out = {"runs": runs} if summary is None else {"runs": runs, "summary": summary(runs)}
+    return emit(out, a.out, indent=1, default=float)

@@ -12,13 +12,10 @@ median for each setting.
     python benchmarks/bench_publish_confirmed.py [--out FILE]
 """
 
-import argparse
 import statistics
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
-from _common import emit
+from _common import runs_main
 from bench_events import NAMES
 
 
@@ -83,13 +80,8 @@ def summary(runs: list[dict]) -> dict:
 
 
 def main(argv=None) -> dict:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", type=Path, default=None)
-    a = p.parse_args(argv)
     cases = [(n, f) for n in NAMES for f in (False, True)]
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        runs = list(pool.map(run_one, cases))
-    return emit({"runs": runs, "summary": summary(runs)}, a.out, indent=1, default=float)
+    return runs_main(argv, __doc__.splitlines()[0], cases, run_one, summary)
 
 
 if __name__ == "__main__":

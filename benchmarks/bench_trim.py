@@ -14,12 +14,9 @@ stop), the trims at the end, the final estimate, falls and false triggers.
     python benchmarks/bench_trim.py [--out FILE]
 """
 
-import argparse
 import sys
-from concurrent.futures import ProcessPoolExecutor
-from pathlib import Path
 
-from _common import emit
+from _common import runs_main
 
 #: (load [kg], tuning seed, floor, that floor's identified mu (the robustness study))
 CASES = ((2.0, 1002, 2, 0.0581), (5.0, 1102, 2, 0.0581), (5.0, 1103, 3, 0.0786),
@@ -59,13 +56,8 @@ def run_one(case_trim: tuple) -> dict:
 
 
 def main(argv=None) -> dict:
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", type=Path, default=None)
-    a = p.parse_args(argv)
     jobs = [(c, trim) for c in CASES for trim in (True, False)]
-    with ProcessPoolExecutor(max_workers=2) as pool:
-        runs = list(pool.map(run_one, jobs))
-    return emit({"runs": runs}, a.out, indent=1, default=float)
+    return runs_main(argv, __doc__.splitlines()[0], jobs, run_one)
 
 
 if __name__ == "__main__":
