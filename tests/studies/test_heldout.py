@@ -265,8 +265,9 @@ def test_robustness_quick(tmp_path):
     tuning 3000-3016), each run's load phase in [0, 1) with its time, the
     floors' force-rise fit equal to the least-squares Σ m ΔF̂ / (g Σ m²) of
     their recorded runs, the refinement runs told it on their seeds 5 on, the
-    refined mu that fit times Σ m m̂ / Σ m² of the refinement's estimates and
-    plausible (0.02-0.15), each run's robot mu its
+    refined mu that fit times Σ m m̂ / Σ m² of the refinement's estimates
+    (or the fit itself where the two runs' ratios m̂/m are more than 20 %
+    apart) and plausible (0.02-0.15), each run's robot mu its
     floor's fit and its plant C_rr the floor's, its mass error from its
     estimate, the median of two runs their mean, the failures counted from the
     causes, the statistics and the targets; nobody falls, the plot is written
@@ -289,8 +290,13 @@ def test_robustness_quick(tmp_path):
         assert [r["seed"] for r in refine] == [r["seed"] + 5 for r in f["runs"]]
         assert all(r["valid"] and r["mu_robot"] == f["mu_force_rise"] for r in refine)
         est = np.array([r["mass_estimate_kg"] for r in refine])
-        assert f["refine_ratio"] == pytest.approx(m @ est / (m @ m), rel=1e-9)
-        assert f["mu_identified"] == pytest.approx(f["mu_force_rise"] * f["refine_ratio"])
+        each = est / m
+        if each.max() > 1.2 * each.min():  # the runs disagree: the force-rise fit stays
+            assert f["refine_ratio"] is None and f["refine_rejected"]
+            assert f["mu_identified"] == f["mu_force_rise"]
+        else:
+            assert f["refine_ratio"] == pytest.approx(m @ est / (m @ m), rel=1e-9)
+            assert f["mu_identified"] == pytest.approx(f["mu_force_rise"] * f["refine_ratio"])
         assert 0.02 < f["mu_identified"] < 0.15
     (entry,) = out["loads"]
     assert (entry["mass_kg"], entry["n"], entry["falls"]) == (5.0, 2, 0)
