@@ -22,9 +22,11 @@ mu is scaled by the least-squares ratio of the estimates to the known loads,
 scaled mu makes the estimator read the known loads as themselves (in the
 least-squares sense) with everything between the push and the estimate that
 a force-rise fit leaves out: the observer's filtering and whole-step means,
-the compensation's own lean under the estimated load, the ZMP trim. The runs
-use tuning seeds; the studies then give each reported run its floor's
-refined fit as ``robot.mu``.
+the compensation's own lean under the estimated load, the ZMP trim. A floor
+whose refinement runs disagree (their own ratios ``m̂_i / m_i`` more than
+:data:`REFINE_AGREEMENT` apart) keeps its force-rise fit. The runs use tuning
+seeds; the studies then give each reported run its floor's refined fit as
+``robot.mu``.
 """
 
 from __future__ import annotations
