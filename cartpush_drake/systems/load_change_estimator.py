@@ -27,12 +27,17 @@ EDGE_MARGIN_M = 0.015
 # Layout of the segment state: the whole steps since the last change, in the
 # step variable x (N before the empty-cart level is known, kg after), and the
 # last step that joined untested (its x, and its side while it is the latest
-# step: 1 even, 2 odd, 0 none), the walk's provisional first step (its x and
-# side while it is in the segment).
+# step: 1 even, 2 odd, 0 none), the walk's provisional first step and, with
+# ``provisional_steps`` 2, its second (each: its x and side while it is in the
+# segment), and the pending step of the pair test (its side while it is the
+# latest tested step and lay beyond the pair threshold, 0 none; its x, its
+# deviation from the level, the scatter sigma it was tested with, its push
+# [N], planned acceleration [m/s²] and floor term [m/s²]).
 (_N, _SUM_X, _FIRST_X, _TENTATIVE, _SIGN, _AGE, _SUM_X2, _N_ODD, _SUM_ODD,
- _UNTESTED_X, _UNTESTED_LAST, _PROV_X, _PROV_SIDE) = range(13)
+ _UNTESTED_X, _UNTESTED_LAST, _PROV_X, _PROV_SIDE, _PROV2_X, _PROV2_SIDE,
+ _PEND_SIDE, _PEND_X, _PEND_DEV, _PEND_SIGMA, _PEND_PUSH, _PEND_ACC, _PEND_FD) = range(22)
 #: Size of the segment state vector.
-SEGMENT_SIZE = 13
+SEGMENT_SIZE = 22
 # Layout of the reference state: the empty-cart push B [N], whether it is
 # known, and the pooled step scatter of finished segments (sum of squared
 # deviations [N²], degrees of freedom), and the last segment's odd-minus-even
@@ -313,21 +318,39 @@ class LoadChangeEstimator(LeafSystem):
             ss = max(0.0, seg[_SUM_X2] - n * mean * mean)
         return ss * self._mu_g**2 if known else ss
 
-    def _scatter_threshold(self, seg, ref, known: bool) -> float:
-        """``change_sigma_factor`` standard deviations of the whole steps about
-        their levels, pooled over the finished segments and the current one
-        (the walk's noise does not change with the load), in the unit of x;
-        0 with fewer than 2 degrees of freedom or the factor 0."""
-        k = self._c.change_sigma_factor
+    def _scatter_sigma(self, seg, ref, known: bool) -> float:
+        """The standard deviation of the whole steps about their levels,
+        pooled over the finished segments and the current one (the walk's
+        noise does not change with the load), or the current segment's alone
+        from 3 steps on when that is larger, in the unit of x; 0 with fewer
+        than 2 degrees of freedom."""
         df = ref[_POOL_DF] + self._segment_df(seg)
-        if k <= 0.0 or df < 2:
+        if df < 2:
             return 0.0
         ss = self._segment_ss(seg, known)
         sigma_n = math.sqrt((ref[_POOL_SS] + ss) / df)
         df_seg = self._segment_df(seg)
         if seg[_N] >= 3 and df_seg > 0:  # a heavier load can make the walk noisier
             sigma_n = max(sigma_n, math.sqrt(ss / df_seg))
-        return k * (sigma_n / self._mu_g if known else sigma_n)
+        return sigma_n / self._mu_g if known else sigma_n
+
+    def _scatter_threshold(self, seg, ref, known: bool) -> float:
+        """``change_sigma_factor`` times :meth:`_scatter_sigma` (0 with the
+        factor 0)."""
+        k = self._c.change_sigma_factor
+        return k * self._scatter_sigma(seg, ref, known) if k > 0.0 else 0.0
+
+    def _pair_level(self, seg, odd: bool, side: float) -> float | None:
+        """The level of side ``odd`` without the pending step (None: it is
+        the only step of that side)."""
+        p_odd = seg[_PEND_SIDE] > 1.5
+        if p_odd != odd:
+            return self._level(seg, odd, side)
+        n_side = seg[_N_ODD] if odd else seg[_N] - seg[_N_ODD]
+        s_side = seg[_SUM_ODD] if odd else seg[_SUM_X] - seg[_SUM_ODD]
+        if n_side < 2:
+            return None
+        return (s_side - seg[_PEND_X]) / (n_side - 1)
 
     def _pool(self, seg, ref, known: bool) -> None:
         """Adds the ending segment's scatter to the pool."""
@@ -338,8 +361,17 @@ class LoadChangeEstimator(LeafSystem):
     @staticmethod
     def _start(seg, x: float, tentative: float, sign: float, odd: bool) -> None:
         """A new segment of one step ``x``."""
-        seg[:] = [1, x, x, tentative, sign, 0.0, x * x, float(odd), x if odd else 0.0,
-                  0.0, 0.0, 0.0, 0.0]
+        seg[:] = 0.0
+        seg[:9] = [1, x, x, tentative, sign, 0.0, x * x, float(odd), x if odd else 0.0]
+
+    @staticmethod
+    def _join(seg, x: float, odd: bool) -> None:
+        """Adds one step ``x`` of side ``odd`` to the segment's sums."""
+        seg[_N] += 1
+        seg[_SUM_X] += x
+        seg[_SUM_X2] += x * x
+        seg[_N_ODD] += float(odd)
+        seg[_SUM_ODD] += x if odd else 0.0
 
     @staticmethod
     def _remove(seg, ref, x: float, odd: bool) -> None:
@@ -357,8 +389,9 @@ class LoadChangeEstimator(LeafSystem):
     def _drop_untested(self, seg, ref) -> None:
         """Takes the segment's latest step out of it when it joined untested."""
         if seg[_UNTESTED_LAST] and seg[_N] >= 2:
-            if seg[_PROV_SIDE] and seg[_UNTESTED_LAST] == seg[_PROV_SIDE]:
-                seg[_PROV_SIDE] = 0.0  # the same step
+            for side_k in (_PROV_SIDE, _PROV2_SIDE):
+                if seg[side_k] and seg[_UNTESTED_LAST] == seg[side_k]:
+                    seg[side_k] = 0.0  # the same step
             self._remove(seg, ref, seg[_UNTESTED_X], seg[_UNTESTED_LAST] > 1.5)
             seg[_UNTESTED_LAST] = 0.0
 
@@ -424,15 +457,52 @@ class LoadChangeEstimator(LeafSystem):
             level = self._level(seg, odd, side)
             untested = (self._c.change_per_side and not ref[_SIDE_KNOWN]
                         and (seg[_N_ODD] if odd else seg[_N] - seg[_N_ODD]) == 0)
-            if continuation:
+            sigma = self._scatter_sigma(seg, ref, known)
+            k = self._c.change_sigma_factor
+            single = max(h, k * sigma) if k > 0.0 else h
+            kp = self._c.change_pair_sigma_factor
+            pair_level = (self._pair_level(seg, odd, side)
+                          if kp > 0.0 and seg[_PEND_SIDE] and not untested and seg[_N] >= 2
+                          else None)
+            pair = (pair_level is not None and not continuation
+                    and abs(x - level) <= single
+                    and seg[_PEND_DEV] * (x - pair_level) > 0
+                    and abs(x - pair_level) > max(h, kp * seg[_PEND_SIGMA]))
+            if pair:
+                # this step and the pending one before it both lie beyond the
+                # pair threshold on the same side: a change at the pending step
+                sign = math.copysign(1.0, x - pair_level)
+                p_x, p_odd = seg[_PEND_X], seg[_PEND_SIDE] > 1.5
+                p_push, p_acc, p_fd = seg[_PEND_PUSH], seg[_PEND_ACC], seg[_PEND_FD]
+                self._remove(seg, ref, p_x, p_odd)
+                if not known and sign < 0:
+                    self._start(seg, x, 0.0, 0.0, odd)  # as for a single step below
+                    ref[_SIDE], ref[_SIDE_KNOWN] = 0.0, 0.0
+                    return
+                self._pool(seg, ref, known)
+                if not known:
+                    ref[_B], ref[_KNOWN] = self._level(seg), 1.0
+                    p_x = self._load(p_push, p_acc, ref, p_fd)
+                    x = self._load(push, a, ref, floor_delta)
+                self._start(seg, p_x, 1.0, sign, p_odd)
+                if sign * (x - p_x) > 0.5 * self._c.change_threshold_kg:
+                    self._start(seg, x, 1.0, sign, odd)  # the pending step held it in part
+                else:
+                    self._join(seg, x, odd)
+                    self._side(seg, ref, True)
+                    seg[_TENTATIVE] = 0.0
+                ref[_SIDE_KNOWN] = 0.0  # the new level's side offset is learnt anew
+                out[_CHANGES] += 1
+                out[_CHANGE_TIME] = t
+                publish = True
+            elif continuation:
                 # the first step held part of it; a continuation on a disturbed
                 # step is the last one (the compensation's own transient must
                 # not read as more of the change, step after step)
                 self._start(seg, x, 1.0, seg[_SIGN], odd)
                 ref[_SIDE_KNOWN] = 0.0  # the new level's side offset is learnt anew
                 publish = True
-            elif not untested and abs(x - level) > max(
-                    h, self._scatter_threshold(seg, ref, known)):
+            elif not untested and abs(x - level) > single:
                 sign = math.copysign(1.0, x - level)
                 if not known and sign < 0:
                     # below the level taken for the empty cart: those steps were
@@ -451,17 +521,25 @@ class LoadChangeEstimator(LeafSystem):
                 out[_CHANGE_TIME] = t
                 publish = not confirm
             else:
-                seg[_N] += 1
-                seg[_SUM_X] += x
-                seg[_SUM_X2] += x * x
-                seg[_N_ODD] += float(odd)
-                seg[_SUM_ODD] += x if odd else 0.0
+                self._join(seg, x, odd)
                 # 1: an untested even step, 2: an untested odd step; 0: tested
                 seg[_UNTESTED_X], seg[_UNTESTED_LAST] = x, (2.0 if odd else 1.0) * untested
-                if seg[_PROV_SIDE] == (2.0 if odd else 1.0) and not untested:
-                    # a tested step of its side replaces the provisional first step
-                    self._remove(seg, ref, seg[_PROV_X], odd)
-                    seg[_PROV_SIDE] = 0.0
+                side_code = 2.0 if odd else 1.0
+                if (self._c.first_step_provisional and self._c.provisional_steps > 1
+                        and step == self._c.skip_steps + 1 and seg[_PROV2_SIDE] == 0.0
+                        and seg[_PROV_SIDE] != side_code):
+                    seg[_PROV2_X], seg[_PROV2_SIDE] = x, side_code
+                for x_k, side_k in ((_PROV_X, _PROV_SIDE), (_PROV2_X, _PROV2_SIDE)):
+                    if seg[side_k] == side_code and not untested:
+                        # a tested step of its side replaces a provisional first step
+                        self._remove(seg, ref, seg[x_k], odd)
+                        seg[side_k] = 0.0
+                # the pair test's pending step: a tested step beyond its threshold
+                seg[_PEND_SIDE] = 0.0
+                if kp > 0.0 and not untested and abs(x - level) > max(h, kp * sigma):
+                    seg[_PEND_SIDE], seg[_PEND_X], seg[_PEND_DEV] = side_code, x, x - level
+                    seg[_PEND_SIGMA], seg[_PEND_PUSH] = sigma, push
+                    seg[_PEND_ACC], seg[_PEND_FD] = a, floor_delta
                 self._side(seg, ref, known)
                 seg[_TENTATIVE] = 0.0
                 publish = known and seg[_N] <= self._c.window_steps

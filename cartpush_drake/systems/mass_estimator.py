@@ -57,6 +57,18 @@ class MassEstimatorConfig:
             its own side that was tested against the level joins it (the
             start-up pushes unlike the walk; a load put on before that step
             has company still finds the empty cart's level there).
+        provisional_steps: ``changes``, with ``first_step_provisional``: 1
+            (the walk's first step is provisional) or 2 (its first step of
+            each side: the cart is still leaving rest in the second).
+        change_pair_sigma_factor: ``changes``: two successive tested steps
+            that both lie beyond the threshold or this many standard
+            deviations of the step scatter (the one the first was tested
+            with), whichever is larger, on the same side of the level are a
+            change at the first of them, when neither alone passes the
+            single-step test (a load too small for ``change_sigma_factor``
+            against a scatter the start-up inflated, which would otherwise
+            join the level step by step and raise its scatter further) [-];
+            0: off.
         publish_confirmed: ``changes``: a change is published by the step
             after it (a continuation, or a step that joins its level), not by
             the step that held it: that step may have held the change only
@@ -95,6 +107,8 @@ class MassEstimatorConfig:
     rolling_speed_high_mps: float = 0.008  # [m/s]
     min_step_weight: float = 0.25  # [-]
     first_step_provisional: bool = False
+    provisional_steps: int = 1
+    change_pair_sigma_factor: float = 0.0  # [-]
     publish_confirmed: bool = False
     max_step_turn_deg: float = 6.0  # [deg]
     turn_settle_steps: int = 1
@@ -111,6 +125,12 @@ class MassEstimatorConfig:
             raise ValueError("estimator.change_threshold_kg must be > 0 kg")
         if not 0.0 <= self.change_sigma_factor <= 10.0:
             raise ValueError("estimator.change_sigma_factor must be in [0, 10]")
+        if self.provisional_steps not in (1, 2):
+            raise ValueError("estimator.provisional_steps must be 1 or 2, got "
+                             f"{self.provisional_steps}")
+        if not 0.0 <= self.change_pair_sigma_factor <= 10.0:
+            raise ValueError("estimator.change_pair_sigma_factor must be in [0, 10], got "
+                             f"{self.change_pair_sigma_factor}")
         if self.window_steps < 1 or self.skip_steps < 0:
             raise ValueError("estimator.window_steps >= 1 and skip_steps >= 0 needed")
         if self.friction_coefficient <= 0:

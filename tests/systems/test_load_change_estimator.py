@@ -332,3 +332,101 @@ def test_a_new_level_learns_its_own_side_offset():
     assert out[2] == 1  # one change
     assert ref[0] == pytest.approx(1.0 - 0.65 * MU_G)  # the empty level, both sides
     assert out[0] == pytest.approx(5.0 + 0.65)  # loaded balanced mean less the empty one
+
+
+def _pair_walk(pair_factor: float):
+    """Even steps 0.7 N, odd 0.95 N with one odd outlier of 1.30 N (step 3),
+    then 0.8 kg of eq. 3 (0.55 N) from step 8; per side, σ factor 5, no
+    calibration. Returns the change counts per step and the last state."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True, skip_steps=0,
+                                 change_threshold_kg=0.6, change_sigma_factor=5.0,
+                                 first_step_provisional=True,
+                                 change_pair_sigma_factor=pair_factor)
+    dut = LoadChangeEstimator(config)
+    d = 0.8 * MU_G
+    means = [0.7, 0.95, 0.7, 1.30, 0.7, 0.95, 0.7, 0.95] + [0.7 + d, 0.95 + d] * 5
+    seg, ref, out = _states(dut)
+    counts = []
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+        counts.append(int(out[2]))
+    return counts, ref, out
+
+
+def test_two_steps_beyond_the_pair_threshold_are_a_change():
+    """One outlier step raises the scatter so that 5σ (0.68 N, from the
+    pooled sum of squares by hand: σ² = 0.0919 / 5 N²) exceeds a 0.8 kg load's
+    0.55 N: without the pair test the load joins the level step by step and
+    is never a change. With ``change_pair_sigma_factor`` 2.5 the first loaded
+    step (0.55 N beyond its side's level, more than max(0.6 kg, 2.5σ)) is
+    pending and the second (0.46 N beyond its side's level) makes the change
+    at the first; the baseline is the level without them (the mean of the
+    sides' means) and the load the loaded steps' side-balanced mean less it."""
+    d = 0.8 * MU_G
+    sigma = math.sqrt(np.var([0.95, 1.30, 0.95, 0.95]) * 4 / 5)
+    assert 5 * sigma == pytest.approx(0.678, abs=1e-3) and 5 * sigma > d
+    assert 2.5 * sigma < 0.6 * MU_G < d
+    counts, _, out = _pair_walk(0.0)
+    assert counts[-1] == 0 and out[0] == 0.0
+    counts, ref, out = _pair_walk(2.5)
+    assert counts == [0] * 9 + [1] * 9
+    base = 0.5 * (0.7 + np.mean([0.95, 1.30, 0.95, 0.95]))
+    assert ref[0] == pytest.approx(base)
+    assert out[0] == pytest.approx((0.5 * (0.7 + 0.95) + d - base) / MU_G)
+
+
+@pytest.mark.parametrize("second", [0.9, -0.9])
+def test_the_pair_test_needs_both_steps_on_the_same_side_of_the_level(second):
+    """Calibrated, per side, σ = 0.287 kg (5σ = 1.44 kg, 2.5σ = 0.72 kg): a
+    step 0.825 kg above its side's level followed by one 0.825 kg below its
+    own (a high and a low outlier) is no change; followed by one as far above
+    it is one (the pair)."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True, skip_steps=0,
+                                 change_threshold_kg=0.6, change_sigma_factor=5.0,
+                                 change_pair_sigma_factor=2.5)
+    dut = LoadChangeEstimator(config, baseline=(1.0, 0.0))
+    scatter = [0.0, 0.0, 0.3, -0.3, -0.3, 0.3, 0.3, -0.3]
+    even, odd = scatter[0::2], scatter[1::2]
+    sigma = math.sqrt((np.var(even) * 4 + np.var(odd) * 4) / 6)
+    assert 2.5 * sigma < 0.825 < 5 * sigma
+    means = [1.0 + s * MU_G for s in scatter] + [1.0 + (0.075 + 0.9) * MU_G,
+                                                 1.0 + (-0.075 + second) * MU_G]
+    seg, ref, out = _states(dut)
+    ref[:] = [1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+    assert out[2] == (1 if second > 0 else 0)
+
+
+@pytest.mark.parametrize("steps", [1, 2])
+def test_two_provisional_steps_leave_the_start_up_out_of_the_baseline(steps):
+    """The walk's second step (its first odd one) pushes 0.4 kg of eq. 3
+    more than the walk (the cart still leaving rest), then 4 kg from step 6.
+    With ``provisional_steps`` 2 it leaves the empty-cart level when the next
+    odd step joins: the baseline is the walk's 1.0 N and the load exact; with
+    1 the odd side's mean carries a third of it (half of that in the
+    baseline) and the load reads 0.4 / 6 kg low."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True, skip_steps=0,
+                                 change_threshold_kg=0.6, first_step_provisional=True,
+                                 provisional_steps=steps)
+    dut = LoadChangeEstimator(config)
+    means = [1.0, 1.0 + 0.4 * MU_G] + [1.0] * 4 + [1.0 + 4.0 * MU_G] * 6
+    seg, ref, out = _states(dut)
+    for k, f in enumerate(means):
+        dut.close_step(f, 0.0, 0.75 * (k + 1), seg, ref, out, step=k)
+    assert out[2] == 1
+    if steps == 2:
+        assert ref[0] == pytest.approx(1.0)
+        assert out[0] == pytest.approx(4.0)
+    else:
+        assert ref[0] == pytest.approx(1.0 + 0.5 * 0.4 * MU_G / 3)
+        assert out[0] == pytest.approx(4.0 - 0.4 / 6)
+
+
+def test_the_pair_and_provisional_settings_are_validated():
+    """``provisional_steps`` outside {1, 2} and a pair factor outside [0, 10]
+    are one-line errors."""
+    with pytest.raises(ValueError, match="provisional_steps"):
+        MassEstimatorConfig(provisional_steps=3).validate()
+    with pytest.raises(ValueError, match="change_pair_sigma_factor"):
+        MassEstimatorConfig(change_pair_sigma_factor=-1.0).validate()

@@ -91,6 +91,8 @@ estimator:
   rolling_speed_high_mps: 0.008
   min_step_weight: 0.25
   first_step_provisional: true
+  provisional_steps: 2
+  change_pair_sigma_factor: 2.5
   publish_confirmed: false
   max_step_turn_deg: 6.0
   turn_settle_steps: 1
