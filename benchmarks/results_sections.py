@@ -13,8 +13,9 @@ import datetime
 
 #: What every section of the default robot-side configuration says about it.
 DEFAULT_CONFIGURATION = ("the default robot-side configuration (`profile: default`: the "
-                         "change detector with the rolling gate, per-side scatter, a "
-                         "provisional first step, fault detection, the measured vertical "
+                         "change detector with the rolling gate, per-side scatter, "
+                         "provisional first steps of each side, the pair test at 2.5 "
+                         "sigma, fault detection, the measured vertical "
                          "load; the scheduler re-targeted on every change; the measured-ZMP "
                          "trim per support foot)")
 REALISTIC_SENSORS = ("realistic (the `nao` preset: FSR noise 0.3 N, one FSR +1 N, 0.025 N "
@@ -734,4 +735,54 @@ def publish_confirmed_section(out: dict, drake: str) -> dict:
                             "every return is that much later. It stays off by default: the "
                             "earlier, partial compensation is what keeps the carpet's 4 kg "
                             "from a fall."}],
+    }
+
+
+def pair_test_section(out: dict, drake: str) -> dict:
+    """``change_pair_test`` from ``bench_pair_test.py``'s output (tuning seeds
+    1100–1109 with the pair test and the second provisional step on and off)."""
+    runs = {(r["load_kg"], r["at_boundary"], r["seed"], r["setting"]): r for r in out["runs"]}
+    rows = []
+    for load, boundary, seed in dict.fromkeys((r["load_kg"], r["at_boundary"], r["seed"])
+                                              for r in out["runs"]):
+        on, off = runs[(load, boundary, seed, "on")], runs[(load, boundary, seed, "off")]
+
+        def est(r):
+            return (f"{_num(r['estimate_kg'])} ({_pct(r['mass_error_rel'])})"
+                    if r["estimate_kg"] else "missed")
+        rows.append([f"{load:g}", "7.65 (a step boundary)" if boundary else
+                     f"{on['load_time_s']:.2f}", str(seed), str(on["floor"]), est(on), est(off),
+                     _inf("inf" if on["return_time_s"] is None else on["return_time_s"]),
+                     _inf("inf" if off["return_time_s"] is None else off["return_time_s"]),
+                     f"{on['false_triggers']} / {off['false_triggers']}"])
+    s = out["summary"]
+
+    def line(k, label):
+        x = s[k]
+        def size(v):  # an unsigned error, "inf" for a missed load
+            return "∞" if v in ("inf", float("inf")) else _num(None if v is None else 100 * v,
+                                                               "{:.1f} %")
+        return (f"{label}: {x['missed']} of {x['runs']} loads missed, final-estimate error "
+                f"median {size(x['mass_error_rel_median'])} and worst "
+                f"{size(x['mass_error_rel_worst'])}, {x['false_triggers']} false triggers, "
+                f"{x['never_returned']} never back within 3 mm, {x['falls']} falls")
+    return {
+        "title": "The change detector's pair test and provisional steps, tuning seeds "
+                 "(`benchmarks/bench_pair_test.py`)",
+        "order": 32, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_pair_test.py (make bench)",
+        "conditions": {"sensors": REALISTIC_SENSORS + " with the realistic plant's FSR and IMU "
+                                                      "terms",
+                       "mass_source": "estimated (the change detector)",
+                       "plant": "realistic, the robustness study's unknown floors (floor = seed "
+                                "mod 10), the robot's mu the floor's refined identification",
+                       "configuration": DEFAULT_CONFIGURATION + " (on); `estimator."
+                                        "change_pair_sigma_factor` 0 and `provisional_steps` 1 "
+                                        "(off: the detector before them)",
+                       "seeds": "tuning seeds 1100–1109 (the settings were chosen on these runs: "
+                                "not held-out figures)"},
+        "blocks": [{"table": {"columns": ["load [kg]", "put on at [s]", "seed", "floor",
+                                          "final estimate [kg] on", "off", "return [s] on",
+                                          "off", "false triggers on / off"], "rows": rows}},
+                   {"text": line("on", "On (the default)") + "; " + line("off", "off") + "."}],
     }

@@ -86,6 +86,7 @@ def gather(out: Path) -> dict:
                             ("trim", "zmp_trim", sections.trim_section),
                             ("publish_confirmed", "publish_confirmed",
                              sections.publish_confirmed_section),
+                            ("pair_test", "change_pair_test", sections.pair_test_section),
                             ("events_study", "events_study", sections.events_study_section),
                             ("mu_sensitivity", "mu_sensitivity",
                              sections.mu_sensitivity_section),

@@ -518,3 +518,37 @@ def test_publish_confirmed_summary_and_section():
                        "3.00", "∞", "no / yes"]
     assert rows[1][0] == "" and rows[1][-1] == ""
     assert "1 of 2 load changes" in sec["blocks"][1]["text"]
+
+
+def test_pair_test_summary_and_section():
+    """The pair-test benchmark's summary and RESULTS section on one synthetic
+    case run on and off: on, the 2 kg load at a step boundary reads 1.9 kg
+    (−5 %) and returns after 2.25 s; off, it is missed (no estimate: an
+    infinite error, never back). The summary counts the miss, the errors'
+    median and worst (5 % and ∞), and the section has one row per case."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    try:
+        bench = _bench_module("bench_pair_test")
+    finally:
+        sys.path.pop(0)
+    sections = _bench_module("results_sections")
+    base = {"load_kg": 2.0, "seed": 1100, "floor": 0, "load_time_s": 7.65, "at_boundary": True,
+            "fell": False, "first_estimate_kg": None, "detection_time_s": None,
+            "false_triggers": 0}
+    runs = [{**base, "setting": "on", "estimate_kg": 1.9, "mass_error_rel": -0.05,
+             "return_time_s": 2.25},
+            {**base, "setting": "off", "estimate_kg": 0.0, "mass_error_rel": None,
+             "return_time_s": None}]
+    s = bench.summary(runs)
+    assert s["on"]["missed"] == 0 and s["off"]["missed"] == 1
+    assert s["on"]["mass_error_rel_median"] == pytest.approx(0.05)
+    assert s["off"]["mass_error_rel_worst"] == "inf" and s["off"]["never_returned"] == 1
+    sec = sections.pair_test_section({"runs": runs, "summary": s}, "1.51.1")
+    rows = sec["blocks"][0]["table"]["rows"]
+    assert rows == [["2", "7.65 (a step boundary)", "1100", "0", "1.90 (−5.0 %)", "missed",
+                     "2.25", "∞", "0 / 0"]]
+    assert "1 of 1 loads missed" in sec["blocks"][1]["text"]
+    assert "worst ∞" in sec["blocks"][1]["text"]
