@@ -1,4 +1,4 @@
-"""The change detector's pair test and second provisional step, on and off, tuning seeds.
+"""The change detector's pair test and provisional steps, on and off, tuning seeds.
 
 Each case is a run of ``diagrams/study_robustness.yaml`` as the study makes
 it (:func:`cartpush_drake.studies.robustness.study_scenario`: realistic
@@ -7,8 +7,9 @@ robot's mu that floor's refined identification, the estimated mass), on the
 tuning seeds 1100–1109 (floor = seed mod 10): 2 kg at the seed's phase of
 the gait cycle, 2 kg at a step boundary (7.65 s), 5 kg at the seed's phase.
 Each runs with the default detector (``estimator.change_pair_sigma_factor``
-2.5, ``provisional_steps`` 2) and with both off (0, 1: the detector before
-them). The settings were chosen on these runs, so none is a held-out figure.
+2.5, ``provisional_steps`` 2, ``blend_step_provisional``) and with the three
+off (0, 1, False: the detector before them). The settings were chosen on
+these runs, so none is a held-out figure.
 Reports per run the final estimate, the first published one, the detection
 time, the return time (the true CoP back within 3 mm) and the false
 triggers; the summary counts missed loads (no estimate), the median and
@@ -27,8 +28,8 @@ MU = (0.0659, 0.0890, 0.0637, 0.0852, 0.0858, 0.0613, 0.0988, 0.0582, 0.0830, 0.
 #: (load [kg], load time [s], None: the seed's phase)
 LOADS = ((2.0, None), (2.0, 7.65), (5.0, None))
 SEEDS = range(1100, 1110)
-#: the two settings: (change_pair_sigma_factor, provisional_steps)
-SETTINGS = {"on": (2.5, 2), "off": (0.0, 1)}
+#: the two settings: (change_pair_sigma_factor, provisional_steps, blend_step_provisional)
+SETTINGS = {"on": (2.5, 2, True), "off": (0.0, 1, False)}
 
 
 def run_one(job: tuple) -> dict:
@@ -41,7 +42,8 @@ def run_one(job: tuple) -> dict:
     if t_load is not None:
         run.load_time = t_load
     s = R.study_scenario(run)
-    s.estimator.change_pair_sigma_factor, s.estimator.provisional_steps = SETTINGS[setting]
+    e = s.estimator
+    e.change_pair_sigma_factor, e.provisional_steps, e.blend_step_provisional = SETTINGS[setting]
     m = simulate(s).metrics
     ev = (m.get("events") or [{}])[0]
     est = ev.get("estimate_kg")

@@ -14,8 +14,8 @@ import datetime
 #: What every section of the default robot-side configuration says about it.
 DEFAULT_CONFIGURATION = ("the default robot-side configuration (`profile: default`: the "
                          "change detector with the rolling gate, per-side scatter, "
-                         "provisional first steps of each side, the pair test at 2.5 "
-                         "sigma, fault detection, the measured vertical "
+                         "provisional first steps of each side and blend step, the pair "
+                         "test at 2.5 sigma, fault detection, the measured vertical "
                          "load; the scheduler re-targeted on every change; the measured-ZMP "
                          "trim per support foot)")
 REALISTIC_SENSORS = ("realistic (the `nao` preset: FSR noise 0.3 N, one FSR +1 N, 0.025 N "
@@ -740,7 +740,7 @@ def publish_confirmed_section(out: dict, drake: str) -> dict:
 
 def pair_test_section(out: dict, drake: str) -> dict:
     """``change_pair_test`` from ``bench_pair_test.py``'s output (tuning seeds
-    1100–1109 with the pair test and the second provisional step on and off)."""
+    1100–1109 with the pair test and the provisional steps on and off)."""
     runs = {(r["load_kg"], r["at_boundary"], r["seed"], r["setting"]): r for r in out["runs"]}
     rows = []
     for load, boundary, seed in dict.fromkeys((r["load_kg"], r["at_boundary"], r["seed"])
@@ -777,8 +777,9 @@ def pair_test_section(out: dict, drake: str) -> dict:
                        "plant": "realistic, the robustness study's unknown floors (floor = seed "
                                 "mod 10), the robot's mu the floor's refined identification",
                        "configuration": DEFAULT_CONFIGURATION + " (on); `estimator."
-                                        "change_pair_sigma_factor` 0 and `provisional_steps` 1 "
-                                        "(off: the detector before them)",
+                                        "change_pair_sigma_factor` 0, `provisional_steps` 1 "
+                                        "and `blend_step_provisional` false (off: the detector "
+                                        "before them)",
                        "seeds": "tuning seeds 1100–1109 (the settings were chosen on these runs: "
                                 "not held-out figures)"},
         "blocks": [{"table": {"columns": ["load [kg]", "put on at [s]", "seed", "floor",

@@ -87,12 +87,12 @@ def default_profile() -> dict[str, object]:
     """The robot-side defaults of the real robot, by section: the force
     observer with the measured hand height, a Kalman filter and the measured
     vertical load; the per-step change detector (per-side scatter, the
-    rolling gate, a provisional first step of each side, the pair test);
-    interpolated gains re-targeted on each confirmed change and blended in
-    over 2 s per 4 kg;
-    the controller's lever arm at the hands; FSR fault detection; the step
-    length adapted to the estimated load by the feasibility map; the ZMP
-    reference trimmed per support foot from the measured ZMP under a load."""
+    rolling gate, a provisional first step of each side and blend step, the
+    pair test); interpolated gains re-targeted on each confirmed change and
+    blended in over 2 s per 4 kg; the controller's lever arm at the hands;
+    FSR fault detection; the step length adapted to the estimated load by the
+    feasibility map; the ZMP reference trimmed per support foot from the
+    measured ZMP under a load."""
     return {
         "preview": PreviewConfig(lever_arm=LeverArmConfig(source="hand_height")),
         "observer": ForceObserverConfig(lever_arm=LeverArmConfig(source="hand_height"),
@@ -101,7 +101,7 @@ def default_profile() -> dict[str, object]:
             mode="changes", skip_steps=0, window_steps=4, change_threshold_kg=0.6,
             change_sigma_factor=5.0, change_per_side=True, max_mass_kg=12.0,
             rolling_gate=True, first_step_provisional=True, provisional_steps=2,
-            change_pair_sigma_factor=2.5),
+            change_pair_sigma_factor=2.5, blend_step_provisional=True),
         "scheduler": SchedulerConfig(mode="interpolate", trigger="change",
                                      mass_source="estimate", ramp_duration=2.0,
                                      ramp_reference_kg=4.0),

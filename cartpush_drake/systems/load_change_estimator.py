@@ -32,12 +32,14 @@ EDGE_MARGIN_M = 0.015
 # segment), and the pending step of the pair test (its side while it is the
 # latest tested step and lay beyond the pair threshold, 0 none; its x, its
 # deviation from the level, the scatter sigma it was tested with, its push
-# [N], planned acceleration [m/s²] and floor term [m/s²]).
+# [N], planned acceleration [m/s²] and floor term [m/s²]), and a continuation
+# found on a disturbed step while it is provisional (its x and side).
 (_N, _SUM_X, _FIRST_X, _TENTATIVE, _SIGN, _AGE, _SUM_X2, _N_ODD, _SUM_ODD,
  _UNTESTED_X, _UNTESTED_LAST, _PROV_X, _PROV_SIDE, _PROV2_X, _PROV2_SIDE,
- _PEND_SIDE, _PEND_X, _PEND_DEV, _PEND_SIGMA, _PEND_PUSH, _PEND_ACC, _PEND_FD) = range(22)
+ _PEND_SIDE, _PEND_X, _PEND_DEV, _PEND_SIGMA, _PEND_PUSH, _PEND_ACC, _PEND_FD,
+ _BLEND_X, _BLEND_SIDE) = range(24)
 #: Size of the segment state vector.
-SEGMENT_SIZE = 22
+SEGMENT_SIZE = 24
 # Layout of the reference state: the empty-cart push B [N], whether it is
 # known, and the pooled step scatter of finished segments (sum of squared
 # deviations [N²], degrees of freedom), and the last segment's odd-minus-even
@@ -455,8 +457,12 @@ class LoadChangeEstimator(LeafSystem):
         else:
             side = ref[_SIDE] / self._mu_g if known else ref[_SIDE]
             level = self._level(seg, odd, side)
-            untested = (self._c.change_per_side and not ref[_SIDE_KNOWN]
-                        and (seg[_N_ODD] if odd else seg[_N] - seg[_N_ODD]) == 0)
+            side_code = 2.0 if odd else 1.0
+            n_side = seg[_N_ODD] if odd else seg[_N] - seg[_N_ODD]
+            # a side whose only step is a provisional blend step has no level yet
+            blend_only = bool(seg[_BLEND_SIDE] == side_code and n_side == 1)
+            untested = blend_only or (self._c.change_per_side and not ref[_SIDE_KNOWN]
+                                      and n_side == 0)
             sigma = self._scatter_sigma(seg, ref, known)
             k = self._c.change_sigma_factor
             single = max(h, k * sigma) if k > 0.0 else h
@@ -500,6 +506,8 @@ class LoadChangeEstimator(LeafSystem):
                 # step is the last one (the compensation's own transient must
                 # not read as more of the change, step after step)
                 self._start(seg, x, 1.0, seg[_SIGN], odd)
+                if disturbed and self._c.blend_step_provisional:
+                    seg[_BLEND_X], seg[_BLEND_SIDE] = x, side_code
                 ref[_SIDE_KNOWN] = 0.0  # the new level's side offset is learnt anew
                 publish = True
             elif not untested and abs(x - level) > single:
@@ -524,7 +532,10 @@ class LoadChangeEstimator(LeafSystem):
                 self._join(seg, x, odd)
                 # 1: an untested even step, 2: an untested odd step; 0: tested
                 seg[_UNTESTED_X], seg[_UNTESTED_LAST] = x, (2.0 if odd else 1.0) * untested
-                side_code = 2.0 if odd else 1.0
+                if seg[_BLEND_SIDE] == side_code:
+                    # a whole step of its side replaces the blend step
+                    self._remove(seg, ref, seg[_BLEND_X], odd)
+                    seg[_BLEND_SIDE] = 0.0
                 if (self._c.first_step_provisional and self._c.provisional_steps > 1
                         and step == self._c.skip_steps + 1 and seg[_PROV2_SIDE] == 0.0
                         and seg[_PROV_SIDE] != side_code):

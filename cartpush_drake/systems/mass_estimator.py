@@ -69,6 +69,13 @@ class MassEstimatorConfig:
             against a scatter the start-up inflated, which would otherwise
             join the level step by step and raise its scatter further) [-];
             0: off.
+        blend_step_provisional: ``changes``: a continuation found on a step
+            the compensation disturbed (the step right after a change, the
+            blend just begun) counts in the new level only until a step of
+            its own side joins it: the robot's own compensation moves the
+            cart during that step, so its push is not the load's, and a
+            level of that side made of it alone makes the first whole step
+            of the side a change.
         publish_confirmed: ``changes``: a change is published by the step
             after it (a continuation, or a step that joins its level), not by
             the step that held it: that step may have held the change only
@@ -109,6 +116,7 @@ class MassEstimatorConfig:
     first_step_provisional: bool = False
     provisional_steps: int = 1
     change_pair_sigma_factor: float = 0.0  # [-]
+    blend_step_provisional: bool = False
     publish_confirmed: bool = False
     max_step_turn_deg: float = 6.0  # [deg]
     turn_settle_steps: int = 1

@@ -430,3 +430,35 @@ def test_the_pair_and_provisional_settings_are_validated():
         MassEstimatorConfig(provisional_steps=3).validate()
     with pytest.raises(ValueError, match="change_pair_sigma_factor"):
         MassEstimatorConfig(change_pair_sigma_factor=-1.0).validate()
+
+
+@pytest.mark.parametrize("provisional", [False, True])
+def test_a_blend_step_leaves_the_level_once_its_side_has_a_whole_step(provisional):
+    """Calibrated (B = 1 N), per side, a walk whose odd steps push 0.3 kg of
+    eq. 3 more (5.8 against 5.0 kg under the load). 5 kg comes on late in
+    step 6 (it reads 2 kg: a change); step 7, the first of the compensation's
+    blend (disturbed), reads 4.8 kg on the odd side, beyond the change: a
+    continuation, and the odd side's only step; steps 8–9 are disturbed and
+    left out. With ``blend_step_provisional`` the first whole odd step (11,
+    5.8 kg) joins in its place: one change, the estimate the side-balanced
+    5.4 kg from step 11 on. Without it, step 11 is 1 kg above the blend
+    step's 4.8 kg: a second change (a false trigger)."""
+    config = MassEstimatorConfig(mode="changes", change_per_side=True, skip_steps=0,
+                                 change_threshold_kg=0.6,
+                                 blend_step_provisional=provisional)
+    dut = LoadChangeEstimator(config, baseline=(1.0, 0.0))
+    kg = [0.0, 0.3] * 3 + [2.0, 4.8, 5.0, 5.8] + [5.0, 5.8] * 4
+    seg, ref, out = _states(dut)
+    ref[:] = [1.0, 1.0, 0.0, 0.0, 0.0, 0.0]
+    counts, estimates = [], []
+    for k, m in enumerate(kg):
+        dut.close_step(1.0 + m * MU_G, 0.0, 0.75 * (k + 1), seg, ref, out,
+                       disturbed=k in (7, 8, 9), step=k)
+        counts.append(int(out[2]))
+        estimates.append(float(out[0]))
+    assert counts[6] == 1 and estimates[7] == pytest.approx(4.8)
+    if provisional:
+        assert counts[-1] == 1
+        assert estimates[11:] == pytest.approx([5.4] * (len(kg) - 11))
+    else:
+        assert counts[11] == 2

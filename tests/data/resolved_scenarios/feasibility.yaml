@@ -94,6 +94,7 @@ estimator:
   first_step_provisional: true
   provisional_steps: 2
   change_pair_sigma_factor: 2.5
+  blend_step_provisional: true
   publish_confirmed: false
   max_step_turn_deg: 6.0
   turn_settle_steps: 1

@@ -94,6 +94,7 @@ estimator:
   first_step_provisional: false
   provisional_steps: 1
   change_pair_sigma_factor: 0.0
+  blend_step_provisional: false
   publish_confirmed: false
   max_step_turn_deg: 6.0
   turn_settle_steps: 1
