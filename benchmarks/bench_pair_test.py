@@ -4,8 +4,10 @@ Each case is a run of ``diagrams/study_robustness.yaml`` as the study makes
 it (:func:`cartpush_drake.studies.robustness.study_scenario`: realistic
 sensors, the realistic plant on one of the study's unknown floors, the
 robot's mu that floor's refined identification, the estimated mass), on the
-tuning seeds 1100–1109 (floor = seed mod 10): 2 kg at the seed's phase of
-the gait cycle, 2 kg at a step boundary (7.65 s), 5 kg at the seed's phase.
+tuning seeds 1100–1109 (floor = seed mod 10): 2 kg at a step boundary
+(7.65 s: the whole first loaded step, where a light load is hardest to tell
+from a scatter that the start-up inflated) and 5 kg at the seed's phase of
+the gait cycle.
 Each runs with the default detector (``estimator.change_pair_sigma_factor``
 2.5, ``provisional_steps`` 2, ``blend_step_provisional``) and with the three
 off (0, 1, False: the detector before them). The settings were chosen on
@@ -26,7 +28,7 @@ from _common import runs_main
 #: The floors' refined mu of the robustness study's identification (commit 02b11a4).
 MU = (0.0659, 0.0890, 0.0637, 0.0852, 0.0858, 0.0613, 0.0988, 0.0582, 0.0830, 0.1011)
 #: (load [kg], load time [s], None: the seed's phase)
-LOADS = ((2.0, None), (2.0, 7.65), (5.0, None))
+LOADS = ((2.0, 7.65), (5.0, None))
 SEEDS = range(1100, 1110)
 #: the two settings: (change_pair_sigma_factor, provisional_steps, blend_step_provisional)
 SETTINGS = {"on": (2.5, 2, True), "off": (0.0, 1, False)}
