@@ -385,6 +385,19 @@ def _bench_module(name: str):
     return module
 
 
+def _bench_script(name: str):
+    """A benchmark script that imports the benchmarks' ``_common`` (the
+    benchmarks folder on the path while it loads)."""
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
+    try:
+        return _bench_module(name)
+    finally:
+        sys.path.pop(0)
+
+
 def test_robustness_section_renders_failures_and_infinities():
     """The RESULTS section of a synthetic robustness output (the ten runs of
     the failure-counting test, through json_infs as the study writes them):
@@ -484,14 +497,7 @@ def test_publish_confirmed_summary_and_section():
     the run fell and published none); the counts (1 of 2 load changes each),
     the return medians (2.5 s off, of 3.0 and 2.0 s; ∞ on, both never back),
     one row per event with the fall on the scenario's first row."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    try:
-        bench = _bench_module("bench_publish_confirmed")
-    finally:
-        sys.path.pop(0)
+    bench = _bench_script("bench_publish_confirmed")
     sections = _bench_module("results_sections")
 
     def ev(t, m, first, ret, t_first):
@@ -526,14 +532,7 @@ def test_pair_test_summary_and_section():
     (−5 %) and returns after 2.25 s; off, it is missed (no estimate: an
     infinite error, never back). The summary counts the miss, the errors'
     median and worst (5 % and ∞), and the section has one row per case."""
-    import sys
-    from pathlib import Path
-
-    sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "benchmarks"))
-    try:
-        bench = _bench_module("bench_pair_test")
-    finally:
-        sys.path.pop(0)
+    bench = _bench_script("bench_pair_test")
     sections = _bench_module("results_sections")
     base = {"load_kg": 2.0, "seed": 1100, "floor": 0, "load_time_s": 7.65, "at_boundary": True,
             "fell": False, "first_estimate_kg": None, "detection_time_s": None,
