@@ -39,13 +39,6 @@ class ZmpTrimConfig:
             alternates from foot to foot reaches the CoP).
         min_mass_kg: the trim learns only while the scheduled load is at
             least this [kg] (its error per kilogram is ill-conditioned below).
-        cross_gain: the fraction of a foot's update also given to the other
-            foot's trim [-], in [0, 1]: 0, each foot learns from its own
-            steps alone; 1, one trim for both feet, learnt from every step.
-            A trim during one foot's steps moves the CoM, which answers over
-            the next step too, so it also moves the other foot's steps: the
-            difference between the feet is weakly controllable, and per-foot
-            integrators can drift apart along it.
         max_trim_m: the largest trim per foot [m].
         baseline_steps: the no-load baseline of each foot is the running
             mean of its last this many no-load steps.
@@ -62,7 +55,6 @@ class ZmpTrimConfig:
     enabled: bool = False
     gain: float = 0.5
     min_mass_kg: float = 1.0  # [kg]
-    cross_gain: float = 0.0  # [-]
     max_trim_m: float = 0.010  # [m]
     baseline_steps: int = 8
     delay_steps: int = 2
@@ -74,8 +66,6 @@ class ZmpTrimConfig:
             (0.0 < self.gain <= 1.0, f"trim.gain must be in (0, 1], got {self.gain}"),
             (math.isfinite(self.min_mass_kg) and self.min_mass_kg > NO_LOAD_KG,
              f"trim.min_mass_kg must be > {NO_LOAD_KG} kg, got {self.min_mass_kg}"),
-            (0.0 <= self.cross_gain <= 1.0,
-             f"trim.cross_gain must be in [0, 1], got {self.cross_gain}"),
             (math.isfinite(self.max_trim_m) and self.max_trim_m >= 0.0,
              f"trim.max_trim_m must be >= 0 m, got {self.max_trim_m}"),
             (self.baseline_steps >= 1,
@@ -128,8 +118,7 @@ class ZmpTrim(LeafSystem):
     * a step with a load ``m ≥ min_mass_kg`` scheduled, steady for more than
       ``settle_steps`` steps (the CoM's transient after the scheduler's
       blend), updates the foot's trim per kilogram
-      ``g_s ← g_s − gain (d̄ − b_s) / m``, and the other foot's by
-      ``cross_gain`` times that, each clamped to ``|g m| ≤ max_trim_m``.
+      ``g_s ← g_s − gain (d̄ − b_s) / m``, clamped to ``|g_s m| ≤ max_trim_m``.
 
     The output is ``g_s m(t)`` for each foot with the current scheduled
     load ``m(t)``, low-passed with ``time_constant_s``: it scales with the
@@ -272,10 +261,8 @@ class ZmpTrim(LeafSystem):
         if s[_NBASE + j] <= 0:  # no baseline (a loaded start): no trim
             return
         lim = self._c.max_trim_m / m
-        step = self._c.gain * (mean - s[_BASE + j]) / m
-        for foot, share in ((j, 1.0), (1 - j, self._c.cross_gain)):
-            if share > 0.0:
-                s[_GAIN + foot] = min(max(s[_GAIN + foot] - share * step, -lim), lim)
+        g = s[_GAIN + j] - self._c.gain * (mean - s[_BASE + j]) / m
+        s[_GAIN + j] = min(max(g, -lim), lim)
 
     def _Update(self, context, discrete_state):
         t = context.get_time()

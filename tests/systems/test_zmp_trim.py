@@ -121,8 +121,7 @@ def test_config_errors_are_one_line():
     """Out-of-range settings raise a one-line ValueError naming the key."""
     for kw, key in (({"gain": 0.0}, "trim.gain"), ({"min_mass_kg": 0.0}, "trim.min_mass_kg"),
                     ({"delay_steps": 9}, "trim.delay_steps"),
-                    ({"max_trim_m": -1.0}, "trim.max_trim_m"),
-                    ({"cross_gain": 1.5}, "trim.cross_gain")):
+                    ({"max_trim_m": -1.0}, "trim.max_trim_m")):
         with pytest.raises(ValueError, match=key):
             ZmpTrimConfig(**kw).validate()
 
@@ -152,24 +151,3 @@ def test_scenario_errors_are_one_line():
         parse_scenario("trim: {gain: 2.0}")
     assert Scenario.for_profile("default").trim.enabled
     assert not Scenario.for_profile("paper").trim.enabled
-
-
-def test_cross_gain_shares_each_update_with_the_other_foot():
-    """The hand-computed case of ``test_one_update_against_hand_computed_values``
-    with ``cross_gain`` 1: each foot's update also goes to the other foot, so
-    after one step of each foot both trims are
-    −0.5 (−3 mm + 1 mm) / 5 kg = 2e-4 m/kg; with 0.5 each foot gets its own
-    update and half the other's."""
-    base = (-0.004, -0.005)
-    err = (-0.003, 0.001)
-
-    def deviation(t):
-        j = _side(t)
-        return base[j] + (err[j] if t >= 8.4 else 0.0)
-
-    for cross in (1.0, 0.5):
-        config = ZmpTrimConfig(enabled=True, gain=0.5, max_trim_m=0.006, settle_steps=1,
-                               cross_gain=cross)
-        dut, ctx, _ = _run(deviation, lambda t: 5.0 if t >= 8.0 else 0.0, 12.89, config)
-        own = -0.5 * np.array(err) / 5.0
-        np.testing.assert_allclose(dut.trim_per_kg(ctx), own + cross * own[::-1], atol=1e-12)

@@ -233,7 +233,6 @@ trim:
   enabled: true
   gain: 0.5
   min_mass_kg: 1.0
-  cross_gain: 0.0
   max_trim_m: 0.01
   baseline_steps: 8
   delay_steps: 2
