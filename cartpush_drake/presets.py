@@ -79,7 +79,7 @@ PRESETS: dict[type, dict[str, Callable[[], object]]] = {
 #: Fields a preset leaves as they were (the robot-side profile's): the NAO
 #: sensors preset keeps the injected faults and the profile's fault detection.
 PRESET_KEEPS: dict[tuple[type, str], tuple[str, ...]] = {
-    (SensorsConfig, "nao"): ("faults", "fault_detection"),
+    (SensorsConfig, "nao"): ("faults", "fault_detection", "fsr_saturation"),
 }
 
 

@@ -215,7 +215,12 @@ class SensorsConfig:
         faults: sensor faults injected in the simulated sensors
             (:class:`SensorFault`; none by default).
         fault_detection: the FSR fault detector after the tare
-            (:mod:`~cartpush_drake.systems.fsr_fault_detector`).
+            (:mod:`~cartpush_drake.systems.fsr_fault_detector`); it reads
+            the untared readings too, so a saturated FSR (flat at the top of
+            its range) is never taken for a stuck one.
+        fsr_saturation: the fault detector also completes saturated FSR
+            readings from the weight balance (needs ``fault_detection``;
+            off by default: ``benchmarks/RESULTS.md``, "FSR saturation").
     """
 
     fsr: FsrSensorsConfig = dc.field(default_factory=FsrSensorsConfig)
@@ -224,6 +229,7 @@ class SensorsConfig:
     tare: FsrTareConfig = dc.field(default_factory=FsrTareConfig)
     faults: list[SensorFault] = dc.field(default_factory=list)
     fault_detection: bool = False
+    fsr_saturation: bool = False
 
     def validate(self) -> None:
         """Raise ValueError on a sensor model that cannot be simulated, or on a
@@ -249,6 +255,8 @@ class SensorsConfig:
         if imu.latency_ticks != 0:
             raise ValueError("sensors.imu.latency_ticks: set it as "
                              "plant.sensors.imu_latency_ticks")
+        if self.fsr_saturation and not self.fault_detection:
+            raise ValueError("sensors.fsr_saturation needs sensors.fault_detection: true")
         self.tare.validate()
         for i, fault in enumerate(self.faults):
             fault.validate(f"sensors.faults[{i}]")

@@ -18,7 +18,7 @@ from cartpush_drake.evaluation.metrics import faults_detected
 from cartpush_drake.gait import FootstepPlan, WalkConfig
 from cartpush_drake.robots import nao as N
 from cartpush_drake.scenario import ScenarioError, load_scenario, parse_scenario
-from cartpush_drake.systems.fsr_fault_detector import FsrFaultDetector
+from cartpush_drake.systems.fsr_fault_detector import FsrFaultDetector, FsrFaultDetectorConfig
 
 PLAN = FootstepPlan(WalkConfig(step_length=0.03, zmp_forward_offset=0.015), 10.0)
 #: The FSR sites of the synthetic walk (its feet fixed at y = ±0.05 m) [m].
@@ -55,9 +55,9 @@ class SyntheticFsrs(LeafSystem):
     optional fault ``(index, kind, start)`` (dead: 0, stuck: the value at
     start); also their ZMP at the sites and the feet's sums."""
 
-    def __init__(self, fault=None, noise=0.3):
+    def __init__(self, fault=None, noise=0.3, full_scale=np.inf):
         super().__init__()
-        self._fault, self._noise = fault, noise
+        self._fault, self._noise, self._full_scale = fault, noise, full_scale
         self.DeclareVectorOutputPort("fsr", BasicVector(8), lambda c, o: o.SetFromVector(
             self.readings(c.get_time() - 0.01)))
         self.DeclareVectorOutputPort("zmp", BasicVector(2), self._zmp)
@@ -69,7 +69,7 @@ class SyntheticFsrs(LeafSystem):
         tick = int(round(t / 0.01))
         f = true_forces(t)
         f = f + self._noise * np.random.default_rng(tick + 1000).standard_normal(8)
-        f = np.round(f / 0.025) * 0.025
+        f = np.minimum(np.round(f / 0.025) * 0.025, self._full_scale)
         if self._fault is not None:
             k, kind, start = self._fault
             if t >= start - 1e-9:
@@ -81,12 +81,19 @@ class SyntheticFsrs(LeafSystem):
         out.SetFromVector(f @ SITES / max(f.sum(), 1e-9))
 
 
-def run_detector(fault=None, duration=8.0, noise=0.3):
+def run_detector(fault=None, duration=8.0, noise=0.3, full_scale=np.inf, raw=False,
+                 complete=True):
     """The detector on the synthetic walk: (t, faults (8, K), corrected
-    forces (8, K), zmp (2, K)) logged every 10 ms."""
+    forces (8, K), zmp (2, K)) logged every 10 ms. ``full_scale``: the
+    readings saturate there [N] (and the detector is told so); ``raw``: the
+    readings are also on its ``fsr_raw`` input (no tare: the same);
+    ``complete``: its ``complete_saturated``."""
     builder = DiagramBuilder()
-    src = builder.AddSystem(SyntheticFsrs(fault, noise))
-    det = builder.AddSystem(FsrFaultDetector())
+    src = builder.AddSystem(SyntheticFsrs(fault, noise, full_scale))
+    det = builder.AddSystem(FsrFaultDetector(FsrFaultDetectorConfig(
+        full_scale=min(full_scale, N.FSR_RANGE), complete_saturated=complete)))
+    if raw:
+        builder.Connect(src.GetOutputPort("fsr"), det.fsr_raw_input)
     plan = builder.AddSystem(ConstantValueSource(AbstractValue.Make(PLAN)))
     builder.Connect(plan.get_output_port(), det.plan_input)
     builder.Connect(src.GetOutputPort("fsr"), det.fsr_forces_input)
@@ -136,6 +143,68 @@ def test_detector_finds_a_dead_or_stuck_fsr_within_a_second(k, kind, start):
     assert np.sqrt(np.mean((zmp[:, after] - zmp_true) ** 2)) < 2e-3
 
 
+def test_saturated_readings_are_completed_from_the_weight_balance():
+    """Readings that saturate at 15 N (the synthetic walk's rear sensors
+    reach about 20 N in single support): with the untared readings on
+    ``fsr_raw`` the detector adds the weight balance's deficit to the
+    saturated ones, so its sagittal ZMP (x) follows the true CoP within
+    0.5 mm RMS where the clipped readings' own is off by more than 3 mm, and
+    the lateral one (y, the deficit shared equally) is no worse; the
+    corrected total is max(W, the readings' total); no FSR is excluded (a
+    saturated reading is flat but not a fault). The same readings without
+    ``fsr_raw`` come out unchanged until the flatness rule takes a saturated
+    rear FSR for a stuck one and excludes it (FSR 7, 2.25 s); with
+    ``fsr_raw`` but no completion (the default robot) nothing is excluded and
+    every output is its input."""
+    t, faults, forces, zmp = run_detector(full_scale=15.0, raw=True, noise=0.0)
+    assert not faults.any()
+    true = np.array([true_forces(ti - 0.01) for ti in t]).T
+    src = SyntheticFsrs(noise=0.0, full_scale=15.0)
+    clipped = np.array([src.readings(ti - 0.01) for ti in t]).T
+    saturated = (clipped >= 15.0 - 0.05).any(axis=0) & (t > 0.05)
+    assert saturated.mean() > 0.2  # the case is exercised
+    zmp_true = (SITES.T @ true) / true.sum(axis=0)
+    zmp_clipped = (SITES.T @ clipped) / clipped.sum(axis=0)
+
+    def rms(z, axis):
+        return float(np.sqrt(np.mean((z[axis, saturated] - zmp_true[axis, saturated]) ** 2)))
+
+    assert rms(zmp_clipped, 0) > 3.0e-3
+    assert rms(zmp, 0) < 0.5e-3
+    assert rms(zmp, 1) <= rms(zmp_clipped, 1)
+    assert forces[:, saturated].sum(axis=0) == pytest.approx(
+        np.maximum(W, clipped[:, saturated].sum(axis=0)),
+        abs=1e-9)
+    _, faults_off, forces_off, zmp_off = run_detector(full_scale=15.0, raw=False, noise=0.0)
+    out = np.nonzero(faults_off.any(axis=1))[0].tolist()
+    assert out == [7] and t[np.argmax(faults_off[7] > 0.5)] == pytest.approx(2.25)
+    before = t < 2.25 - 1e-9
+    assert forces_off[:, before] == pytest.approx(clipped[:, before], abs=1e-12)
+    assert zmp_off[:, before & saturated] == pytest.approx(zmp_clipped[:, before & saturated],
+                                                           abs=1e-12)
+    _, faults_kept, forces_kept, zmp_kept = run_detector(full_scale=15.0, raw=True, noise=0.0,
+                                                         complete=False)
+    assert not faults_kept.any()
+    assert np.array_equal(forces_kept, clipped)
+    assert zmp_kept[:, saturated] == pytest.approx(zmp_clipped[:, saturated], abs=1e-12)
+
+
+def test_saturation_completion_by_hand():
+    """One update by hand: readings summing to W − 10 N with two saturated
+    FSRs get 5 N each; a surplus adds nothing; the flags come from the
+    untared readings at ``full_scale − saturation_margin`` or above."""
+    det = FsrFaultDetector(FsrFaultDetectorConfig(complete_saturated=True))
+    f = np.array([20.0, 25.0, 3.0, 2.0, 0.0, 0.0, 0.0, 0.0])
+    f[2] += W - 10.0 - f.sum()
+    sat = np.array([False, True, True, False, False, False, False, False])
+    assert det.added(f, sat) == pytest.approx([0, 5, 5, 0, 0, 0, 0, 0], abs=1e-12)
+    assert det.added(f + 20.0 / 8, sat) == pytest.approx(np.zeros(8), abs=1e-12)
+    ctx = det.CreateDefaultContext()
+    det.fsr_raw_input.FixValue(ctx, [24.96, 24.94, 25.0, 0, 0, 0, 0, 0])
+    assert det.saturated(ctx).tolist() == [True, False, True] + [False] * 5
+    assert det.saturated(det.CreateDefaultContext()).tolist() == [False] * 8
+
+
 def test_fault_entries_load_and_bad_ones_fail_in_one_line():
     """``sensors.faults`` loads into typed SensorFault entries; an unknown
     sensor (the NAOqi name LFsrFL is not the model's), an unknown kind, a
@@ -156,6 +225,27 @@ def test_fault_entries_load_and_bad_ones_fail_in_one_line():
         assert "\n" not in str(e.value) and "sensors.faults[0]" in str(e.value)
     with pytest.raises(ScenarioError, match="need model: multibody"):
         parse_scenario("model: reduced\nprofile: paper\nsensors: {fault_detection: true}")
+
+
+def test_saturation_option_wiring_and_its_one_line_error():
+    """The default robot's fault detector reads the FSRs' untared readings
+    (``fsr_raw``, for the saturation flags) with the completion off;
+    ``sensors.fsr_saturation: true`` turns it on; without fault detection it
+    is a one-line ScenarioError."""
+    from cartpush_drake.diagrams.multibody import make_multibody_diagram
+
+    for flag in (False, True):
+        s = load_scenario("study_robustness")
+        s.sensors.fsr_saturation = flag
+        diagram = make_multibody_diagram(s).diagram
+        det = diagram.GetSubsystemByName("fsr_fault_detector")
+        src = diagram.connection_map()[(det, det.fsr_raw_input.get_index())]
+        assert src[0].get_name() == "fsr_sensors"
+        assert det._config.complete_saturated is flag
+    with pytest.raises(ScenarioError) as e:
+        parse_scenario("model: multibody\nsensors: {fault_detection: false, "
+                       "fsr_saturation: true}")
+    assert "\n" not in str(e.value) and "fsr_saturation" in str(e.value)
 
 
 def test_faults_detected_metric_from_the_log():

@@ -327,8 +327,9 @@ def make_multibody_diagram(scenario: Scenario, *, meshcat=None,
         g_z = float(-scenario.floor.gravity_vector()[2])  # the normal load per kg
         detector = builder.AddNamedSystem("fsr_fault_detector", FsrFaultDetector(
             FsrFaultDetectorConfig(period=T, robot_mass=scenario.observer.robot_mass,
-                                   gravity=g_z)))
+                                   gravity=g_z, complete_saturated=sensors.fsr_saturation)))
         builder.Connect(fsr_port, detector.fsr_forces_input)
+        builder.Connect(fsr.fsr_forces_port, detector.fsr_raw_input)
         builder.Connect(plan_port, detector.plan_input)
         builder.Connect(zmp_port, detector.zmp_input)
         builder.Connect(foot_port, detector.foot_forces_input)

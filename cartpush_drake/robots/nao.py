@@ -132,6 +132,9 @@ FSR_POSITIONS = {
     "r_fsr_rear_left": (-0.03025, 0.0191),
     "r_fsr_rear_right": (-0.02965, -0.0299),
 }
+#: Range of each FSR reading [N]: 0–25 N (Aldebaran documentation, "FSRs",
+#: NAO6 hardware); a reading at the top of the range is saturated.
+FSR_RANGE = 25.0
 _URDF_FOOT_FRICTION = 1.0
 
 #: Sole outline of the left foot around the ankle axis [m] (published H25 V5

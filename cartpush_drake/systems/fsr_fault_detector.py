@@ -1,4 +1,5 @@
-"""FsrFaultDetector: finds an implausible FSR, drops it and reconstructs its force.
+"""FsrFaultDetector: finds an implausible FSR, drops it and reconstructs its force;
+completes a saturated one.
 
 Sits on the estimation side between the FSR readings (after the in-air tare)
 and their consumers (``KinematicCom``'s ``fsr_forces``, the ZMP of the
@@ -58,6 +59,25 @@ output *is* its input, bit for bit):
   stuck value);
 * ``faults``: 1 for each excluded FSR (``nao.FSR_NAMES`` order), else 0.
 
+**Saturation.** A NAO FSR reads 0–25 N (``nao.FSR_RANGE``); a single-support
+foot carries about 52 N on four sensors, so when its CoP is near the toes or
+the heel a pair of sensors reaches the top of the range and the rest of
+their force is not read: the foot's CoP is pulled towards its middle, and a
+push that moves the CoP changes the reading less than it should. A reading
+on the ``fsr_raw`` input (the untared readings) within ``saturation_margin``
+of ``full_scale`` is *saturated*. A saturated reading is flat, so it is never
+excluded by the flatness rule. With ``complete_saturated`` each tick the
+deficit of the weight balance, ``clip(W − Σ corrected readings, 0, W)``, is shared equally among
+the saturated FSRs that are not excluded and added to their readings (the
+balance tells how much is missing, not where: the two front or the two rear
+sensors of a foot share one x, so the sagittal CoP is exact when one pair
+saturates). The CoP ``zmp`` is then the input's, with the added forces put at
+their sites (the weight balance of the input's readings and of the added
+forces); ``fsr_forces`` and ``foot_forces`` carry the additions. With
+nothing completed and nothing excluded every output is its input, bit for
+bit; with ``fsr_raw`` unconnected no reading is saturated. ``saturated`` outputs the
+flags.
+
 The readings are expected tared (a constant bias above ``air_tolerance`` is
 otherwise excluded as a fault).
 """
@@ -72,6 +92,7 @@ from pydrake.systems.framework import BasicVector, LeafSystem, ValueProducer
 
 from cartpush_drake.dynamics import GRAVITY
 from cartpush_drake.gait import declare_plan_input
+from cartpush_drake.robots import nao as nao_model
 
 N_FSR = 8  # 4 per foot, left first (``nao.FSR_NAMES``)
 
@@ -110,6 +131,9 @@ class FsrFaultDetectorConfig:
     air_tolerance: float = 2.0  # [N]
     air_ticks: int = 10  # [ticks]
     min_load: float = 2.0  # [N]
+    full_scale: float = nao_model.FSR_RANGE  # [N]
+    saturation_margin: float = 0.05  # [N]
+    complete_saturated: bool = False
 
     def validate(self) -> None:
         if not (self.period > 0 and self.robot_mass > 0 and self.gravity > 0):
@@ -117,8 +141,10 @@ class FsrFaultDetectorConfig:
         if not 0.0 <= self.phase_margin < 0.5:
             raise ValueError("fault detector: phase_margin must be in [0, 0.5)")
         if min(self.load_tolerance, self.flat_tolerance, self.air_tolerance,
-               self.min_load) < 0:
+               self.min_load, self.saturation_margin) < 0:
             raise ValueError("fault detector: tolerances and min_load >= 0 needed")
+        if not self.full_scale > self.saturation_margin:
+            raise ValueError("fault detector: full_scale must be > saturation_margin")
         if min(self.flat_ticks, self.confirm_ticks, self.air_ticks) < 1:
             raise ValueError("fault detector: flat_ticks, confirm_ticks, air_ticks >= 1")
 
@@ -135,11 +161,13 @@ class FsrFaultDetector(LeafSystem):
         - foot_forces
         - fsr_sites
         - plan
+        - fsr_raw
         output_ports:
         - fsr_forces
         - zmp
         - foot_forces
         - faults
+        - saturated
 
     Ports:
         fsr_forces (in): the 8 tared readings [N] (``FsrTare``, or the FSRs).
@@ -150,8 +178,11 @@ class FsrFaultDetector(LeafSystem):
             only while an FSR is excluded).
         plan (in): the footstep plan (``FootstepPlanner.plan``): the
             planned swings.
+        fsr_raw (in): the 8 untared readings [N] (the FSRs; optional:
+            unconnected, nothing is saturated).
         fsr_forces, zmp, foot_forces (out): corrected (module doc).
         faults: 1 per excluded FSR [-].
+        saturated: 1 per FSR whose ``fsr_raw`` reading is saturated [-].
 
     Args:
         config: the thresholds.
@@ -167,6 +198,7 @@ class FsrFaultDetector(LeafSystem):
         self.foot_forces_input = self.DeclareVectorInputPort("foot_forces", 2)
         self.fsr_sites_input = self.DeclareVectorInputPort("fsr_sites", 2 * N_FSR)
         self.plan_input = declare_plan_input(self)
+        self.fsr_raw_input = self.DeclareVectorInputPort("fsr_raw", N_FSR)
         # the plan's mid swings and its swings widened by the margin, per foot
         self._phases = self.DeclareCacheEntry(
             description="the plan's mid swings and widened swings",
@@ -190,6 +222,9 @@ class FsrFaultDetector(LeafSystem):
         self.foot_forces_output = self.DeclareVectorOutputPort(
             "foot_forces", BasicVector(2), self._CalcFootForces)
         self.faults_output = self.DeclareStateOutputPort("faults", self._excluded_index)
+        self.saturated_output = self.DeclareVectorOutputPort(
+            "saturated", BasicVector(N_FSR),
+            lambda ctx, out: out.SetFromVector(self.saturated(ctx).astype(float)))
         self.DeclarePeriodicDiscreteUpdateEvent(
             period_sec=config.period, offset_sec=0.0, update=self._Update)
 
@@ -244,27 +279,65 @@ class FsrFaultDetector(LeafSystem):
                 out[k] = missing / len(k)
         return out
 
+    def saturated(self, context) -> np.ndarray:
+        """The 8 flags (bool) of the readings on ``fsr_raw`` within
+        ``saturation_margin`` of ``full_scale`` (none while it is unconnected)."""
+        if not self.fsr_raw_input.HasValue(context):
+            return np.zeros(N_FSR, dtype=bool)
+        raw = np.asarray(self.fsr_raw_input.Eval(context), dtype=float)
+        return raw >= self._config.full_scale - self._config.saturation_margin
+
+    def added(self, forces, saturated) -> np.ndarray:
+        """The force [N] added to each of the 8 readings: to the ``saturated``
+        ones (8 flags) the weight balance's deficit ``W − Σ forces`` of the
+        (corrected) readings ``forces`` [N], clipped to [0, W], shared
+        equally; 0 to the others."""
+        add = np.zeros(N_FSR)
+        if saturated.any():
+            missing = min(max(self._weight - float(np.sum(forces)), 0.0), self._weight)
+            add[saturated] = missing / int(saturated.sum())
+        return add
+
     def _inputs(self, context):
         f = np.asarray(self.fsr_forces_input.Eval(context), dtype=float)
         ex = context.get_discrete_state(self._excluded_index).get_value()
         return f, ex
 
-    def _CalcForces(self, context, output):
+    def _corrected_and_added(self, context) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The readings with the excluded FSRs reconstructed, the exclusion
+        flags and the forces added to the saturated readings [N]."""
         f, ex = self._inputs(context)
-        output.SetFromVector(self.corrected(f, ex))
+        g = self.corrected(f, ex)
+        if not self._config.complete_saturated:
+            return g, ex, np.zeros(N_FSR)
+        sat = self.saturated(context) & ~(ex > 0.5)
+        return g, ex, self.added(g, sat)
+
+    def _CalcForces(self, context, output):
+        g, _, add = self._corrected_and_added(context)
+        output.SetFromVector(g + add)
 
     def _CalcFootForces(self, context, output):
-        f, ex = self._inputs(context)
+        g, ex, add = self._corrected_and_added(context)
         if ex.any():
-            g = self.corrected(f, ex)
+            g = g + add
             output.SetFromVector([g[0:4].sum(), g[4:8].sum()])
         else:
-            output.SetFromVector(self.foot_forces_input.Eval(context))
+            output.SetFromVector(np.asarray(self.foot_forces_input.Eval(context))
+                                 + [add[0:4].sum(), add[4:8].sum()])
 
     def _CalcZmp(self, context, output):
-        f, ex = self._inputs(context)
-        g = self.corrected(f, ex) if ex.any() else None
-        if g is None or g.sum() < self._config.min_load:
+        g, ex, add = self._corrected_and_added(context)
+        if not ex.any():
+            zmp = np.asarray(self.zmp_input.Eval(context), dtype=float)
+            if add.any():
+                total = float(np.sum(self.foot_forces_input.Eval(context)))
+                sites = np.asarray(self.fsr_sites_input.Eval(context)).reshape(N_FSR, 2)
+                zmp = (zmp * total + add @ sites) / (total + add.sum())
+            output.SetFromVector(zmp)
+            return
+        g = g + add
+        if g.sum() < self._config.min_load:
             output.SetFromVector(self.zmp_input.Eval(context))
             return
         sites = np.asarray(self.fsr_sites_input.Eval(context)).reshape(N_FSR, 2)
@@ -303,7 +376,8 @@ class FsrFaultDetector(LeafSystem):
         load_fault = np.zeros(N_FSR, dtype=bool)
         if not ex.any():
             loaded = self.planned_loaded(context, context.get_time() - cfg.period)
-            candidates = [k for k in np.nonzero(flat)[0] if loaded[k // 4]]
+            sat = self.saturated(context)
+            candidates = [k for k in np.nonzero(flat & ~sat)[0] if loaded[k // 4]]
             if abs(self._weight - f.sum()) > cfg.load_tolerance and len(candidates) == 1:
                 load_fault[candidates[0]] = True
         confirm = state(self._confirm_index).get_value()

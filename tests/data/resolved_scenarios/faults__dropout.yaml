@@ -223,6 +223,7 @@ sensors:
     start: 11.5
     size: 0.3
   fault_detection: true
+  fsr_saturation: false
 adapt:
   enabled: true
   margin_kg: 0.25

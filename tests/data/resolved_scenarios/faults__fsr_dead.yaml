@@ -218,6 +218,7 @@ sensors:
     kind: dead
     start: 5.0
   fault_detection: true
+  fsr_saturation: false
 adapt:
   enabled: true
   margin_kg: 0.25

@@ -219,6 +219,7 @@ sensors:
     start: 5.0
     size: 1.0
   fault_detection: true
+  fsr_saturation: false
 adapt:
   enabled: true
   margin_kg: 0.25

@@ -218,6 +218,7 @@ sensors:
     kind: stuck
     start: 5.6
   fault_detection: true
+  fsr_saturation: false
 adapt:
   enabled: true
   margin_kg: 0.25

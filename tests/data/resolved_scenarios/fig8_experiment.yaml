@@ -215,6 +215,7 @@ sensors:
     period: 0.01
   faults: []
   fault_detection: false
+  fsr_saturation: false
 adapt:
   enabled: false
   margin_kg: 0.25

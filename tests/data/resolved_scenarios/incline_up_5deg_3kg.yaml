@@ -215,6 +215,7 @@ sensors:
     period: 0.01
   faults: []
   fault_detection: true
+  fsr_saturation: false
 adapt:
   enabled: true
   margin_kg: 0.25
