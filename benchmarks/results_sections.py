@@ -787,3 +787,60 @@ def pair_test_section(out: dict, drake: str) -> dict:
                                           "off", "false triggers on / off"], "rows": rows}},
                    {"text": line("on", "On (the default)") + "; " + line("off", "off") + "."}],
     }
+
+
+def fsr_saturation_section(out: dict, drake: str) -> dict:
+    """``fsr_saturation`` from ``bench_fsr_saturation.py``'s output (tuning
+    seeds 1100–1109 with ``sensors.fsr_saturation`` off and on)."""
+    runs = {(r["load_kg"], r["seed"], r["setting"]): r for r in out["runs"]}
+
+    def est(r, key="estimate_kg", rel="mass_error_rel"):
+        return f"{_num(r[key])} ({_pct(r[rel])})" if r[key] else "none"
+
+    def ret(r):
+        return _inf("inf" if r["return_time_s"] is None else r["return_time_s"])
+
+    rows = []
+    for load, seed in dict.fromkeys((r["load_kg"], r["seed"]) for r in out["runs"]):
+        off, on = runs[(load, seed, "off")], runs[(load, seed, "on")]
+        rows.append([f"{load:g}", f"{off['load_time_s']:.2f}", str(seed), str(off["floor"]),
+                     est(off), est(on),
+                     est(off, "first_estimate_kg", "first_estimate_error_rel"),
+                     est(on, "first_estimate_kg", "first_estimate_error_rel"),
+                     ret(off), ret(on), f"{off['false_triggers']} / {on['false_triggers']}"])
+    s = out["summary"]
+    summary_rows = []
+    for key, x in s.items():
+        setting, load = key.split("_", 1)
+        summary_rows.append([
+            load.replace("kg", " kg"), "on" if setting == "on" else "off (the default)",
+            _inf(x["mass_error_rel_median"], "{:.1f} %", 100.0),
+            _inf(x["mass_error_rel_worst"], "{:.1f} %", 100.0),
+            f"{x['first_within_20pct']} of {x['runs']}", _inf(x["return_median_s"]),
+            str(x["never_returned"]), str(x["false_trigger_runs"]), str(x["falls"]),
+            str(x["failures"])])
+    summary_rows.sort(key=lambda r: (r[0], r[1] != "off (the default)"))
+    return {
+        "title": "FSR saturation: the readings completed from the weight balance, tuning seeds "
+                 "(`benchmarks/bench_fsr_saturation.py`)",
+        "order": 33, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_fsr_saturation.py (make bench)",
+        "conditions": {"sensors": HELD_OUT_SENSORS + ", the FSRs' 25 N range",
+                       "mass_source": "estimated (the change detector)",
+                       "plant": "realistic, the robustness study's unknown floors (floor = seed "
+                                "mod 10), the robot's mu the floor's refined identification "
+                                "made with the same setting",
+                       "configuration": DEFAULT_CONFIGURATION + " (off); with "
+                                        "`sensors.fsr_saturation: true` (on)",
+                       "seeds": "tuning seeds 1100–1109, 2 and 5 kg at the seed's phase of the "
+                                "gait cycle (not held-out figures)"},
+        "blocks": [{"table": {"columns": ["load", "setting", "final-estimate error median",
+                                          "worst", "first estimate within 20 %",
+                                          "return median [s]", "never back",
+                                          "false-trigger runs", "falls", "failures"],
+                              "rows": summary_rows}},
+                   {"table": {"columns": ["load [kg]", "put on at [s]", "seed", "floor",
+                                          "final estimate [kg] off", "on",
+                                          "first estimate [kg] off", "on", "return [s] off",
+                                          "on", "false triggers off / on"], "rows": rows}}],
+    }

@@ -87,6 +87,8 @@ def gather(out: Path) -> dict:
                             ("publish_confirmed", "publish_confirmed",
                              sections.publish_confirmed_section),
                             ("pair_test", "change_pair_test", sections.pair_test_section),
+                            ("fsr_saturation", "fsr_saturation",
+                             sections.fsr_saturation_section),
                             ("events_study", "events_study", sections.events_study_section),
                             ("mu_sensitivity", "mu_sensitivity",
                              sections.mu_sensitivity_section),

@@ -551,3 +551,37 @@ def test_pair_test_summary_and_section():
                      "2.25", "∞", "0 / 0"]]
     assert "1 of 1 loads missed" in sec["blocks"][1]["text"]
     assert "worst ∞" in sec["blocks"][1]["text"]
+
+
+def test_fsr_saturation_summary_and_section():
+    """The FSR-saturation benchmark's summary and RESULTS section on one
+    synthetic 2 kg case run off and on: off, −10 % with a first estimate of
+    1.0 kg (−50 %), back after 2.5 s; on, +5 %, first 1.8 kg (−10 %: within
+    20 %), never back and one false trigger (two failure causes). The summary
+    has per setting and load the errors (10 % and 5 %), the first estimates
+    within 20 % (0 and 1), the return median (2.5 s and ∞) and the failures
+    (0 and 1); the section one summary row per setting and one case row."""
+    bench = _bench_script("bench_fsr_saturation")
+    sections = _bench_module("results_sections")
+    base = {"load_kg": 2.0, "seed": 1100, "floor": 0, "load_time_s": 8.0, "fell": False,
+            "success": True, "false_trigger_times_s": []}
+    runs = [{**base, "setting": "off", "estimate_kg": 1.8, "mass_error_rel": -0.1,
+             "first_estimate_kg": 1.0, "first_estimate_error_rel": -0.5, "return_time_s": 2.5,
+             "false_triggers": 0, "failure_causes": []},
+            {**base, "setting": "on", "estimate_kg": 2.1, "mass_error_rel": 0.05,
+             "first_estimate_kg": 1.8, "first_estimate_error_rel": -0.1, "return_time_s": None,
+             "false_triggers": 1, "failure_causes": ["never_returned", "false_trigger"]}]
+    s = bench.summary(runs)
+    off, on = s["off_2kg"], s["on_2kg"]
+    assert off["mass_error_rel_median"] == pytest.approx(0.1)
+    assert on["mass_error_rel_worst"] == pytest.approx(0.05)
+    assert (off["first_within_20pct"], on["first_within_20pct"]) == (0, 1)
+    assert off["return_median_s"] == 2.5 and on["return_median_s"] == "inf"
+    assert (off["failures"], on["failures"], on["false_trigger_runs"]) == (0, 1, 1)
+    sec = sections.fsr_saturation_section({"runs": runs, "summary": s}, "1.51.1")
+    summary_rows, case_rows = (b["table"]["rows"] for b in sec["blocks"][:2])
+    assert summary_rows == [
+        ["2 kg", "off (the default)", "10.0 %", "10.0 %", "0 of 1", "2.50", "0", "0", "0", "0"],
+        ["2 kg", "on", "5.0 %", "5.0 %", "1 of 1", "∞", "1", "1", "0", "1"]]
+    assert case_rows == [["2", "8.00", "1100", "0", "1.80 (−10.0 %)", "2.10 (+5.0 %)",
+                          "1.00 (−50.0 %)", "1.80 (−10.0 %)", "2.50", "∞", "0 / 1"]]
