@@ -25,11 +25,15 @@ def main(argv=None) -> dict:
     p = held_out_parser(__doc__.splitlines()[0], "runs", 40, "runs of the events kinds")
     p.add_argument("--files-plant", action="store_true",
                    help="the scenario files' plant and mu (no realism, no unknown floor)")
+    p.add_argument("--no-calibrate-mass", dest="calibrate_mass", action="store_false",
+                   help="the robot's estimates are not mapped through its floor's "
+                        "identification (estimator.mass_calibration empty)")
     a = p.parse_args(argv)
     from cartpush_drake.studies import events
 
     out, _ = events.run(seeds=a.runs, realistic=not a.files_plant,
-                         identify_compensated=a.identify_compensated)
+                         identify_compensated=a.identify_compensated,
+                         calibrate_mass=a.calibrate_mass)
     return emit(out, a.out, indent=1, default=float)
 
 

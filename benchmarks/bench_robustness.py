@@ -11,7 +11,7 @@ percentiles with failures as "inf", every run; per floor the true C_rr and
 the mu identified).
 
     python benchmarks/bench_robustness.py [--seeds N] [--loads KG ...]
-        [--identify-uncompensated] [--out FILE]
+        [--identify-uncompensated] [--no-calibrate-mass] [--out FILE]
 """
 
 import sys
@@ -23,11 +23,15 @@ def main(argv=None) -> dict:
     p = held_out_parser(__doc__.splitlines()[0], "seeds", 40, "reporting seeds per load")
     p.add_argument("--loads", type=float, nargs="+", default=None,
                    help="the loads [kg] (default: the study's 2, 5 and 8 kg)")
+    p.add_argument("--no-calibrate-mass", dest="calibrate_mass", action="store_false",
+                   help="the robot's estimates are not mapped through its floor's "
+                        "identification (estimator.mass_calibration empty)")
     a = p.parse_args(argv)
     from cartpush_drake.studies import robustness
 
     out, _ = robustness.run(seeds=a.seeds, loads=a.loads,
-                            identify_compensated=a.identify_compensated)
+                            identify_compensated=a.identify_compensated,
+                            calibrate_mass=a.calibrate_mass)
     return emit(out, a.out, indent=1, default=float)
 
 

@@ -86,6 +86,36 @@ class SensorFault:
                 raise ValueError(where + message)
 
 
+def calibrated_mass(m: float, points) -> float:
+    """The estimate ``m`` [kg] mapped through a calibration's ``points``,
+    pairs ``(estimate, true load)`` [kg] with increasing estimates:
+    piecewise linear through (0, 0) and the points, proportional to the last
+    point beyond it (``m · true / estimate``) and to the first below 0; no
+    points: ``m`` itself."""
+    if not points:
+        return m
+    x = [0.0] + [float(p[0]) for p in points]
+    y = [0.0] + [float(p[1]) for p in points]
+    if m >= x[-1]:
+        return m * y[-1] / x[-1]
+    if m <= 0.0:
+        return m * y[1] / x[1]
+    return float(np.interp(m, x, y))
+
+
+def validate_calibration(points, where: str) -> None:
+    """Raise ValueError unless ``points`` (at ``where``) are pairs of
+    positive numbers [kg] with strictly increasing estimates and true loads."""
+    ok = all(len(p) == 2 and all(math.isfinite(float(v)) and float(v) > 0.0 for v in p)
+             for p in points)
+    if ok:
+        xs, ys = [float(p[0]) for p in points], [float(p[1]) for p in points]
+        ok = bool(np.all(np.diff(xs) > 0.0) and np.all(np.diff(ys) > 0.0))
+    if not ok:
+        raise ValueError(f"{where} must be pairs [estimate, true load] of positive kg, "
+                         f"both increasing, got {points!r}")
+
+
 def sample_weight(port, context) -> float:
     """The weight of this tick's samples from the optional ``sample_weight``
     input ``port``: 1.0 when it is not connected (or NaN), else its value

@@ -131,6 +131,8 @@ class EventRun:
         mu: the robot's ``robot.mu`` [-] (None: the scenario file's).
         realistic: the realistic plant (``PlantConfig.realistic()``) and the
             floor; False: the file's plant (the controller's own model).
+        mass_calibration: the robot's ``estimator.mass_calibration`` (its
+            floor's identification; empty: none).
     """
 
     index: int
@@ -143,6 +145,7 @@ class EventRun:
     floor: int = 0
     mu: float | None = None
     realistic: bool = True
+    mass_calibration: list = dc.field(default_factory=list)
 
     @property
     def surface(self) -> str:
@@ -244,6 +247,8 @@ def run_scenario(run: EventRun, calibration_file: str = ""):
         place_on_floor(s, FLOOR_SEED_BASE + run.floor)  # and that floor's robot
     if run.mu is not None:
         s.robot.mu = run.mu
+    if run.mass_calibration:
+        s.estimator.mass_calibration = [list(p) for p in run.mass_calibration]
     s.name = f"events_{run.kind}_{run.index}"
     s = resolve_robot(s)
     s.validate()
@@ -375,12 +380,13 @@ def targets(summary: dict) -> dict:
 
 
 def run(quick: bool = False, seeds: int | None = None, realistic: bool = True,
-        identify_compensated: bool = True) -> tuple[dict, dict]:
+        identify_compensated: bool = True, calibrate_mass: bool = True) -> tuple[dict, dict]:
     """The study: ``seeds`` runs (default 40; quick: 2 short runs), on the
     realistic plant and the unknown floors with their identified mu
     (``realistic=False``: the scenario files' plant and mu;
     ``identify_compensated``: the identification runs compensate their known
-    load)."""
+    load); ``calibrate_mass``: the robot's ``estimator.mass_calibration`` is
+    its floor's too (``floors.refined_floor``)."""
     runs = plan_runs(quick, seeds)
     for r in runs:
         r.realistic = realistic
@@ -390,11 +396,15 @@ def run(quick: bool = False, seeds: int | None = None, realistic: bool = True,
         for r in runs:
             if r.realistic:
                 r.mu = floors[(r.surface, r.floor)]["mu_identified"]
+                if calibrate_mass:
+                    r.mass_calibration = floors[(r.surface, r.floor)].get(
+                        "mass_calibration") or []
         recs = pool_map(run_case, runs, desc="events")
     summary = summarise(recs)
     tg = targets(summary)
     out = {"study": "events", "quick": quick, "n_runs": len(runs),
            "realistic_plant": realistic, "identify_compensated": identify_compensated,
+           "calibrate_mass": calibrate_mass,
            "identify_refined": True,
            "seed_split": seed_split([r.calibration_seed for r in runs if r.calibration_seed >= 0]
                                     + [r.seed for r in ident]

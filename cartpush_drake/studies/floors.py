@@ -235,9 +235,12 @@ def refined_floor(entry: dict, recs: list[dict]) -> dict:
     ``refine_ratio``; ``mu_error_rel`` is the refined mu's. When the valid
     runs' own ratios ``m̂_i / m_i`` disagree (the largest more than
     :data:`REFINE_AGREEMENT` above the smallest) the fit is left unrefined
-    and ``refine_rejected`` says why."""
+    and ``refine_rejected`` says why. ``mass_calibration`` (refined only,
+    else empty): the pairs ``[m̂_i / ratio, m_i]`` by load, what the refined
+    mu's estimates of the known loads would be (an estimate scales as
+    1 / mu) against the loads, for ``estimator.mass_calibration``."""
     out = dict(entry, mu_force_rise=entry["mu_identified"], refine_ratio=None,
-               refine_rejected=None, refine_runs=recs)
+               refine_rejected=None, refine_runs=recs, mass_calibration=[])
     valid = [r for r in recs if r["valid"]]
     if not valid or entry["mu_identified"] is None:
         return out
@@ -251,7 +254,9 @@ def refined_floor(entry: dict, recs: list[dict]) -> dict:
         return out
     ratio = float(m @ est / (m @ m))
     mu = float(entry["mu_identified"]) * ratio
-    out.update(mu_identified=mu, refine_ratio=ratio)
+    out.update(mu_identified=mu, refine_ratio=ratio,
+               mass_calibration=[[float(e / ratio), float(k)]
+                                 for k, e in sorted(zip(m, est, strict=True))])
     if entry["mu_standard_error"] is not None:
         out["mu_standard_error"] = entry["mu_standard_error"] * ratio
     if entry["plant_c_rr"]:

@@ -109,6 +109,8 @@ class RobustnessRun:
         mu: the robot's ``robot.mu`` [-] (None: the scenario's).
         load_time: when the load is put on [s] (None: the scenario's ``load.time``).
         floor: the floor's index (recorded only).
+        mass_calibration: the robot's ``estimator.mass_calibration`` (its
+            floor's identification; empty: none).
     """
 
     load_kg: float
@@ -118,6 +120,7 @@ class RobustnessRun:
     mu: float | None = None
     load_time: float | None = None
     floor: int = -1
+    mass_calibration: list = dc.field(default_factory=list)
 
 
 def gait_cycle(s) -> tuple[float, float]:
@@ -157,6 +160,8 @@ def study_scenario(run: RobustnessRun):
     place_on_floor(s, run.floor_seed)  # and that floor's robot
     if run.mu is not None:
         s.robot.mu = run.mu
+    if run.mass_calibration:
+        s.estimator.mass_calibration = [list(p) for p in run.mass_calibration]
     if run.quick:
         s.duration = s.load.time + 6.0
     s.name = f"robustness_{run.load_kg:g}kg_seed{run.seed}"
@@ -362,17 +367,21 @@ def plan_runs(quick: bool, seeds: int | None, loads, identify_compensated: bool 
 
 
 def run(quick: bool = False, seeds: int | None = None, loads=None,
-        identify_compensated: bool = True) -> tuple[dict, dict]:
+        identify_compensated: bool = True, calibrate_mass: bool = True) -> tuple[dict, dict]:
     """The study: ``seeds`` reporting seeds (default 40; quick 2) per load of
     ``loads`` (default 2, 5, 8 kg; quick 5 kg), each on its floor with the mu
     of that floor's identification (no compensation in the identification
-    runs; ``identify_compensated``: the known load compensated)."""
+    runs; ``identify_compensated``: the known load compensated);
+    ``calibrate_mass``: the robot's ``estimator.mass_calibration`` is that
+    floor's too (the refinement runs' pairs, ``floors.refined_floor``)."""
     loads = tuple(loads or ((5.0,) if quick else LOADS))
     ident, runs = plan_runs(quick, seeds, loads, identify_compensated)
     with shared_engine():
         floors = {k[1]: v for k, v in identify_refined(ident, pool_map, "robustness").items()}
         for r in runs:
             r.mu = floors[r.floor]["mu_identified"]  # None (no valid run): the scenario's
+            if calibrate_mass:
+                r.mass_calibration = floors[r.floor].get("mass_calibration") or []
         recs = pool_map(run_case, runs, desc="robustness")
     entries = [summarise(m, [r for r in recs if r["load_kg"] == m]) for m in loads]
     targets = study_targets(entries)
@@ -382,6 +391,7 @@ def run(quick: bool = False, seeds: int | None = None, loads=None,
     tuning = [r.seed for r in ident] + [r.seed + REFINE_SEED_OFFSET for r in ident]
     out = {"study": "robustness", "quick": quick, "scenario": SCENARIO, "seeds": n,
            "identify_compensated": identify_compensated, "identify_refined": True,
+           "calibrate_mass": calibrate_mass,
            "seed_split": seed_split(tuning, [r.seed for r in runs]),
            "floors": list(floors.values()),
            "load_time_window_s": [start, start + cycle],

@@ -11,6 +11,7 @@ from pydrake.systems.framework import LeafSystem
 from cartpush_drake.estimation import (
     WholeStepMeans,
     along_heading,
+    calibrated_mass,
     plan_pauses,
     sample_weight,
     step_is_right,
@@ -152,7 +153,8 @@ class LoadChangeEstimator(LeafSystem):
         plan: the footstep plan (``FootstepPlanner.plan``): its step
             boundaries and stops (``stand_pauses``), read at every tick,
             delimit the whole steps.
-        mass_estimate: the latest load estimate [kg] (0 until the first).
+        mass_estimate: the latest load estimate [kg] (0 until the first),
+            mapped through ``config.mass_calibration`` when it has pairs.
         estimate_count: how many estimates were published so far.
         change_count: how many changes were detected so far.
         change_time: the time of the last detected change [s] (NaN before).
@@ -225,11 +227,16 @@ class LoadChangeEstimator(LeafSystem):
         self._floor_index = self.DeclareDiscreteState(
             np.array([-1.0, 0.0, 0.0, np.inf, -np.inf, 0.0]))
         ticket = {self.discrete_state_ticket(self._out_index)}
+        points = config.mass_calibration
         for name, k in (("mass_estimate", _MASS), ("estimate_count", _COUNT),
                         ("change_count", _CHANGES), ("change_time", _CHANGE_TIME)):
-            port = self.DeclareVectorOutputPort(
-                name, 1, lambda ctx, out, k=k: out.SetFromVector([self._out(ctx)[k]]),
-                prerequisites_of_calc=ticket)
+            if k == _MASS and points:  # the robot's own calibration (the config doc)
+                def calc(ctx, out):
+                    out.SetFromVector([calibrated_mass(float(self._out(ctx)[_MASS]), points)])
+            else:
+                def calc(ctx, out, k=k):
+                    out.SetFromVector([self._out(ctx)[k]])
+            port = self.DeclareVectorOutputPort(name, 1, calc, prerequisites_of_calc=ticket)
             setattr(self, f"{name}_output", port)
         self.baseline_known_output = self.DeclareVectorOutputPort(
             "baseline_known", 1,

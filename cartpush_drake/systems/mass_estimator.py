@@ -8,7 +8,14 @@ import numpy as np
 from pydrake.systems.framework import LeafSystem
 
 from cartpush_drake.dynamics import GRAVITY
-from cartpush_drake.estimation import WholeStepMeans, along_heading, plan_pauses, sample_weight
+from cartpush_drake.estimation import (
+    WholeStepMeans,
+    along_heading,
+    calibrated_mass,
+    plan_pauses,
+    sample_weight,
+    validate_calibration,
+)
 from cartpush_drake.gait import declare_plan_input
 
 
@@ -95,6 +102,13 @@ class MassEstimatorConfig:
             ``.inf`` keeps every step [deg].
         turn_settle_steps: the steps after a turn that are left out with it
             (the cart coming back to its straight speed, the observer's lag).
+        mass_calibration: the robot's own calibration with known loads on
+            its floor, pairs ``[estimate, true load]`` [kg] (increasing): the
+            published ``mass_estimate`` is the estimate mapped through them
+            (:func:`~cartpush_drake.estimation.calibrated_mass`: piecewise
+            linear through the origin, proportional beyond the last pair);
+            the change detection itself works on the unmapped estimate.
+            Empty (the default): published as estimated.
     """
 
     mode: str = "windows"
@@ -120,6 +134,7 @@ class MassEstimatorConfig:
     publish_confirmed: bool = False
     max_step_turn_deg: float = 6.0  # [deg]
     turn_settle_steps: int = 1
+    mass_calibration: list[list[float]] = dc.field(default_factory=list)  # [kg]
 
     @property
     def max_step_turn(self) -> float:
@@ -145,6 +160,7 @@ class MassEstimatorConfig:
             raise ValueError("estimator.friction_coefficient must be > 0")
         if self.max_mass_kg < self.min_mass_kg:
             raise ValueError("estimator.max_mass_kg must be >= min_mass_kg")
+        validate_calibration(self.mass_calibration, "estimator.mass_calibration")
         if not 0.0 <= self.rolling_speed_low_mps <= self.rolling_speed_high_mps:
             raise ValueError("estimator.rolling_speed_low_mps must be in "
                              "[0, rolling_speed_high_mps]")
@@ -228,7 +244,8 @@ class MassEstimator(LeafSystem):
         self._est_index = self.DeclareDiscreteState(np.array([f0, a0, np.nan, 0.0, 0.0]))
         self.mass_estimate_output = self.DeclareVectorOutputPort(
             "mass_estimate", 1,
-            lambda ctx, out: out.SetFromVector([self._est(ctx)[3]]),
+            lambda ctx, out: out.SetFromVector(
+                [calibrated_mass(float(self._est(ctx)[3]), config.mass_calibration)]),
             prerequisites_of_calc={self.discrete_state_ticket(self._est_index)},
         )
         self.estimate_count_output = self.DeclareVectorOutputPort(

@@ -58,7 +58,9 @@ def test_refined_floor_scales_mu_by_the_estimates_least_squares_ratio():
     error scaled alike, the force-rise fit kept; with no valid run the entry
     keeps its mu and has no ratio; runs whose own ratios differ by more than
     20 % (1.2 and 0.68) leave the fit unrefined with the reason, ratios 1.2
-    and 1.0 refine it."""
+    and 1.0 refine it. The refined entry's ``mass_calibration`` pairs the
+    estimates the refined mu would give (2.4/1.2 = 2 and 4.8/1.2 = 4) with the
+    loads; an unrefined one has none."""
     entry = {"mu_identified": 0.05, "mu_standard_error": 0.002, "plant_c_rr": 0.06,
              "mu_error_rel": 0.05 / 0.06 - 1.0}
     recs = [{"load_kg": 2.0, "mass_estimate_kg": 2.4, "valid": True},
@@ -70,12 +72,14 @@ def test_refined_floor_scales_mu_by_the_estimates_least_squares_ratio():
     assert out["mu_standard_error"] == pytest.approx(0.0024, rel=1e-12)
     assert out["mu_error_rel"] == pytest.approx(0.0, abs=1e-12)
     assert out["mu_force_rise"] == 0.05 and out["refine_runs"] == recs
+    assert np.allclose(out["mass_calibration"], [[2.0, 2.0], [4.0, 4.0]], rtol=1e-12)
     none = floors.refined_floor(entry, recs[2:])
     assert none["mu_identified"] == 0.05 and none["refine_ratio"] is None
     # runs that disagree (1.2 against 0.68: 76 % apart): the force-rise fit stays
     bad = floors.refined_floor(entry, [recs[0], dict(recs[1], mass_estimate_kg=2.72)])
     assert bad["mu_identified"] == 0.05 and bad["refine_ratio"] is None
     assert "1.200, 0.680 disagree by more than 20 %" in bad["refine_rejected"]
+    assert bad["mass_calibration"] == [] and none["mass_calibration"] == []
     # within 20 % of each other (1.2 and 1.0): refined, nothing rejected
     ok = floors.refined_floor(entry, [recs[0], dict(recs[1], mass_estimate_kg=4.0)])
     assert ok["refine_ratio"] == pytest.approx((4.8 + 16.0) / 20.0)

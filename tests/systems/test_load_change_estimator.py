@@ -462,3 +462,40 @@ def test_a_blend_step_leaves_the_level_once_its_side_has_a_whole_step(provisiona
         assert estimates[11:] == pytest.approx([5.4] * (len(kg) - 11))
     else:
         assert counts[11] == 2
+
+
+def test_the_mass_calibration_maps_the_published_estimate():
+    """With ``mass_calibration`` [[1.8, 2], [4.1, 4]] the estimator publishes
+    its estimate mapped through those pairs: a raw estimate of 0.9 kg is
+    published as 1.0 kg (half way to the first pair), 2.95 kg as 3.0 kg,
+    8.2 kg as 8.0 kg (proportional beyond the last pair), in both modes;
+    without pairs as estimated. A bad
+    calibration is a one-line ValueError."""
+    from cartpush_drake.estimation import calibrated_mass
+    from cartpush_drake.systems.load_change_estimator import _MASS
+
+    pts = [[1.8, 2.0], [4.1, 4.0]]
+    assert calibrated_mass(0.9, pts) == pytest.approx(1.0, rel=1e-12)
+    assert calibrated_mass(2.95, pts) == pytest.approx(3.0, rel=1e-12)
+    assert calibrated_mass(8.2, pts) == pytest.approx(8.0, rel=1e-12)
+    assert calibrated_mass(-0.9, pts) == pytest.approx(-1.0, rel=1e-12)
+    assert calibrated_mass(2.95, []) == 2.95
+    dut = LoadChangeEstimator(MassEstimatorConfig(mode="changes", mass_calibration=pts))
+    ctx = dut.CreateDefaultContext()
+    out = ctx.get_discrete_state(dut._out_index).get_mutable_value()
+    out[_MASS] = 2.95
+    assert dut.mass_estimate_output.Eval(ctx)[0] == pytest.approx(3.0, rel=1e-12)
+    plain = LoadChangeEstimator(MassEstimatorConfig(mode="changes"))
+    pctx = plain.CreateDefaultContext()
+    pctx.get_discrete_state(plain._out_index).get_mutable_value()[_MASS] = 2.95
+    assert plain.mass_estimate_output.Eval(pctx)[0] == 2.95
+    from cartpush_drake.systems.mass_estimator import MassEstimator
+
+    win = MassEstimator(MassEstimatorConfig(mass_calibration=pts))  # the paper's windows
+    wctx = win.CreateDefaultContext()
+    wctx.get_discrete_state(win._est_index).get_mutable_value()[3] = 8.2
+    assert win.mass_estimate_output.Eval(wctx)[0] == pytest.approx(8.0, rel=1e-12)
+    for bad in ([[2.0, 2.0], [1.0, 4.0]], [[1.8, -2.0]], [[1.8]]):
+        with pytest.raises(ValueError, match="estimator.mass_calibration") as e:
+            MassEstimatorConfig(mode="changes", mass_calibration=bad).validate()
+        assert "\n" not in str(e.value)

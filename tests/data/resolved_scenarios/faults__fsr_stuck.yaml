@@ -98,6 +98,7 @@ estimator:
   publish_confirmed: false
   max_step_turn_deg: 6.0
   turn_settle_steps: 1
+  mass_calibration: []
 reduced:
   robot_mass: 5.305
   com_height: 0.26
