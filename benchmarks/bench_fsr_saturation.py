@@ -69,9 +69,13 @@ def _inf(x) -> float:
     return math.inf if x is None else abs(float(x))
 
 
-def summary(runs: list[dict]) -> dict:
+def summary(runs: list[dict], settings=tuple(MU)) -> dict:
+    """Per setting and load (``"off_2kg"``, …, those with runs): the final
+    estimates' median and worst error, the first estimates within 20 %, the
+    return median (+inf for a run never back), the runs never back, with a
+    false trigger, fallen, failed (any failure cause)."""
     out = {}
-    for setting in MU:
+    for setting in settings:
         for load in LOADS:
             rs = [r for r in runs if r["setting"] == setting and r["load_kg"] == load]
             if not rs:

@@ -789,9 +789,10 @@ def pair_test_section(out: dict, drake: str) -> dict:
     }
 
 
-def fsr_saturation_section(out: dict, drake: str) -> dict:
-    """``fsr_saturation`` from ``bench_fsr_saturation.py``'s output (tuning
-    seeds 1100–1109 with ``sensors.fsr_saturation`` off and on)."""
+def _off_on_tables(out: dict) -> list[dict]:
+    """The summary table (per load and setting) and the case table (per load
+    and seed, off against on) of a tuning-seed benchmark of a setting off and
+    on (``bench_fsr_saturation.py``, ``bench_mass_calibration.py``)."""
     runs = {(r["load_kg"], r["seed"], r["setting"]): r for r in out["runs"]}
 
     def est(r, key="estimate_kg", rel="mass_error_rel"):
@@ -808,18 +809,30 @@ def fsr_saturation_section(out: dict, drake: str) -> dict:
                      est(off, "first_estimate_kg", "first_estimate_error_rel"),
                      est(on, "first_estimate_kg", "first_estimate_error_rel"),
                      ret(off), ret(on), f"{off['false_triggers']} / {on['false_triggers']}"])
-    s = out["summary"]
     summary_rows = []
-    for key, x in s.items():
+    for key, x in out["summary"].items():
         setting, load = key.split("_", 1)
         summary_rows.append([
-            load.replace("kg", " kg"), "on" if setting == "on" else "off (the default)",
+            load.replace("kg", " kg"), "on" if setting == "on" else "off",
             _inf(x["mass_error_rel_median"], "{:.1f} %", 100.0),
             _inf(x["mass_error_rel_worst"], "{:.1f} %", 100.0),
             f"{x['first_within_20pct']} of {x['runs']}", _inf(x["return_median_s"]),
             str(x["never_returned"]), str(x["false_trigger_runs"]), str(x["falls"]),
             str(x["failures"])])
-    summary_rows.sort(key=lambda r: (r[0], r[1] != "off (the default)"))
+    summary_rows.sort(key=lambda r: (r[0], r[1] != "off"))
+    return [{"table": {"columns": ["load", "setting", "final-estimate error median",
+                                   "worst", "first estimate within 20 %", "return median [s]",
+                                   "never back", "false-trigger runs", "falls", "failures"],
+                       "rows": summary_rows}},
+            {"table": {"columns": ["load [kg]", "put on at [s]", "seed", "floor",
+                                   "final estimate [kg] off", "on", "first estimate [kg] off",
+                                   "on", "return [s] off", "on", "false triggers off / on"],
+                       "rows": rows}}]
+
+
+def fsr_saturation_section(out: dict, drake: str) -> dict:
+    """``fsr_saturation`` from ``bench_fsr_saturation.py``'s output (tuning
+    seeds 1100–1109 with ``sensors.fsr_saturation`` off and on)."""
     return {
         "title": "FSR saturation: the readings completed from the weight balance, tuning seeds "
                  "(`benchmarks/bench_fsr_saturation.py`)",
@@ -830,17 +843,33 @@ def fsr_saturation_section(out: dict, drake: str) -> dict:
                        "plant": "realistic, the robustness study's unknown floors (floor = seed "
                                 "mod 10), the robot's mu the floor's refined identification "
                                 "made with the same setting",
-                       "configuration": DEFAULT_CONFIGURATION + " (off); with "
-                                        "`sensors.fsr_saturation: true` (on)",
+                       "configuration": DEFAULT_CONFIGURATION + " without the mass "
+                                        "calibration (off); with `sensors.fsr_saturation: "
+                                        "true` (on)",
                        "seeds": "tuning seeds 1100–1109, 2 and 5 kg at the seed's phase of the "
                                 "gait cycle (not held-out figures)"},
-        "blocks": [{"table": {"columns": ["load", "setting", "final-estimate error median",
-                                          "worst", "first estimate within 20 %",
-                                          "return median [s]", "never back",
-                                          "false-trigger runs", "falls", "failures"],
-                              "rows": summary_rows}},
-                   {"table": {"columns": ["load [kg]", "put on at [s]", "seed", "floor",
-                                          "final estimate [kg] off", "on",
-                                          "first estimate [kg] off", "on", "return [s] off",
-                                          "on", "false triggers off / on"], "rows": rows}}],
+        "blocks": _off_on_tables(out),
+    }
+
+
+def mass_calibration_section(out: dict, drake: str) -> dict:
+    """``mass_calibration`` from ``bench_mass_calibration.py``'s output
+    (tuning seeds 1100–1109 with ``estimator.mass_calibration`` empty and the
+    floor's pairs)."""
+    return {
+        "title": "The robot's two-point mass calibration, tuning seeds "
+                 "(`benchmarks/bench_mass_calibration.py`)",
+        "order": 34, "measured": _measured(drake),
+        "recorded": "benchmarks/bench_mass_calibration.py (make bench)",
+        "conditions": {"sensors": HELD_OUT_SENSORS + ", the FSRs' 25 N range",
+                       "mass_source": "estimated (the change detector)",
+                       "plant": "realistic, the robustness study's unknown floors (floor = seed "
+                                "mod 10), the robot's mu the floor's refined identification",
+                       "configuration": DEFAULT_CONFIGURATION + "; `estimator."
+                                        "mass_calibration` empty (off) or the floor's pairs "
+                                        "(on, as in the held-out studies)",
+                       "seeds": "tuning seeds 1100–1109, 2 and 5 kg at the seed's phase of the "
+                                "gait cycle (the setting was chosen on these runs: not "
+                                "held-out figures)"},
+        "blocks": _off_on_tables(out),
     }

@@ -89,6 +89,8 @@ def gather(out: Path) -> dict:
                             ("pair_test", "change_pair_test", sections.pair_test_section),
                             ("fsr_saturation", "fsr_saturation",
                              sections.fsr_saturation_section),
+                            ("mass_calibration", "mass_calibration",
+                             sections.mass_calibration_section),
                             ("events_study", "events_study", sections.events_study_section),
                             ("mu_sensitivity", "mu_sensitivity",
                              sections.mu_sensitivity_section),

@@ -584,8 +584,12 @@ def test_fsr_saturation_summary_and_section():
     assert (off["failures"], on["failures"], on["false_trigger_runs"]) == (0, 1, 1)
     sec = sections.fsr_saturation_section({"runs": runs, "summary": s}, "1.51.1")
     summary_rows, case_rows = (b["table"]["rows"] for b in sec["blocks"][:2])
+    cal = _bench_script("bench_mass_calibration")
+    assert cal.summary(runs) == s  # the same summary, settings off and on
+    same = sections.mass_calibration_section({"runs": runs, "summary": s}, "1.51.1")
+    assert same["blocks"] == sec["blocks"] and same["title"] != sec["title"]
     assert summary_rows == [
-        ["2 kg", "off (the default)", "10.0 %", "10.0 %", "0 of 1", "2.50", "0", "0", "0", "0"],
+        ["2 kg", "off", "10.0 %", "10.0 %", "0 of 1", "2.50", "0", "0", "0", "0"],
         ["2 kg", "on", "5.0 %", "5.0 %", "1 of 1", "∞", "1", "1", "0", "1"]]
     assert case_rows == [["2", "8.00", "1100", "0", "1.80 (−10.0 %)", "2.10 (+5.0 %)",
                           "1.00 (−50.0 %)", "1.80 (−10.0 %)", "2.50", "∞", "0 / 1"]]
