@@ -36,6 +36,7 @@ import math
 
 import numpy as np
 
+from cartpush_drake.estimation import validate_calibration
 from cartpush_drake.studies.common import _shorten, windows_for
 from cartpush_drake.studies.identify_mu import fit_mu
 
@@ -238,7 +239,8 @@ def refined_floor(entry: dict, recs: list[dict]) -> dict:
     and ``refine_rejected`` says why. ``mass_calibration`` (refined only,
     else empty): the pairs ``[m̂_i / ratio, m_i]`` by load, what the refined
     mu's estimates of the known loads would be (an estimate scales as
-    1 / mu) against the loads, for ``estimator.mass_calibration``."""
+    1 / mu) against the loads, for ``estimator.mass_calibration`` (empty
+    when they do not grow with the loads, or two runs share a load)."""
     out = dict(entry, mu_force_rise=entry["mu_identified"], refine_ratio=None,
                refine_rejected=None, refine_runs=recs, mass_calibration=[])
     valid = [r for r in recs if r["valid"]]
@@ -254,9 +256,12 @@ def refined_floor(entry: dict, recs: list[dict]) -> dict:
         return out
     ratio = float(m @ est / (m @ m))
     mu = float(entry["mu_identified"]) * ratio
-    out.update(mu_identified=mu, refine_ratio=ratio,
-               mass_calibration=[[float(e / ratio), float(k)]
-                                 for k, e in sorted(zip(m, est, strict=True))])
+    pairs = [[float(e / ratio), float(k)] for k, e in sorted(zip(m, est, strict=True))]
+    try:  # a calibration needs estimates that grow with the loads
+        validate_calibration(pairs, "mass_calibration")
+    except ValueError:
+        pairs = []
+    out.update(mu_identified=mu, refine_ratio=ratio, mass_calibration=pairs)
     if entry["mu_standard_error"] is not None:
         out["mu_standard_error"] = entry["mu_standard_error"] * ratio
     if entry["plant_c_rr"]:

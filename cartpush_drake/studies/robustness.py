@@ -187,6 +187,7 @@ def run_case(run: RobustnessRun) -> dict:
     first = ev.get("first_estimate_kg")
     rec = {"load_kg": run.load_kg, "seed": run.seed, "floor": run.floor,
            "floor_seed": run.floor_seed, "mu_robot": s.robot.mu,
+           "mass_calibration": [list(p) for p in s.estimator.mass_calibration],
            "plant_c_rr": m.get("plant_c_rr"), "load_time_s": s.load.time,
            "load_phase": (s.load.time - start) / cycle,
            "fell": bool(m["fell"]), "fall_time_s": m["fall_time_s"],

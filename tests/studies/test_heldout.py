@@ -60,7 +60,7 @@ def test_refined_floor_scales_mu_by_the_estimates_least_squares_ratio():
     20 % (1.2 and 0.68) leave the fit unrefined with the reason, ratios 1.2
     and 1.0 refine it. The refined entry's ``mass_calibration`` pairs the
     estimates the refined mu would give (2.4/1.2 = 2 and 4.8/1.2 = 4) with the
-    loads; an unrefined one has none."""
+    loads; an unrefined one has none, nor one refined by two runs of one load."""
     entry = {"mu_identified": 0.05, "mu_standard_error": 0.002, "plant_c_rr": 0.06,
              "mu_error_rel": 0.05 / 0.06 - 1.0}
     recs = [{"load_kg": 2.0, "mass_estimate_kg": 2.4, "valid": True},
@@ -80,6 +80,9 @@ def test_refined_floor_scales_mu_by_the_estimates_least_squares_ratio():
     assert bad["mu_identified"] == 0.05 and bad["refine_ratio"] is None
     assert "1.200, 0.680 disagree by more than 20 %" in bad["refine_rejected"]
     assert bad["mass_calibration"] == [] and none["mass_calibration"] == []
+    # two runs of one load refine mu but give no calibration (no growth to map)
+    twice = floors.refined_floor(entry, [recs[0], dict(recs[0], mass_estimate_kg=2.5)])
+    assert twice["refine_ratio"] is not None and twice["mass_calibration"] == []
     # within 20 % of each other (1.2 and 1.0): refined, nothing rejected
     ok = floors.refined_floor(entry, [recs[0], dict(recs[1], mass_estimate_kg=4.0)])
     assert ok["refine_ratio"] == pytest.approx((4.8 + 16.0) / 20.0)
@@ -271,8 +274,9 @@ def test_robustness_quick(tmp_path):
     their recorded runs, the refinement runs told it on their seeds 5 on, the
     refined mu that fit times Σ m m̂ / Σ m² of the refinement's estimates
     (or the fit itself where the two runs' ratios m̂/m are more than 20 %
-    apart) and plausible (0.02-0.15), each run's robot mu its
-    floor's fit and its plant C_rr the floor's, its mass error from its
+    apart) and plausible (0.02-0.15), with its mass calibration (the
+    estimates scaled to it, against the loads), each run's robot mu and
+    mass calibration its floor's and its plant C_rr the floor's, its mass error from its
     estimate, the median of two runs their mean, the failures counted from the
     causes, the statistics and the targets; nobody falls, the plot is written
     and the RESULTS section renders one row per load and per floor. (The quick
@@ -301,13 +305,18 @@ def test_robustness_quick(tmp_path):
         else:
             assert f["refine_ratio"] == pytest.approx(m @ est / (m @ m), rel=1e-9)
             assert f["mu_identified"] == pytest.approx(f["mu_force_rise"] * f["refine_ratio"])
+            # the calibration: the estimates at the refined mu (empty: they do not grow)
+            pairs = [[e / f["refine_ratio"], k] for k, e in zip(m, est, strict=True)]
+            assert f["mass_calibration"] == [] or np.allclose(f["mass_calibration"], pairs)
         assert 0.02 < f["mu_identified"] < 0.15
+    assert out["calibrate_mass"] is True
     (entry,) = out["loads"]
     assert (entry["mass_kg"], entry["n"], entry["falls"]) == (5.0, 2, 0)
     for r in entry["runs"]:
         assert 0 <= r["load_phase"] < 1
         assert r["load_time_s"] == pytest.approx(7.65 + 1.5 * r["load_phase"])
         assert r["mu_robot"] == pytest.approx(floors[r["floor"]]["mu_identified"])
+        assert r["mass_calibration"] == floors[r["floor"]]["mass_calibration"]
         assert r["floor_seed"] == 7000 + r["floor"]
         assert r["plant_c_rr"] == pytest.approx(floors[r["floor"]]["plant_c_rr"])
         assert r["mass_error_rel"] == pytest.approx(r["mass_estimate_kg"] / 5.0 - 1.0)
@@ -338,10 +347,11 @@ def test_events_quick(tmp_path):
     phases, return time and first estimate, the seed split, the floors, the
     summary and the targets; each run's robot mu is its floor's fit, which is
     ΔF̂/(m g) of the floor's run scaled by m̂/m of the floor's refinement run
-    (told that force-rise fit, seed 5 on), and the loaded start's calibration carries
-    that mu; no run falls; the RESULTS section renders a row per kind and the
-    overall row. (The quick identification and calibration are too
-    short for accurate estimates: the full study reports those.)"""
+    (told that force-rise fit, seed 5 on), each run's mass calibration its
+    floor's, and the loaded start's calibration carries that mu; no run
+    falls; the RESULTS section renders a row per kind and the overall row.
+    (The quick identification and calibration are too short for accurate
+    estimates: the full study reports those.)"""
     assert studies.run_study("events", tmp_path, quick=True) == 0
     out = json.loads((tmp_path / "events.json").read_text())
     assert [r["kind"] for r in out["runs"]] == ["put_on", "loaded_start"]
@@ -356,8 +366,10 @@ def test_events_quick(tmp_path):
         assert refine["valid"] and refine["mu_robot"] == f["mu_force_rise"]
         assert f["mu_identified"] == pytest.approx(
             f["mu_force_rise"] * refine["mass_estimate_kg"] / 4.0, rel=1e-9)
+    assert out["calibrate_mass"] is True
     for r in out["runs"]:
         assert r["realistic_plant"] and r["floor_seed"] == 7000 + r["floor"]
+        assert r["mass_calibration"] == floors[r["floor"]]["mass_calibration"]
         assert r["mu_robot"] == pytest.approx(floors[r["floor"]]["mu_identified"])
         assert not r["fell"] and len(r["events"]) == 1
         assert r["events"][0]["mass_kg"] == r["schedule"][0]["mass_kg"]
