@@ -42,15 +42,11 @@ LOADS = (2.0, 5.0)
 SEEDS = range(1100, 1110)
 
 
-def run_one(job: tuple) -> dict:
-    from cartpush_drake.simulation import simulate
+def record(load: float, seed: int, floor: int, setting: str, s, m: dict) -> dict:
+    """One case's figures (plain types) from its scenario ``s`` and metrics
+    ``m``, with the robustness study's failure causes."""
     from cartpush_drake.studies import robustness as R
 
-    load, seed, setting = job
-    floor = seed % 10
-    s = R.study_scenario(R.seed_run(load, seed, floor, MU[setting][floor]))
-    s.sensors.fsr_saturation = setting == "on"
-    m = simulate(s).metrics
     ev = (m.get("events") or [{}])[0]
     est, first = ev.get("estimate_kg"), ev.get("first_estimate_kg")
     rec = {"load_kg": load, "seed": seed, "floor": floor, "setting": setting,
@@ -63,6 +59,17 @@ def run_one(job: tuple) -> dict:
            "false_trigger_times_s": m.get("false_trigger_times_s", [])}
     rec["failure_causes"] = R.failure_causes(rec)
     return rec
+
+
+def run_one(job: tuple) -> dict:
+    from cartpush_drake.simulation import simulate
+    from cartpush_drake.studies import robustness as R
+
+    load, seed, setting = job
+    floor = seed % 10
+    s = R.study_scenario(R.seed_run(load, seed, floor, MU[setting][floor]))
+    s.sensors.fsr_saturation = setting == "on"
+    return record(load, seed, floor, setting, s, simulate(s).metrics)
 
 
 def _inf(x) -> float:

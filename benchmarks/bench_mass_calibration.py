@@ -20,6 +20,7 @@ reports.
 import sys
 
 from _common import runs_main
+from bench_fsr_saturation import record
 from bench_fsr_saturation import summary as _summary
 
 #: The floors' refined mu (the robustness study's identification, commit 2a1e80e).
@@ -55,19 +56,7 @@ def run_one(job: tuple) -> dict:
     if setting == "on":
         run.mass_calibration = [list(p) for p in CALIBRATION[floor]]
     s = R.study_scenario(run)
-    m = simulate(s).metrics
-    ev = (m.get("events") or [{}])[0]
-    est, first = ev.get("estimate_kg"), ev.get("first_estimate_kg")
-    rec = {"load_kg": load, "seed": seed, "floor": floor, "setting": setting,
-           "load_time_s": s.load.time, "fell": bool(m["fell"]), "success": m.get("success"),
-           "estimate_kg": est, "mass_error_rel": None if not est else est / load - 1.0,
-           "first_estimate_kg": first,
-           "first_estimate_error_rel": None if not first else first / load - 1.0,
-           "return_time_s": ev.get("return_time_s"),
-           "false_triggers": int(m.get("false_triggers") or 0),
-           "false_trigger_times_s": m.get("false_trigger_times_s", [])}
-    rec["failure_causes"] = R.failure_causes(rec)
-    return rec
+    return record(load, seed, floor, setting, s, simulate(s).metrics)
 
 
 def summary(runs: list[dict]) -> dict:

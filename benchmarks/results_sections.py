@@ -830,46 +830,41 @@ def _off_on_tables(out: dict) -> list[dict]:
                        "rows": rows}}]
 
 
-def fsr_saturation_section(out: dict, drake: str) -> dict:
-    """``fsr_saturation`` from ``bench_fsr_saturation.py``'s output (tuning
-    seeds 1100–1109 with ``sensors.fsr_saturation`` off and on)."""
+def _off_on_section(out: dict, drake: str, title: str, order: int, bench: str, plant: str,
+                    configuration: str) -> dict:
+    """The RESULTS section of a tuning-seed benchmark ``bench`` of a setting
+    off and on: its tables (:func:`_off_on_tables`) under ``title``, the
+    robot's mu ``plant`` and the ``configuration`` (after the default's)."""
     return {
-        "title": "FSR saturation: the readings completed from the weight balance, tuning seeds "
-                 "(`benchmarks/bench_fsr_saturation.py`)",
-        "order": 33, "measured": _measured(drake),
-        "recorded": "benchmarks/bench_fsr_saturation.py (make bench)",
+        "title": f"{title}, tuning seeds (`benchmarks/{bench}`)",
+        "order": order, "measured": _measured(drake),
+        "recorded": f"benchmarks/{bench} (make bench)",
         "conditions": {"sensors": HELD_OUT_SENSORS + ", the FSRs' 25 N range",
                        "mass_source": "estimated (the change detector)",
                        "plant": "realistic, the robustness study's unknown floors (floor = seed "
-                                "mod 10), the robot's mu the floor's refined identification "
-                                "made with the same setting",
-                       "configuration": DEFAULT_CONFIGURATION + " without the mass "
-                                        "calibration (off); with `sensors.fsr_saturation: "
-                                        "true` (on)",
+                                "mod 10), the robot's mu " + plant,
+                       "configuration": DEFAULT_CONFIGURATION + configuration,
                        "seeds": "tuning seeds 1100–1109, 2 and 5 kg at the seed's phase of the "
                                 "gait cycle (not held-out figures)"},
         "blocks": _off_on_tables(out),
     }
 
 
+def fsr_saturation_section(out: dict, drake: str) -> dict:
+    """``fsr_saturation`` from ``bench_fsr_saturation.py``'s output (tuning
+    seeds 1100–1109 with ``sensors.fsr_saturation`` off and on)."""
+    return _off_on_section(
+        out, drake, "FSR saturation: the readings completed from the weight balance", 33,
+        "bench_fsr_saturation.py", "the floor's refined identification made with the same setting",
+        " without the mass calibration (off); with `sensors.fsr_saturation: true` (on)")
+
+
 def mass_calibration_section(out: dict, drake: str) -> dict:
     """``mass_calibration`` from ``bench_mass_calibration.py``'s output
     (tuning seeds 1100–1109 with ``estimator.mass_calibration`` empty and the
     floor's pairs)."""
-    return {
-        "title": "The robot's two-point mass calibration, tuning seeds "
-                 "(`benchmarks/bench_mass_calibration.py`)",
-        "order": 34, "measured": _measured(drake),
-        "recorded": "benchmarks/bench_mass_calibration.py (make bench)",
-        "conditions": {"sensors": HELD_OUT_SENSORS + ", the FSRs' 25 N range",
-                       "mass_source": "estimated (the change detector)",
-                       "plant": "realistic, the robustness study's unknown floors (floor = seed "
-                                "mod 10), the robot's mu the floor's refined identification",
-                       "configuration": DEFAULT_CONFIGURATION + "; `estimator."
-                                        "mass_calibration` empty (off) or the floor's pairs "
-                                        "(on, as in the held-out studies)",
-                       "seeds": "tuning seeds 1100–1109, 2 and 5 kg at the seed's phase of the "
-                                "gait cycle (the setting was chosen on these runs: not "
-                                "held-out figures)"},
-        "blocks": _off_on_tables(out),
-    }
+    return _off_on_section(
+        out, drake, "The robot's two-point mass calibration", 34, "bench_mass_calibration.py",
+        "the floor's refined identification",
+        "; `estimator.mass_calibration` empty (off) or the floor's pairs (on, as in the "
+        "held-out studies; the setting was chosen on these runs)")
